@@ -3,13 +3,8 @@
 # Depends on OpenIGTLink only (no ITK, no Eigen), so it also builds with clang.
 
 option(BRAINSHIFT_FUZZ "Build the libFuzzer target (clang only)" OFF)
-option(BRAINSHIFT_SANITIZE "Build protocol and its tests with ASan + UBSan" OFF)
-
-if(BRAINSHIFT_SANITIZE)
-  # Directory scope: also applies to tests/protocol, which links this library.
-  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
-  add_link_options(-fsanitize=address,undefined)
-endif()
+# The ASan + UBSan build of the tests is configured by fuzz/run_sanitized_tests.sh through
+# CMAKE_CXX_FLAGS, so it covers the tests' own code too.
 
 if(BRAINSHIFT_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")

@@ -1,9 +1,7 @@
 #include "protocol/query_codec.h"
 
-#include <igtlCapabilityMessage.h>
-
+#include "protocol/byte_order.h"
 #include "protocol/error.h"
-#include "protocol/library_body.h"
 
 namespace brainshift::protocol {
 
@@ -22,10 +20,13 @@ void decode_query(const Frame& frame, std::string_view type) {
 }
 
 WireMessage encode_capability(const std::vector<std::string>& types, const Envelope& envelope) {
-  for (const auto& t : types) check_type_name(t);
-  igtl::CapabilityMessage::Pointer msg = igtl::CapabilityMessage::New();
-  msg->SetTypes(types);
-  return encode_message("CAPABILITY", envelope, packed_content(*msg));
+  std::vector<std::byte> content;
+  ByteWriter w(content);
+  for (const auto& t : types) {
+    check_type_name(t);
+    w.fixed_text(t, kTypeNameMaxBytes);
+  }
+  return encode_message("CAPABILITY", envelope, content);
 }
 
 std::vector<std::string> decode_capability(const Frame& frame) {
@@ -33,11 +34,10 @@ std::vector<std::string> decode_capability(const Frame& frame) {
     throw ProtocolError("CAPABILITY '" + frame.header.device_name + "': content of " +
                         std::to_string(frame.content_size) + " bytes is not a multiple of 12");
   }
-  igtl::CapabilityMessage::Pointer msg = igtl::CapabilityMessage::New();
-  if (frame.content_size > 0) unpack_with_library(*msg, frame);
+  ByteReader r(frame.content(), "CAPABILITY '" + frame.header.device_name + "'");
   std::vector<std::string> types;
-  for (const auto& t : msg->GetTypes()) {
-    std::string name = t.substr(0, std::min(t.find('\0'), kTypeNameMaxBytes));
+  while (r.remaining() > 0) {
+    std::string name = r.fixed_text(kTypeNameMaxBytes, "TYPE_NAME");
     check_type_name(name);
     types.push_back(std::move(name));
   }

@@ -2,8 +2,9 @@
 //
 // GET_STATUS and GET_CAPABIL have empty content; any content is refused. The answer to
 // GET_STATUS is a STATUS (status_codec.h) and to GET_CAPABIL a CAPABILITY whose content is
-// N type names of 12 bytes each, zero padded (packed by igtl::CapabilityMessage). Each type
-// name is checked like a header type (1..12 printable bytes).
+// N type names of 12 bytes each, zero padded. Packed and read here, not by
+// igtl::CapabilityMessage: the 1.11 class leaks its igtl_capability_info on every pack and
+// unpack (LeakSanitizer). Each type name is checked like a header type (1..12 printable bytes).
 #pragma once
 
 #include <string>
