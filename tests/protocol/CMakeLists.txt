@@ -12,9 +12,13 @@ add_executable(brainshift_protocol_tests
   command_codec_test.cc
   library_compat_test.cc
   recording_test.cc
+  recording_tool_test.cc
   tcp_socket_test.cc
 )
 target_link_libraries(brainshift_protocol_tests PRIVATE brainshift_protocol Catch2::Catch2WithMain)
+target_compile_definitions(brainshift_protocol_tests PRIVATE
+  BRAINSHIFT_RECORDING_TOOL="$<TARGET_FILE:brainshift_recording>")
+add_dependencies(brainshift_protocol_tests brainshift_recording)
 catch_discover_tests(brainshift_protocol_tests TEST_PREFIX "protocol/")
 
 add_executable(brainshift_protocol_interop_test interop_test.cc)
