@@ -1,0 +1,7 @@
+add_executable(brainshift
+  main.cc
+  bench_engine.cc
+  command_line.cc
+)
+target_compile_definitions(brainshift PRIVATE BRAINSHIFT_DEFAULT_CONFIG="${PROJECT_SOURCE_DIR}/config/brainshift.yaml")
+target_link_libraries(brainshift PRIVATE brainshift_core spdlog::spdlog nlohmann_json::nlohmann_json)

@@ -1,0 +1,56 @@
+// brainshift: the single command-line entry point. `brainshift --help` lists the
+// subcommands; `brainshift <command> --help` documents each.
+#include "cli/bench_engine.h"
+#include "cli/command_line.h"
+
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <cstdio>
+#include <exception>
+#include <string>
+#include <vector>
+
+namespace {
+
+const char* const kHelp = R"(brainshift - brain-shift compensation from tracked intraoperative ultrasound
+
+Usage: brainshift <command> [options]    (brainshift <command> --help for details)
+
+Commands:
+  bench engine    time the biomechanical engine on procedural meshes
+
+Options common to all commands:
+  --config FILE     parameter file (default: config/brainshift.yaml of the source tree)
+  --set KEY=VALUE   override one parameter, e.g. --set solver.max_steps=10 (repeatable)
+)";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  spdlog::set_default_logger(spdlog::stderr_color_mt("brainshift"));  // stdout stays for results
+  std::vector<std::string> args(argv + 1, argv + argc);
+  try {
+    if (args.empty() || args[0] == "--help" || args[0] == "help") {
+      std::fputs(kHelp, stdout);
+      return args.empty() ? 2 : 0;
+    }
+    if (args[0] == "bench") {
+      if (args.size() < 2 || args[1] == "--help") {
+        std::fputs(brainshift::cli::kBenchEngineHelp, stdout);
+        return args.size() < 2 ? 2 : 0;
+      }
+      if (args[1] != "engine") throw std::invalid_argument("unknown benchmark '" + args[1] + "' (known: engine)");
+      const brainshift::cli::Arguments rest(std::vector<std::string>(args.begin() + 2, args.end()));
+      if (rest.has("help")) {
+        std::fputs(brainshift::cli::kBenchEngineHelp, stdout);
+        return 0;
+      }
+      return brainshift::cli::run_bench_engine(rest);
+    }
+    throw std::invalid_argument("unknown command '" + args[0] + "' (see brainshift --help)");
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,22 @@
+# The intraoperative engine: Eigen only, no ITK in these files (DESIGN.md section 3).
+add_library(brainshift_core STATIC
+  barycentric_mapping.cc
+  collision_models.cc
+  compliance.cc
+  constraint_detection.cc
+  constraints.cc
+  corotational_fem.cc
+  geometry.cc
+  parameters.cc
+  pn_triangle_surface.cc
+  procedural_mesh.cc
+  projected_gauss_seidel.cc
+  registration_engine.cc
+  rigid_icp.cc
+  sparse_cholesky.cc
+  spatial_search.cc
+  synthetic_scene.cc
+  tet_mesh.cc
+)
+target_include_directories(brainshift_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(brainshift_core PUBLIC Eigen3::Eigen PRIVATE SuiteSparse::CHOLMOD yaml-cpp)

@@ -1,0 +1,64 @@
+// Collision detection of the four constraints of §6.2, producing ConstraintRows.
+//
+// Collision vertices are numbered globally: the brain-surface vertices first, then
+// the MRA skeleton points (offset = surface vertex count). Every function takes the
+// current positions of the vertices it needs (mm, RAS) and appends rows.
+//   Omega / Psi (§6.2.1-2): each active dura vertex x_j is projected on the smooth
+//     dura surface (PN triangles over the fixed rest surface): p_j, outward normal m;
+//     n_j = -m (into the brain, the free side); delta_j = n_j . (x_j - p_j)   (eq. 21)
+//   beta (§6.2.3): each footprint point p_j -> its nearest point q_j on the current
+//     brain-surface triangles; n_j = -(outward triangle normal);
+//     delta_j = n_j . (q_j - p_j) >= 0 keeps the brain under the probe     (eq. 22)
+//   Phi (§6.2.4-5): each US vessel point p_j -> its nearest current MRA segment
+//     point q_j; two normals orthogonal to the segment (the first along q_j - p_j);
+//     delta_jk = n_jk . (q_j - p_j)                                           (eq. 23)
+//     then the outlier filter of §6.2.5 (eq. 24) and the bound f_max (eq. 25).
+#pragma once
+
+#include "core/collision_models.h"
+#include "core/constraints.h"
+#include "core/pn_triangle_surface.h"
+
+#include <vector>
+
+namespace brainshift {
+
+// Omega (bilateral) or Psi (unilateral) rows for the given surface vertices.
+void detect_dura_contacts(const PnTriangleSurface& dura, const Positions& surface_positions_mm,
+                          const std::vector<int>& vertices, ConstraintKind kind,
+                          std::vector<ConstraintRow>& rows);
+
+// beta rows, one per footprint point.
+void detect_probe_contacts(const Triangles& surface_triangles, const Positions& surface_positions_mm,
+                           const Positions& footprint_points_mm, std::vector<ConstraintRow>& rows);
+
+// A candidate pairing of a US vessel point with its nearest MRA segment.
+struct VesselPairing {
+  int us_point = -1;
+  int segment = -1;
+  double t = 0;            // q = (1 - t) a + t b on the segment
+  Eigen::Vector3d q_mm;    // nearest point on the segment
+  double distance_mm = 0;  // d_j = |p_j - q_j|
+};
+
+struct VesselFilterReport {
+  int candidates = 0;
+  int rejected_same_segment = 0;  // another US point was nearer to the same segment
+  int rejected_distance = 0;      // d_j outside [median - d_t, median + d_t]
+  double median_distance_mm = 0;  // median over the one-per-segment pairings
+  int kept() const { return candidates - rejected_same_segment - rejected_distance; }
+};
+
+// §6.2.5: keep the nearest pairing per segment, then those with d_j within d_t of
+// the median (eq. 24). Deterministic (ties broken by US point index).
+std::vector<VesselPairing> filter_vessel_pairings(std::vector<VesselPairing> pairings, double threshold_mm,
+                                                  VesselFilterReport* report);
+
+// Phi rows (two per kept pairing), bounded by +-max_force_n. vessel_vertex_offset is
+// the global index of the first MRA point.
+VesselFilterReport detect_vessel_contacts(const VesselSkeleton& mra_rest, const Positions& mra_positions_mm,
+                                          int vessel_vertex_offset, const Positions& us_points_mm,
+                                          double threshold_mm, double max_force_n,
+                                          std::vector<ConstraintRow>& rows);
+
+}  // namespace brainshift

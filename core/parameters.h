@@ -1,0 +1,58 @@
+// Parameters of the registration: Table 4 of Morin et al. 2017 and the solver's own.
+//
+// One struct, in-class defaults, documented units and safe ranges. The same keys
+// appear in config/brainshift.yaml; every subcommand loads that file (or the one
+// given with --config) and command-line flags override single keys with
+// `--set key=value`. validate() refuses out-of-range values with a message that
+// names the key and the value.
+//
+// Units: millimetres, newtons, seconds; stress in N/mm^2 (1.5 kPa = 1.5e-3).
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace brainshift {
+
+struct MaterialParameters {
+  double youngs_modulus_brain_n_per_mm2 = 1.5e-3;  // E brain, 1.5 kPa (§6.1); > 0
+  double youngs_modulus_tumor_n_per_mm2 = 1.0e-2;  // E tumor, 10 kPa (§6.1); > 0
+  double poisson_ratio = 0.45;                      // nu, in (-1, 0.5) exclusive
+};
+
+struct ConstraintParameters {
+  double vessel_decimation_mm = 2.5;      // US skeleton sampling, 1 point / 2.5 mm (§5.2.3); > 0
+  double footprint_decimation_mm = 10.0;  // footprint sampling, 1 point / 10 mm (§5.2.3); > 0
+  double outlier_threshold_mm = 1.5;      // d_t of eq. 24; > 0
+  double max_vessel_force_n = 1.0e-3;     // f_max of eq. 25, per Phi row; > 0
+};
+
+struct SolverParameters {
+  int max_steps = 30;                  // linearized static steps (§4.3), >= 1
+  double step_tolerance_mm = 1.0e-3;   // stop when max_i |du_i| < this, > 0
+  int pgs_max_iterations = 500;        // projected Gauss-Seidel sweeps per step, >= 1
+  double pgs_tolerance_mm = 1.0e-5;    // stop PGS when the largest change of delta in a sweep < this
+};
+
+struct Parameters {
+  MaterialParameters material;
+  ConstraintParameters constraints;
+  SolverParameters solver;
+
+  // Throws std::invalid_argument naming the first key out of range.
+  void validate() const;
+};
+
+// Loads a YAML file over the defaults. Unknown keys are errors (a typo must not
+// silently leave a default in place). Throws std::runtime_error naming the file.
+Parameters load_parameters_yaml(const std::string& path);
+
+// Applies one override "section.key=value" (e.g. "solver.max_steps=10").
+// Throws std::invalid_argument naming the key or the value.
+void apply_parameter_override(Parameters& parameters, const std::string& assignment);
+
+// The YAML text of the parameters, with units as comments (config/brainshift.yaml
+// is this text for the defaults; a test checks that they agree).
+std::string to_yaml(const Parameters& parameters);
+
+}  // namespace brainshift

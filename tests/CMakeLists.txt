@@ -1,0 +1,4 @@
+add_subdirectory(core)
+if(BRAINSHIFT_WITH_PROTOCOL)
+  add_subdirectory(protocol)
+endif()
