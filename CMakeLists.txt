@@ -46,6 +46,8 @@ add_library(SuiteSparse::CHOLMOD INTERFACE IMPORTED)
 target_include_directories(SuiteSparse::CHOLMOD INTERFACE ${CHOLMOD_INCLUDE_DIR})
 target_link_libraries(SuiteSparse::CHOLMOD INTERFACE ${CHOLMOD_LIBRARY})
 find_package(Threads REQUIRED)
+# Dense Cholesky of the constraint subspace (dpotrf), provided by OpenBLAS's LAPACK.
+find_package(LAPACK REQUIRED)
 
 add_subdirectory(core)
 if(BRAINSHIFT_WITH_PROTOCOL)

@@ -19,8 +19,8 @@ namespace brainshift::cli {
 const char* const kBenchEngineHelp = R"(brainshift bench engine - time the engine on procedural hemisphere meshes
 
 For each target node count, builds a hemi-ellipsoid brain (70 x 85 x 60 mm) with a
-stiffer tumor, a collision surface (Psi on every vertex but the craniotomy, Omega on
-the midline), a vessel tree and a sag of --sag mm at a craniotomy, then measures:
+stiffer tumor, a smooth collision surface (Psi on every vertex but the craniotomy, Omega
+on the midline), a vessel tree and a sag of --sag mm at a craniotomy, then measures:
 assembly of K0, its CHOLMOD factorization, the barycentric mapping, the compliance
 precomputation C = J K0^-1 J^T, one registration solve, and the peak resident memory
 of that size. Prints a table, the growth exponent of each time with the node count
@@ -28,8 +28,9 @@ of that size. Prints a table, the growth exponent of each time with the node cou
 
 Options:
   --sizes N,N,...         target node counts (default 1000,5000,20000,50000)
-  --surface-spacing MM    grid spacing of the collision surface, at least the FE
-                          spacing (default 4; the paper decimates the FE surface)
+  --surface-spacing MM    the collision surface is the boundary of a mesh of this
+                          spacing when coarser than the FE mesh (the paper decimates
+                          the FE surface), else the FE boundary (default 4)
   --sag MM                shift at the craniotomy centre (default 6)
   --seed S                seed of the US vessel noise (default 1)
   --out FILE              write the figures as JSON
@@ -115,7 +116,7 @@ int run_bench_engine(const Arguments& args) {
     reset_peak_memory();
     SyntheticSceneOptions o;
     o.fe_spacing_mm = spacing_for_nodes(target);
-    o.surface_spacing_mm = std::max(o.fe_spacing_mm, surface_spacing);
+    o.surface_spacing_mm = surface_spacing;
     o.sag_mm = args.get_double("sag", 6.0);
     o.seed = static_cast<std::uint32_t>(args.get_int("seed", 1));
     o.vessel_sampling_mm = parameters.constraints.vessel_decimation_mm;

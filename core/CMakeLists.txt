@@ -5,6 +5,7 @@ add_library(brainshift_core STATIC
   compliance.cc
   constraint_detection.cc
   constraints.cc
+  dense_cholesky.cc
   corotational_fem.cc
   geometry.cc
   parameters.cc
@@ -19,4 +20,4 @@ add_library(brainshift_core STATIC
   tet_mesh.cc
 )
 target_include_directories(brainshift_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(brainshift_core PUBLIC Eigen3::Eigen PRIVATE SuiteSparse::CHOLMOD yaml-cpp)
+target_link_libraries(brainshift_core PUBLIC Eigen3::Eigen PRIVATE SuiteSparse::CHOLMOD LAPACK::LAPACK yaml-cpp)

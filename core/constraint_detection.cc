@@ -29,6 +29,7 @@ void detect_probe_contacts(const Triangles& triangles, const Positions& x, const
                            std::vector<ConstraintRow>& rows) {
   if (footprint.rows() == 0) return;
   const TriangleSetIndex index(x, triangles);
+  const Positions normals = vertex_normals(SurfaceMesh{x, triangles});
   for (Eigen::Index i = 0; i < footprint.rows(); ++i) {
     const Eigen::Vector3d p = footprint.row(i).transpose();
     const TriangleHit hit = index.closest(p);
@@ -39,7 +40,13 @@ void detect_probe_contacts(const Triangles& triangles, const Positions& x, const
       row.vertices[a] = triangles(hit.triangle, a);
       row.weights[a] = hit.barycentric[a];
     }
-    row.normal = -triangle_normal(triangles, hit.triangle, x);
+    // The surface normal interpolated from the vertex normals at q: continuous from
+    // one triangle to the next, so a footprint point sliding across an edge does not
+    // flip its force direction between steps (the paper uses the flat normal).
+    Eigen::Vector3d smooth = Eigen::Vector3d::Zero();
+    for (int a = 0; a < 3; ++a) smooth += hit.barycentric[a] * normals.row(triangles(hit.triangle, a)).transpose();
+    row.normal = smooth.norm() > 0 ? Eigen::Vector3d(-smooth.normalized())
+                                   : Eigen::Vector3d(-triangle_normal(triangles, hit.triangle, x));
     row.violation_mm = row.normal.dot(hit.point - p);
     row.lower_force_n = 0;
     row.source = static_cast<int>(i);

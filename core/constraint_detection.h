@@ -7,7 +7,8 @@
 //     dura surface (PN triangles over the fixed rest surface): p_j, outward normal m;
 //     n_j = -m (into the brain, the free side); delta_j = n_j . (x_j - p_j)   (eq. 21)
 //   beta (§6.2.3): each footprint point p_j -> its nearest point q_j on the current
-//     brain-surface triangles; n_j = -(outward triangle normal);
+//     brain-surface triangles; n_j = -(outward normal at q_j, interpolated from the
+//     area-weighted vertex normals, so that it does not jump across edges);
 //     delta_j = n_j . (q_j - p_j) >= 0 keeps the brain under the probe     (eq. 22)
 //   Phi (§6.2.4-5): each US vessel point p_j -> its nearest current MRA segment
 //     point q_j; two normals orthogonal to the segment (the first along q_j - p_j);

@@ -4,6 +4,8 @@
 #include <Eigen/LU>
 
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 namespace brainshift {
 namespace {
@@ -153,6 +155,10 @@ Eigen::VectorXd CorotationalFem::linear_elastic_forces(const Positions& x) const
 }
 
 Eigen::VectorXd lumped_body_forces(const TetMesh& mesh, const std::vector<Eigen::Vector3d>& density_n_per_mm3) {
+  if (static_cast<int>(density_n_per_mm3.size()) != mesh.tet_count()) {
+    throw std::invalid_argument("body force densities: " + std::to_string(density_n_per_mm3.size()) +
+                                " given for " + std::to_string(mesh.tet_count()) + " tets");
+  }
   Eigen::VectorXd f = Eigen::VectorXd::Zero(3 * mesh.node_count());
   for (int t = 0; t < mesh.tet_count(); ++t) {
     const double v = std::abs(mesh.signed_volume(t, mesh.rest_positions_mm));

@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <set>
+#include <tuple>
 #include <stdexcept>
 
 namespace brainshift {
@@ -24,6 +26,34 @@ void check_vertex_set(const std::vector<int>& vertices, Eigen::Index count, cons
                                   std::to_string(count) + ")");
     }
   }
+}
+
+constexpr double kMinRelaxation = 0.125;
+
+// Identifies a row across steps: its kind, its source (dura vertex, footprint point,
+// US point) and its rank among the rows of that source (Phi has two).
+using RowKey = std::tuple<int, int, int>;
+
+std::map<RowKey, double> keyed_forces(const std::vector<ConstraintRow>& rows, const Eigen::VectorXd& lambda) {
+  std::map<RowKey, double> out;
+  std::map<std::pair<int, int>, int> rank;
+  for (std::size_t j = 0; j < rows.size(); ++j) {
+    const int kind = static_cast<int>(rows[j].kind);
+    out[{kind, rows[j].source, rank[{kind, rows[j].source}]++}] = lambda[j];
+  }
+  return out;
+}
+
+// The previous step's forces as the starting point of this step's solve.
+Eigen::VectorXd warm_start(const std::map<RowKey, double>& previous, const std::vector<ConstraintRow>& rows) {
+  Eigen::VectorXd lambda = Eigen::VectorXd::Zero(rows.size());
+  std::map<std::pair<int, int>, int> rank;
+  for (std::size_t j = 0; j < rows.size(); ++j) {
+    const int kind = static_cast<int>(rows[j].kind);
+    const auto it = previous.find({kind, rows[j].source, rank[{kind, rows[j].source}]++});
+    if (it != previous.end()) lambda[j] = it->second;
+  }
+  return lambda;
 }
 
 BrainModel validated(BrainModel model) {
@@ -116,7 +146,9 @@ SolveResult RegistrationEngine::solve(const IntraopTargets& targets, const Param
   const Eigen::VectorXd f_ext =
       targets.external_forces_n.size() ? targets.external_forces_n : Eigen::VectorXd::Zero(3 * n);
   const auto& cp = parameters.constraints;
-  PgsOptions pgs_options{parameters.solver.pgs_max_iterations, parameters.solver.pgs_tolerance_mm};
+  PgsOptions pgs_options;
+  pgs_options.max_iterations = parameters.solver.pgs_max_iterations;
+  pgs_options.tolerance_mm = parameters.solver.pgs_tolerance_mm;
 
   SolveResult result;
   SolveReport& report = result.report;
@@ -124,6 +156,8 @@ SolveResult RegistrationEngine::solve(const IntraopTargets& targets, const Param
   std::vector<Eigen::Matrix3d> rotations;
   Eigen::VectorXd f_el;
   PgsResult pgs;
+  std::map<RowKey, double> previous_forces;
+  double relaxation = 1.0, previous_increment = 0;
 
   for (int step = 1; step <= parameters.solver.max_steps; ++step) {
     report.steps = step;
@@ -160,7 +194,7 @@ SolveResult RegistrationEngine::solve(const IntraopTargets& targets, const Param
     DelassusOperator w(compliance_, rows);
     report.timings.compliance_s += seconds_since(t);
     t = Clock::now();
-    pgs = solve_projected_gauss_seidel(w, rows, delta_free, pgs_options);
+    pgs = solve_projected_gauss_seidel(w, rows, delta_free, pgs_options, warm_start(previous_forces, rows));
     report.timings.pgs_s += seconds_since(t);
     report.pgs_iterations += pgs.iterations;
     report.pgs_unconverged_steps += !pgs.converged;
@@ -175,19 +209,26 @@ SolveResult RegistrationEngine::solve(const IntraopTargets& targets, const Param
 
     const Positions dx_nodes = unflatten(dx);
     const double increment = dx_nodes.rowwise().norm().maxCoeff();
-    report.last_increment_mm = increment;
-    result.rows = std::move(rows);
-    result.lambda_n = pgs.lambda_n;
     if (!std::isfinite(increment)) {
       report.status = SolveStatus::kDiverged;
       report.message = "the step increment became non-finite at step " + std::to_string(step) +
                        "; positions of the previous step kept";
       break;
     }
-    x += dx_nodes;
-    if (increment < parameters.solver.step_tolerance_mm) {
+    // Contacts re-detected every step can chatter (a pairing or a force at its bound
+    // flipping side); when a step is not smaller than the one before, the following
+    // ones are under-relaxed. The fixed point (dx = 0) is unchanged.
+    if (step > 1 && increment > previous_increment) relaxation = std::max(0.5 * relaxation, kMinRelaxation);
+    previous_increment = increment;
+    report.last_increment_mm = relaxation * increment;
+    report.relaxation = relaxation;
+    previous_forces = keyed_forces(rows, pgs.lambda_n);
+    result.rows = std::move(rows);
+    result.lambda_n = pgs.lambda_n;
+    x += relaxation * dx_nodes;
+    if (report.last_increment_mm < parameters.solver.step_tolerance_mm) {
       report.status = SolveStatus::kConverged;
-      report.message = "max nodal increment " + std::to_string(increment) + " mm < " +
+      report.message = "max nodal increment " + std::to_string(report.last_increment_mm) + " mm < " +
                        std::to_string(parameters.solver.step_tolerance_mm) + " mm after " + std::to_string(step) +
                        " steps";
       break;

@@ -11,7 +11,10 @@
 //   4. constraint solving W lambda = delta - delta_free by projected Gauss-Seidel
 //      with bilateral, unilateral and bounded rows                           (§4.4.4)
 //   5. corrective motion  dx = x_free + K0^-1 J^T H^T lambda                 (§4.4.5)
-// until max_i |dx_i| < solver.step_tolerance_mm. K0 stands in for the step's
+// until max_i |dx_i| < solver.step_tolerance_mm. Each step's Gauss-Seidel starts from
+// the previous step's forces (rows matched by kind and source); a step that is not
+// smaller than the previous one halves the relaxation of the following steps (down
+// to 1/8), which damps contact chattering without moving the fixed point. K0 stands in for the step's
 // tangent K(u) in all three solves (the paper uses K0 in W only): the steps are
 // then a modified Newton iteration whose fixed point is still the exact
 // corotational equilibrium f_el(u) + f_ext + J^T H^T lambda = 0 with the constraints
@@ -84,7 +87,8 @@ struct SolveReport {
   int pgs_iterations = 0;          // summed over steps
   int pgs_unconverged_steps = 0;   // steps whose PGS hit its iteration cap
   int pgs_columns_built = 0;       // W columns formed, summed over steps
-  double last_increment_mm = 0;    // max_i |dx_i| of the last step
+  double last_increment_mm = 0;    // max_i |dx_i| of the last step (as applied)
+  double relaxation = 1.0;         // step scaling in force at the end (1: none)
   std::array<ConstraintKindStats, kConstraintKindCount> by_kind;  // indexed by ConstraintKind
   VesselFilterReport vessel_filter;  // of the last step
   int inverted_elements = 0;       // at the final positions

@@ -105,7 +105,7 @@ std::vector<Eigen::Vector3d> centroids_of(const Positions& points,
 
 SegmentSetIndex::SegmentSetIndex(const Positions& points,
                                  const Eigen::Matrix<int, Eigen::Dynamic, 2, Eigen::RowMajor>& edges)
-    : points_(points), edges_(edges), centroids_(centroids_of<2>(points, edges, &max_radius_mm_)) {}
+    : points_(points), edges_(edges), max_radius_mm_(0), centroids_(centroids_of<2>(points, edges, &max_radius_mm_)) {}
 
 SegmentHit SegmentSetIndex::closest(const Eigen::Vector3d& p) const {
   SegmentHit best;
@@ -127,6 +127,7 @@ TriangleSetIndex::TriangleSetIndex(const Positions& vertices,
                                    const Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor>& triangles)
     : vertices_(vertices),
       triangles_(triangles),
+      max_radius_mm_(0),
       centroids_(centroids_of<3>(vertices, triangles, &max_radius_mm_)) {}
 
 TriangleHit TriangleSetIndex::hit(int t, const Eigen::Vector3d& p) const {

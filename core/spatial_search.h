@@ -55,8 +55,8 @@ class SegmentSetIndex {
  private:
   Positions points_;
   Eigen::Matrix<int, Eigen::Dynamic, 2, Eigen::RowMajor> edges_;
+  double max_radius_mm_;  // declared before centroids_, which computes it
   PointCloudIndex centroids_;
-  double max_radius_mm_ = 0;
 };
 
 struct TriangleHit {
@@ -79,8 +79,8 @@ class TriangleSetIndex {
   TriangleHit hit(int triangle, const Eigen::Vector3d& p) const;
   Positions vertices_;
   Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor> triangles_;
+  double max_radius_mm_;  // declared before centroids_, which computes it
   PointCloudIndex centroids_;
-  double max_radius_mm_ = 0;
 };
 
 }  // namespace brainshift

@@ -31,9 +31,6 @@ Eigen::Vector3d synthetic_sag_mm(const Eigen::Vector3d& x, const Eigen::Vector3d
 }
 
 SyntheticScene make_synthetic_scene(const SyntheticSceneOptions& o, const MaterialParameters& material) {
-  if (!(o.surface_spacing_mm >= o.fe_spacing_mm)) {
-    throw std::invalid_argument("synthetic scene: surface spacing must be >= FE spacing");
-  }
   SyntheticScene scene;
   BrainModel& m = scene.model;
   m.mesh = make_hemi_ellipsoid_mesh(kRadiiMm, o.fe_spacing_mm);
@@ -56,16 +53,24 @@ SyntheticScene make_synthetic_scene(const SyntheticSceneOptions& o, const Materi
   }
   if (m.fixed_nodes.empty()) throw std::runtime_error("synthetic scene: no fixed node found");
 
-  m.surface = o.surface_spacing_mm == o.fe_spacing_mm
+  m.surface = o.surface_spacing_mm <= o.fe_spacing_mm
                   ? boundary_surface(m.mesh)
                   : boundary_surface(make_hemi_ellipsoid_mesh(kRadiiMm, o.surface_spacing_mm));
   const double z_top = kRadiiMm.z() * std::sqrt(1 - std::pow(35.0 / kRadiiMm.x(), 2));
   scene.craniotomy_centre_mm = Eigen::Vector3d(35, 0, z_top);
   const Eigen::Vector3d& c = scene.craniotomy_centre_mm;
+  // Omega on the midline disc (the falx), away from its rim: a vertex is on the disc
+  // when every triangle around it faces medially.
+  std::vector<bool> on_disc(m.surface.vertices_mm.rows(), true);
+  for (Eigen::Index f = 0; f < m.surface.triangles.rows(); ++f) {
+    if (triangle_normal(m.surface.triangles, static_cast<int>(f), m.surface.vertices_mm).x() > -0.95) {
+      for (int k = 0; k < 3; ++k) on_disc[m.surface.triangles(f, k)] = false;
+    }
+  }
   std::vector<int> open;
   for (int v = 0; v < m.surface.vertices_mm.rows(); ++v) {
     const Eigen::Vector3d p = m.surface.vertices_mm.row(v).transpose();
-    if (p.x() < 0.25 * o.surface_spacing_mm) m.omega_vertices.push_back(v);
+    if (on_disc[v]) m.omega_vertices.push_back(v);
     else m.psi_vertices.push_back(v);
     if ((p - c).norm() < kCraniotomyRadiusMm) open.push_back(v);
   }

@@ -1,0 +1,111 @@
+#include "core/constraint_detection.h"
+#include "core/procedural_mesh.h"
+
+#include <catch2/catch.hpp>
+
+using namespace brainshift;
+
+namespace {
+
+VesselPairing pairing(int us_point, int segment, double distance) {
+  VesselPairing p;
+  p.us_point = us_point;
+  p.segment = segment;
+  p.distance_mm = distance;
+  p.q_mm = Eigen::Vector3d::Zero();
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("outlier filter keeps the nearest pairing per segment, then median +- d_t", "[detection]") {
+  // Segment 0 is claimed by US points 0 (1.0 mm) and 1 (0.5 mm): point 1 wins.
+  // Distances kept per segment: 0.5, 1.2, 1.4, 5.0 -> median 1.3; with d_t = 1.5 the
+  // window is [-0.2, 2.8], which rejects the 5.0 mm pairing (a vessel seen in US only).
+  std::vector<VesselPairing> candidates = {pairing(0, 0, 1.0), pairing(1, 0, 0.5), pairing(2, 1, 1.2),
+                                           pairing(3, 2, 1.4), pairing(4, 3, 5.0)};
+  VesselFilterReport report;
+  const auto kept = filter_vessel_pairings(candidates, 1.5, &report);
+  CHECK(report.candidates == 5);
+  CHECK(report.rejected_same_segment == 1);
+  CHECK(report.rejected_distance == 1);
+  CHECK(report.median_distance_mm == Approx(1.3));
+  REQUIRE(kept.size() == 3);
+  CHECK(kept[0].us_point == 1);
+  CHECK(kept[1].us_point == 2);
+  CHECK(kept[2].us_point == 3);
+}
+
+TEST_CASE("outlier filter window is symmetric: too-close pairings are rejected too", "[detection]") {
+  // Distances 4, 4.2, 4.4, 0.1: median 4.1; window [2.6, 5.6] rejects 0.1.
+  std::vector<VesselPairing> candidates = {pairing(0, 0, 4.0), pairing(1, 1, 4.2), pairing(2, 2, 4.4),
+                                           pairing(3, 3, 0.1)};
+  VesselFilterReport report;
+  const auto kept = filter_vessel_pairings(candidates, 1.5, &report);
+  CHECK(report.rejected_distance == 1);
+  CHECK(kept.size() == 3);
+  for (const auto& k : kept) CHECK(k.us_point != 3);
+  CHECK(filter_vessel_pairings({}, 1.5, &report).empty());
+}
+
+TEST_CASE("dura rows: normal into the brain, delta >= 0 inside and < 0 outside", "[detection]") {
+  const SurfaceMesh dura = make_ellipsoid_surface(Eigen::Vector3d::Constant(30), 2);
+  const PnTriangleSurface pn(dura);
+  Positions x = dura.vertices_mm;
+  int top = 0;
+  for (int v = 0; v < x.rows(); ++v) if (x(v, 2) > x(top, 2)) top = v;  // the pole (0, 0, 30)
+  std::vector<ConstraintRow> rows;
+  x(top, 2) -= 1.0;  // 1 mm inside
+  detect_dura_contacts(pn, x, {top}, ConstraintKind::kDuraUnilateral, rows);
+  x(top, 2) += 2.0;  // 1 mm outside
+  detect_dura_contacts(pn, x, {top}, ConstraintKind::kDuraBilateral, rows);
+  REQUIRE(rows.size() == 2);
+  CHECK(rows[0].normal.z() == Approx(-1).margin(1e-6));
+  CHECK(rows[0].violation_mm == Approx(1.0).margin(1e-6));
+  CHECK(rows[0].is_unilateral());
+  CHECK(rows[1].violation_mm == Approx(-1.0).margin(1e-6));
+  CHECK_FALSE(rows[1].is_unilateral());
+  CHECK_FALSE(rows[1].is_bounded());
+}
+
+TEST_CASE("probe rows: brain under the footprint gives delta >= 0, weights on the triangle", "[detection]") {
+  SurfaceMesh plane;  // z = 0 square facing +z (outward), brain below
+  plane.vertices_mm.resize(4, 3);
+  plane.vertices_mm << 0, 0, 0, 10, 0, 0, 10, 10, 0, 0, 10, 0;
+  plane.triangles.resize(2, 3);
+  plane.triangles << 0, 1, 2, 0, 2, 3;
+  Positions footprint(2, 3);
+  footprint << 7, 2, 0.5,  // above the surface: no contact needed, delta > 0
+      7, 2, -0.5;          // below: the surface must go down, delta < 0
+  std::vector<ConstraintRow> rows;
+  detect_probe_contacts(plane.triangles, plane.vertices_mm, footprint, rows);
+  REQUIRE(rows.size() == 2);
+  CHECK(rows[0].normal.z() == Approx(-1));
+  CHECK(rows[0].violation_mm == Approx(0.5));
+  CHECK(rows[1].violation_mm == Approx(-0.5));
+  CHECK(rows[0].weights[0] + rows[0].weights[1] + rows[0].weights[2] == Approx(1));
+  CHECK(rows[0].is_unilateral());
+}
+
+TEST_CASE("vessel rows: two normals orthogonal to the segment, bounded by f_max", "[detection]") {
+  VesselSkeleton mra;
+  mra.points_mm.resize(3, 3);
+  mra.points_mm << 0, 0, 0, 10, 0, 0, 20, 0, 0;
+  mra.edges.resize(2, 2);
+  mra.edges << 0, 1, 1, 2;
+  Positions us(1, 3);
+  us << 4, 1, 0;  // 1 mm from segment 0, at t = 0.4
+  std::vector<ConstraintRow> rows;
+  const auto report = detect_vessel_contacts(mra, mra.points_mm, 100, us, 1.5, 1e-3, rows);
+  CHECK(report.kept() == 1);
+  REQUIRE(rows.size() == 2);
+  for (const auto& r : rows) {
+    CHECK(r.normal.dot(Eigen::Vector3d::UnitX()) == Approx(0).margin(1e-12));
+    CHECK(r.vertices[0] == 100);  // global numbering: offset + MRA point
+    CHECK(r.weights[1] == Approx(0.4));
+    CHECK(r.lower_force_n == -1e-3);
+    CHECK(r.upper_force_n == 1e-3);
+  }
+  CHECK(rows[0].normal.dot(rows[1].normal) == Approx(0).margin(1e-12));
+  CHECK(std::hypot(rows[0].violation_mm, rows[1].violation_mm) == Approx(1.0));
+}
