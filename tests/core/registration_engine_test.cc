@@ -112,8 +112,8 @@ TEST_CASE("an external load reaches the corotational equilibrium", "[engine]") {
   const std::vector<Eigen::Vector3d> density(model.mesh.tet_count(), Eigen::Vector3d(0, 0, -3e-7));  // N/mm^3
   targets.external_forces_n = lumped_body_forces(model.mesh, density);
   Parameters p;
-  p.solver.step_tolerance_mm = 1e-5;
-  p.solver.max_steps = 400;  // K0 steps converge linearly when rotations are large
+  p.solver.step_tolerance_mm = 1e-7;
+  p.solver.max_steps = 1000;  // K0 steps converge linearly when rotations are large
   const SolveResult r = engine.solve(targets, p);
   CAPTURE(r.report.message, r.report.relaxation);
   REQUIRE(r.report.converged());
@@ -127,6 +127,7 @@ TEST_CASE("an external load reaches the corotational equilibrium", "[engine]") {
   engine.fem().elastic_forces(r.node_positions_mm, f_el, rotations);
   Eigen::VectorXd residual = f_el + targets.external_forces_n;
   for (int n : model.fixed_nodes) residual.segment<3>(3 * n).setZero();
+  CAPTURE(residual.norm(), targets.external_forces_n.norm());
   CHECK(residual.norm() < 1e-3 * targets.external_forces_n.norm());
 }
 
