@@ -30,7 +30,8 @@ Options:
   --sizes N,N,...         target node counts (default 1000,5000,20000,50000)
   --surface-spacing MM    the collision surface is the boundary of a mesh of this
                           spacing when coarser than the FE mesh (the paper decimates
-                          the FE surface), else the FE boundary (default 4)
+                          the FE surface), else the FE boundary (default 6: on the
+                          10k-node brain, 4 mm gave the same vessel error 5x slower)
   --sag MM                shift at the craniotomy centre (default 6)
   --seed S                seed of the US vessel noise (default 1)
   --out FILE              write the figures as JSON
@@ -40,8 +41,9 @@ Options:
 
 namespace {
 
-// Spacing that gives about `nodes` grid nodes in the 7.48e5 mm^3 hemi-ellipsoid.
-double spacing_for_nodes(double nodes) { return std::cbrt(2.0 / 3.0 * M_PI * 70 * 85 * 60 / nodes); }
+// Spacing that gives about `nodes` grid nodes in the 7.48e5 mm^3 hemi-ellipsoid (the
+// boundary layer adds about 40% to volume / spacing^3 at these sizes).
+double spacing_for_nodes(double nodes) { return std::cbrt(1.4 * 2.0 / 3.0 * M_PI * 70 * 85 * 60 / nodes); }
 
 // Peak resident set (VmHWM) in MiB, and its reset (Linux clear_refs "5").
 double peak_memory_mib() {
@@ -104,7 +106,7 @@ int run_bench_engine(const Arguments& args) {
   args.check_known({"sizes", "surface-spacing", "sag", "seed", "out", "config", "set", "help"});
   const Parameters parameters = load_parameters(args);
   const std::vector<int> sizes = parse_sizes(args.get("sizes", "1000,5000,20000,50000"));
-  const double surface_spacing = args.get_double("surface-spacing", 4.0);
+  const double surface_spacing = args.get_double("surface-spacing", 6.0);
   if (!(surface_spacing > 0)) throw std::invalid_argument("--surface-spacing must be > 0 mm");
 
   nlohmann::json out = nlohmann::json::array();

@@ -148,7 +148,6 @@ SolveResult RegistrationEngine::solve(const IntraopTargets& targets, const Param
   const auto& cp = parameters.constraints;
   PgsOptions pgs_options;
   pgs_options.max_iterations = parameters.solver.pgs_max_iterations;
-  pgs_options.tolerance_mm = parameters.solver.pgs_tolerance_mm;
 
   SolveResult result;
   SolveReport& report = result.report;
@@ -158,6 +157,9 @@ SolveResult RegistrationEngine::solve(const IntraopTargets& targets, const Param
   PgsResult pgs;
   std::map<RowKey, double> previous_forces;
   double relaxation = 1.0, previous_increment = 0;
+  // No step of a brain-shift registration moves a node by half the model's size.
+  const double max_increment_mm =
+      0.5 * (model_.mesh.rest_positions_mm.colwise().maxCoeff() - model_.mesh.rest_positions_mm.colwise().minCoeff()).norm();
 
   for (int step = 1; step <= parameters.solver.max_steps; ++step) {
     report.steps = step;
@@ -194,7 +196,12 @@ SolveResult RegistrationEngine::solve(const IntraopTargets& targets, const Param
     DelassusOperator w(compliance_, rows);
     report.timings.compliance_s += seconds_since(t);
     t = Clock::now();
+    // Inexact steps: each step's constraint problem is solved to a tenth of the last
+    // increment (never looser than needed, never tighter than solver.pgs_tolerance_mm),
+    // since a step that will move the nodes by millimetres needs no micrometre forces.
+    pgs_options.tolerance_mm = std::max(parameters.solver.pgs_tolerance_mm, 0.1 * report.last_increment_mm);
     pgs = solve_projected_gauss_seidel(w, rows, delta_free, pgs_options, warm_start(previous_forces, rows));
+    report.pgs_residual_mm = pgs.residual_mm;
     report.timings.pgs_s += seconds_since(t);
     report.pgs_iterations += pgs.iterations;
     report.pgs_unconverged_steps += !pgs.converged;
@@ -209,10 +216,10 @@ SolveResult RegistrationEngine::solve(const IntraopTargets& targets, const Param
 
     const Positions dx_nodes = unflatten(dx);
     const double increment = dx_nodes.rowwise().norm().maxCoeff();
-    if (!std::isfinite(increment)) {
+    if (!std::isfinite(increment) || increment > max_increment_mm) {
       report.status = SolveStatus::kDiverged;
-      report.message = "the step increment became non-finite at step " + std::to_string(step) +
-                       "; positions of the previous step kept";
+      report.message = "the step increment (" + std::to_string(increment) + " mm) at step " + std::to_string(step) +
+                       " is not finite or exceeds half the model size; positions of the previous step kept";
       break;
     }
     // Contacts re-detected every step can chatter (a pairing or a force at its bound

@@ -12,7 +12,8 @@
 //      with bilateral, unilateral and bounded rows                           (§4.4.4)
 //   5. corrective motion  dx = x_free + K0^-1 J^T H^T lambda                 (§4.4.5)
 // until max_i |dx_i| < solver.step_tolerance_mm. Each step's Gauss-Seidel starts from
-// the previous step's forces (rows matched by kind and source); a step that is not
+// the previous step's forces (rows matched by kind and source) and stops at a tenth of
+// the last increment (inexact steps; at least solver.pgs_tolerance_mm); a step that is not
 // smaller than the previous one halves the relaxation of the following steps (down
 // to 1/8), which damps contact chattering without moving the fixed point. K0 stands in for the step's
 // tangent K(u) in all three solves (the paper uses K0 in W only): the steps are
@@ -86,6 +87,7 @@ struct SolveReport {
   int steps = 0;
   int pgs_iterations = 0;          // summed over steps
   int pgs_unconverged_steps = 0;   // steps whose PGS hit its iteration cap
+  double pgs_residual_mm = 0;      // natural-map residual of the last step's PGS
   int pgs_columns_built = 0;       // W columns formed, summed over steps
   double last_increment_mm = 0;    // max_i |dx_i| of the last step (as applied)
   double relaxation = 1.0;         // step scaling in force at the end (1: none)

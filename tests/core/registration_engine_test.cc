@@ -58,13 +58,15 @@ TEST_CASE("registration converges and satisfies every constraint type", "[engine
   REQUIRE(psi.rows > 0);
   REQUIRE(beta.rows > 0);
   REQUIRE(phi.rows > 0);
-  // Linearized violations after the last step's solve, against the PGS tolerance.
-  const double tol = 10 * f.parameters.solver.pgs_tolerance_mm;
+  // Linearized violations after the last step's solve: its PGS stopped at a tenth of
+  // the increment before it, so the constraints hold to within the step tolerance.
+  const double tol = f.parameters.solver.step_tolerance_mm;
+  CHECK(r.pgs_residual_mm < tol);
   CHECK(omega.max_violation_mm < tol);
   CHECK(psi.max_violation_mm < tol);
   CHECK(beta.max_violation_mm < tol);
   CHECK(phi.max_violation_mm < tol);  // the rows not at their bound
-  CHECK(psi.max_complementarity < 1e-6);
+  CHECK(psi.max_complementarity < tol * 1e-2);  // |lambda| <~ 1e-2 N times |delta| < tol
   CHECK(r.inverted_elements == 0);
   for (std::size_t j = 0; j < f.result.rows.size(); ++j) {
     const ConstraintRow& row = f.result.rows[j];
