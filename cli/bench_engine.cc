@@ -108,6 +108,9 @@ int run_bench_engine(const Arguments& args) {
   const std::vector<int> sizes = parse_sizes(args.get("sizes", "1000,5000,20000,50000"));
   const double surface_spacing = args.get_double("surface-spacing", 6.0);
   if (!(surface_spacing > 0)) throw std::invalid_argument("--surface-spacing must be > 0 mm");
+  const double sag_mm = args.get_double("sag", 6.0);
+  const int seed = args.get_int("seed", 1);
+  if (seed < 0) throw std::invalid_argument("--seed must be >= 0");
 
   nlohmann::json out = nlohmann::json::array();
   std::vector<double> nodes, t_assembly, t_factor, t_compliance, t_solve, memory;
@@ -119,8 +122,8 @@ int run_bench_engine(const Arguments& args) {
     SyntheticSceneOptions o;
     o.fe_spacing_mm = spacing_for_nodes(target);
     o.surface_spacing_mm = surface_spacing;
-    o.sag_mm = args.get_double("sag", 6.0);
-    o.seed = static_cast<std::uint32_t>(args.get_int("seed", 1));
+    o.sag_mm = sag_mm;
+    o.seed = static_cast<std::uint32_t>(seed);
     o.vessel_sampling_mm = parameters.constraints.vessel_decimation_mm;
     o.footprint_sampling_mm = parameters.constraints.footprint_decimation_mm;
     const SyntheticScene scene = make_synthetic_scene(o, parameters.material);

@@ -34,28 +34,33 @@ std::string Arguments::get(const std::string& flag, const std::string& fallback)
   return it == flags_.end() ? fallback : it->second.back();
 }
 
-double Arguments::get_double(const std::string& flag, double fallback) const {
-  if (!has(flag)) return fallback;
-  const std::string v = get(flag, "");
+namespace {
+
+// Parses the whole of `text` with `parse` (std::stod or std::stoi), or throws naming
+// the flag and what it should have been.
+template <class T, class Parse>
+T parse_flag(const std::string& flag, const std::string& text, Parse parse, const char* what) {
   std::size_t used = 0;
   try {
-    const double d = std::stod(v, &used);
-    if (used == v.size()) return d;
+    const T value = parse(text, &used);
+    if (used == text.size()) return value;
   } catch (const std::exception&) {
   }
-  throw std::invalid_argument("--" + flag + ": '" + v + "' is not a number");
+  throw std::invalid_argument("--" + flag + ": '" + text + "' is not " + what);
+}
+
+}  // namespace
+
+double Arguments::get_double(const std::string& flag, double fallback) const {
+  if (!has(flag)) return fallback;
+  return parse_flag<double>(flag, get(flag, ""), [](const std::string& s, std::size_t* i) { return std::stod(s, i); },
+                            "a number");
 }
 
 int Arguments::get_int(const std::string& flag, int fallback) const {
   if (!has(flag)) return fallback;
-  const std::string v = get(flag, "");
-  std::size_t used = 0;
-  try {
-    const int d = std::stoi(v, &used);
-    if (used == v.size()) return d;
-  } catch (const std::exception&) {
-  }
-  throw std::invalid_argument("--" + flag + ": '" + v + "' is not an integer");
+  return parse_flag<int>(flag, get(flag, ""), [](const std::string& s, std::size_t* i) { return std::stoi(s, i); },
+                         "an integer");
 }
 
 const std::vector<std::string>& Arguments::all(const std::string& flag) const {

@@ -3,6 +3,7 @@
 #include "core/corotational_fem.h"
 #include "test_meshes.h"
 
+#include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <catch2/catch.hpp>
 
@@ -44,4 +45,14 @@ TEST_CASE("precomputed compliance equals J K0^-1 J^T from a dense inverse", "[co
   // Float storage: relative rounding 6e-8 per entry.
   CHECK((got - expected).norm() <= 1e-6 * expected.norm());
   CHECK((got - got.transpose()).norm() == 0);
+
+  // Effect of the float storage on a constraint solve: bilateral rows on every vertex
+  // along the three axes, lambda = -W^-1 delta from the float C against the double one.
+  const int rows = static_cast<int>(got.rows());
+  Eigen::VectorXd delta = Eigen::VectorXd::LinSpaced(rows, -1.0, 1.0);
+  const Eigen::VectorXd lambda_float = -got.ldlt().solve(delta);
+  const Eigen::VectorXd lambda_double = -expected.ldlt().solve(delta);
+  const double relative = (lambda_float - lambda_double).norm() / lambda_double.norm();
+  CAPTURE(relative);
+  CHECK(relative < 1e-4);
 }

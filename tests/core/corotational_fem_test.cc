@@ -35,6 +35,18 @@ Eigen::VectorXd forces(const CorotationalFem& fem, const Positions& x) {
   return f;
 }
 
+// -df/dx by central differences of step h (mm): truncation O(h^2), round-off ~1e-16/h.
+Eigen::MatrixXd finite_difference_stiffness(const CorotationalFem& fem, const Positions& x, double h) {
+  Eigen::MatrixXd fd(fem.dof_count(), fem.dof_count());
+  for (int d = 0; d < fem.dof_count(); ++d) {
+    Positions xp = x, xm = x;
+    xp(d / 3, d % 3) += h;
+    xm(d / 3, d % 3) -= h;
+    fd.col(d) = -(forces(fem, xp) - forces(fem, xm)) / (2 * h);
+  }
+  return fd;
+}
+
 }  // namespace
 
 TEST_CASE("K0 is symmetric, positive semi-definite, with exactly 6 rigid-body zero modes", "[fem]") {
@@ -89,15 +101,7 @@ TEST_CASE("corotational tangent matches finite differences of the forces at stre
   std::vector<Eigen::Matrix3d> rotations;
   fem.elastic_forces(x, f0, rotations);
   const Eigen::MatrixXd k = Eigen::MatrixXd(fem.stiffness(rotations));
-  // Central differences, h = 1e-6 mm: truncation O(h^2), round-off ~1e-16/h relative.
-  const double h = 1e-6;
-  Eigen::MatrixXd fd(k.rows(), k.cols());
-  for (int d = 0; d < k.cols(); ++d) {
-    Positions xp = x, xm = x;
-    xp(d / 3, d % 3) += h;
-    xm(d / 3, d % 3) -= h;
-    fd.col(d) = -(forces(fem, xp) - forces(fem, xm)) / (2 * h);  // K = -df/dx
-  }
+  const Eigen::MatrixXd fd = finite_difference_stiffness(fem, x, 1e-6);
   REQUIRE(k.norm() > 0);
   CHECK((fd - k).norm() <= 1e-6 * k.norm());
 }
@@ -113,15 +117,7 @@ TEST_CASE("away from stress-free states the tangent error is proportional to the
     std::vector<Eigen::Matrix3d> rotations;
     fem.elastic_forces(x, f0, rotations);
     const Eigen::MatrixXd k = Eigen::MatrixXd(fem.stiffness(rotations));
-    const double h = 1e-7;
-    Eigen::MatrixXd fd(k.rows(), k.cols());
-    for (int d = 0; d < k.cols(); ++d) {
-      Positions xp = x, xm = x;
-      xp(d / 3, d % 3) += h;
-      xm(d / 3, d % 3) -= h;
-      fd.col(d) = -(forces(fem, xp) - forces(fem, xm)) / (2 * h);
-    }
-    return (fd - k).norm() / k.norm();
+    return (finite_difference_stiffness(fem, x, 1e-7) - k).norm() / k.norm();
   };
   const double e1 = discrepancy(0.02), e2 = discrepancy(0.01);
   CAPTURE(e1, e2);
