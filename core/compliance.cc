@@ -40,12 +40,12 @@ DelassusOperator::DelassusOperator(const Compliance& compliance, const std::vect
 
 Eigen::VectorXd DelassusOperator::compliance_times_row(int j) const {
   const ConstraintRow& r = rows_[j];
-  Eigen::VectorXd g = Eigen::VectorXd::Zero(compliance_.matrix().rows());
+  // Accumulated in float straight from the stored columns (no double copy of C).
+  Eigen::VectorXf g = Eigen::VectorXf::Zero(compliance_.matrix().rows());
   for (int a = 0; a < r.vertex_count; ++a) {
-    g += r.weights[a] *
-         (compliance_.matrix().middleCols<3>(3 * r.vertices[a]).cast<double>() * r.normal);
+    g.noalias() += compliance_.matrix().middleCols<3>(3 * r.vertices[a]) * (r.weights[a] * r.normal).cast<float>();
   }
-  return g;
+  return g.cast<double>();
 }
 
 const Eigen::VectorXd& DelassusOperator::column(int j) {

@@ -8,7 +8,7 @@ PACKAGES=(
   # toolchain
   build-essential cmake pkg-config git clang libclang-rt-14-dev
   # numerics: Eigen, sparse Cholesky (CHOLMOD) on OpenBLAS, k-d trees
-  libeigen3-dev libsuitesparse-dev libopenblas-dev libnanoflann-dev
+  libeigen3-dev libsuitesparse-dev libopenblas-dev liblapack-dev libnanoflann-dev
   # imaging, meshing, visualization file formats
   libinsighttoolkit5-dev libvtk9-dev libcgal-dev
   # network protocol and its reference peers
