@@ -73,7 +73,6 @@ double mean_vessel_error_mm(const Positions& a, const Positions& b, const Eigen:
 
 double slope_log_log(const std::vector<double>& x, const std::vector<double>& y) {
   const std::size_t n = x.size();
-  if (n < 2) return std::nan("");
   double sx = 0, sy = 0, sxx = 0, sxy = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const double lx = std::log(x[i]), ly = std::log(std::max(y[i], 1e-9));
@@ -185,10 +184,12 @@ int run_bench_engine(const Arguments& args) {
     }
     out.push_back(rec);
   }
-  std::printf("growth exponent (time ~ nodes^k): assembly %.2f, factorization %.2f, compliance %.2f, solve %.2f, "
-              "memory %.2f\n",
-              slope_log_log(nodes, t_assembly), slope_log_log(nodes, t_factor), slope_log_log(nodes, t_compliance),
-              slope_log_log(nodes, t_solve), slope_log_log(nodes, memory));
+  if (nodes.size() >= 2) {
+    std::printf("growth exponent (time ~ nodes^k): assembly %.2f, factorization %.2f, compliance %.2f, solve %.2f, "
+                "memory %.2f\n",
+                slope_log_log(nodes, t_assembly), slope_log_log(nodes, t_factor), slope_log_log(nodes, t_compliance),
+                slope_log_log(nodes, t_solve), slope_log_log(nodes, memory));
+  }
   if (args.has("out")) {
     std::ofstream f(args.get("out", ""));
     if (!f) throw std::runtime_error("cannot write '" + args.get("out", "") + "'");

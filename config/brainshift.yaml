@@ -12,6 +12,6 @@ constraints:
   max_vessel_force_n: 1.0e-3     # f_max per vessel row, eq. 25
 solver:
   max_steps: 20                  # linearized static steps (§4.3)
-  step_tolerance_mm: 0.05        # stop when the largest nodal increment < this
+  step_tolerance_mm: 0.1         # stop when the largest nodal increment < this
   pgs_max_iterations: 500        # Gauss-Seidel sweeps per step
   pgs_tolerance_mm: 1.0e-5       # stop a PGS when its largest delta change < this
