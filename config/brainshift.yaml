@@ -14,4 +14,4 @@ solver:
   max_steps: 20                  # linearized static steps (§4.3)
   step_tolerance_mm: 0.1         # stop when the largest nodal increment < this
   pgs_max_iterations: 500        # Gauss-Seidel sweeps per step
-  pgs_tolerance_mm: 1.0e-5       # stop a PGS when its largest delta change < this
+  pgs_tolerance_mm: 1.0e-5       # floor of a step's PGS residual (each step stops at 0.1 x the last increment)

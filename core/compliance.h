@@ -6,7 +6,8 @@
 // K0 Y = J^T with CHOLMOD on blocks of right-hand sides (BLAS-3 supernodal solves)
 // and multiplying C = J Y block by block. Memory is (3P)^2 floats, never (3N)^2.
 // Storage is float (half the memory of double; entries are accumulated in double
-// and rounded once; the effect on a solve is measured in the tests and benchmark).
+// and rounded once). Measured effect (compliance_test): 3e-7 relative change of the
+// forces of an all-bilateral solve.
 //
 // A step's Delassus operator W = H C H^T (eq. 18) is then formed lazily, column by
 // column, for the rows the Gauss-Seidel actually moves (DelassusOperator).

@@ -43,7 +43,7 @@ const std::vector<Entry>& entries() {
        [](Parameters& p) -> double& { return p.solver.step_tolerance_mm; }, {}},
       {"solver.pgs_max_iterations", "Gauss-Seidel sweeps per step, count",
        {}, [](Parameters& p) -> int& { return p.solver.pgs_max_iterations; }},
-      {"solver.pgs_tolerance_mm", "stop a PGS when its largest delta change < this, mm",
+      {"solver.pgs_tolerance_mm", "floor of a step's PGS residual, mm",
        [](Parameters& p) -> double& { return p.solver.pgs_tolerance_mm; }, {}},
   };
   return table;

@@ -32,7 +32,8 @@ struct SolverParameters {
   double step_tolerance_mm = 0.1;      // stop when max_i |du_i| < this, > 0 (US voxels are 0.3-0.5 mm;
                                        // 0.05 took 8 steps instead of 6 for the same vessel error)
   int pgs_max_iterations = 500;        // projected Gauss-Seidel sweeps per step, >= 1
-  double pgs_tolerance_mm = 1.0e-5;    // stop PGS when the largest change of delta in a sweep < this
+  double pgs_tolerance_mm = 1.0e-5;    // floor of a step's PGS residual (the natural-map residual of
+                                       // projected_gauss_seidel.h; a step stops at 0.1 x the last increment)
 };
 
 struct Parameters {

@@ -11,17 +11,18 @@
 //   4. constraint solving W lambda = delta - delta_free by projected Gauss-Seidel
 //      with bilateral, unilateral and bounded rows                           (§4.4.4)
 //   5. corrective motion  dx = x_free + K0^-1 J^T H^T lambda                 (§4.4.5)
-// until max_i |dx_i| < solver.step_tolerance_mm. Each step's Gauss-Seidel starts from
-// the previous step's forces (rows matched by kind and source) and stops at a tenth of
-// the last increment (inexact steps; at least solver.pgs_tolerance_mm); a step that is not
-// smaller than the previous one halves the relaxation of the following steps (down
-// to 1/8), which damps contact chattering without moving the fixed point. K0 stands in for the step's
-// tangent K(u) in all three solves (the paper uses K0 in W only): the steps are
-// then a modified Newton iteration whose fixed point is still the exact
-// corotational equilibrium f_el(u) + f_ext + J^T H^T lambda = 0 with the constraints
-// met, and every step costs two back-substitutions instead of a factorization.
+// until max_i |dx_i| < solver.step_tolerance_mm.
+// K0 stands in for the step's tangent K(u) in all three solves (the paper uses K0 in W
+// only): the steps are then a modified Newton iteration whose fixed point is still the
+// exact corotational equilibrium f_el(u) + f_ext + J^T H^T lambda = 0 with the
+// constraints met, and every step costs two back-substitutions, not a factorization.
 // lambda of a step is the total constraint force (lambda^i = 0 at the start of each
 // step, eq. 9), so f_max bounds the total force on each vessel row.
+// Each step's Gauss-Seidel starts from the previous step's forces (rows matched by
+// kind and source) and stops at a tenth of the last increment (inexact steps; never
+// below solver.pgs_tolerance_mm). A step not smaller than the one before halves the
+// relaxation of the following steps (down to 1/8): this damps contact chattering
+// without moving the fixed point.
 //
 // Frames: all positions in patient RAS mm; forces in N.
 #pragma once
