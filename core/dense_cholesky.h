@@ -10,5 +10,8 @@ namespace brainshift {
 // Solves a x = b in place of b; `a` (n x n, symmetric positive definite) is
 // overwritten by its Cholesky factor. Returns false when a is not positive definite.
 bool solve_spd_in_place(Eigen::MatrixXd& a, Eigen::VectorXd& b);
+// The same in single precision (spotrf/spotrs): half the memory traffic and about
+// twice the speed, for systems whose solution is refined afterwards.
+bool solve_spd_in_place(Eigen::MatrixXf& a, Eigen::VectorXf& b);
 
 }  // namespace brainshift

@@ -56,17 +56,20 @@ struct Solver {
     }
     if (free.empty() || static_cast<int>(free.size()) > max_rows) return;
     const int m = static_cast<int>(free.size());
-    Eigen::MatrixXd w_ff(m, m);
+    // Single precision: the direction only has to be good enough for the line search
+    // below; the sweeps refine the result in double.
+    Eigen::MatrixXf w_ff(m, m);
     Eigen::VectorXd delta_f(m);
     for (int b = 0; b < m; ++b) {
       const Eigen::VectorXd& col = w.column(free[b]);
-      for (int a = 0; a < m; ++a) w_ff(a, b) = col[free[a]];
+      for (int a = 0; a < m; ++a) w_ff(a, b) = static_cast<float>(col[free[a]]);
       delta_f[b] = r.delta_mm[free[b]];
     }
-    const Eigen::MatrixXd w_ff_copy = w_ff;
-    w_ff.diagonal().array() += regularization;
-    Eigen::VectorXd direction = -delta_f;
-    if (!solve_spd_in_place(w_ff, direction)) return;
+    const Eigen::MatrixXf w_ff_copy = w_ff;
+    w_ff.diagonal().array() += static_cast<float>(regularization);
+    Eigen::VectorXf direction_f = -delta_f.cast<float>();
+    if (!solve_spd_in_place(w_ff, direction_f)) return;
+    const Eigen::VectorXd direction = direction_f.cast<double>();
     constexpr int kHalvings = 8;
     double alpha = 1;
     for (int attempt = 0; attempt <= kHalvings; ++attempt, alpha *= 0.5) {
@@ -77,7 +80,8 @@ struct Solver {
                     r.lambda_n[j];
       }
       // Objective change of the move: change . delta + 1/2 change^T W_FF change.
-      const double decrease = change.dot(delta_f) + 0.5 * change.dot(w_ff_copy * change);
+      const double decrease =
+          change.dot(delta_f) + 0.5 * change.dot((w_ff_copy * change.cast<float>()).cast<double>());
       if (decrease < 0) {
         for (int a = 0; a < m; ++a) set_lambda(free[a], r.lambda_n[free[a]] + change[a]);
         ++r.subspace_solves;
@@ -113,7 +117,7 @@ PgsResult solve_projected_gauss_seidel(DelassusOperator& w, const std::vector<Co
     s.sweep();
     ++r.iterations;
     if (options.subspace_minimization && r.iterations % options.sweeps_per_subspace == 0) {
-      s.subspace_step(1e-9 * max_diagonal, options.max_subspace_rows);
+      s.subspace_step(1e-6 * max_diagonal, options.max_subspace_rows);
     }
     r.residual_mm = s.residual();
   }

@@ -13,7 +13,8 @@
 // and Gauss-Seidel needs thousands of sweeps. So, as in PGS-SM (Silcowitz et al.
 // 2009), every few sweeps a projected Newton step (Bertsekas 1982) is taken on the
 // free rows F (inside their bounds, or at a bound the gradient pushes inward):
-// W_FF d_F = -delta_F (dense Cholesky through LAPACK, regularized by 1e-9 max_j W_jj),
+// W_FF d_F = -delta_F (dense single-precision Cholesky through LAPACK, regularized by
+// 1e-6 max_j W_jj, above float round-off; the sweeps refine in double),
 // projected on the box and halved until the QP objective 1/2 l^T W l + l^T delta_free
 // decreases; then the sweeps go on.
 // Stopping test (natural-map residual, mm):
