@@ -25,9 +25,14 @@ struct Solver {
     r.lambda_n[j] = value;
   }
 
-  void sweep() {
+  // One Gauss-Seidel pass. A change worth less than skip_mm of violation is not
+  // applied: it would cost an O(rows) update of delta for nothing the stopping test
+  // (residual < tolerance > skip_mm) can see.
+  void sweep(double skip_mm) {
     for (int j = 0; j < w.size(); ++j) {
-      if (usable[j]) set_lambda(j, projected(j));
+      if (!usable[j]) continue;
+      const double next = projected(j);
+      if (std::abs(next - r.lambda_n[j]) * w.diagonal(j) >= skip_mm) set_lambda(j, next);
     }
   }
 
@@ -114,7 +119,7 @@ PgsResult solve_projected_gauss_seidel(DelassusOperator& w, const std::vector<Co
   }
   r.residual_mm = s.residual();
   while (r.residual_mm >= options.tolerance_mm && r.iterations < options.max_iterations) {
-    s.sweep();
+    s.sweep(0.1 * options.tolerance_mm);
     ++r.iterations;
     if (options.subspace_minimization && r.iterations % options.sweeps_per_subspace == 0) {
       s.subspace_step(1e-6 * max_diagonal, options.max_subspace_rows);
