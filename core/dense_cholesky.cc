@@ -10,29 +10,26 @@ void dpotrs_(const char* uplo, const int* n, const int* nrhs, const double* a, c
 }
 
 namespace brainshift {
+namespace {
 
-bool solve_spd_in_place(Eigen::MatrixXd& a, Eigen::VectorXd& b) {
+// The LAPACK Cholesky factor-and-solve of one precision.
+template <class Matrix, class Vector, class Factor, class Solve>
+bool factor_and_solve(Matrix& a, Vector& b, Factor potrf, Solve potrs) {
   const int n = static_cast<int>(a.rows());
   if (n == 0) return true;
   const char uplo = 'L';
   const int one = 1;
   int info = 0;
-  dpotrf_(&uplo, &n, a.data(), &n, &info);
+  potrf(&uplo, &n, a.data(), &n, &info);
   if (info != 0) return false;
-  dpotrs_(&uplo, &n, &one, a.data(), &n, b.data(), &n, &info);
+  potrs(&uplo, &n, &one, a.data(), &n, b.data(), &n, &info);
   return info == 0;
 }
 
-bool solve_spd_in_place(Eigen::MatrixXf& a, Eigen::VectorXf& b) {
-  const int n = static_cast<int>(a.rows());
-  if (n == 0) return true;
-  const char uplo = 'L';
-  const int one = 1;
-  int info = 0;
-  spotrf_(&uplo, &n, a.data(), &n, &info);
-  if (info != 0) return false;
-  spotrs_(&uplo, &n, &one, a.data(), &n, b.data(), &n, &info);
-  return info == 0;
-}
+}  // namespace
+
+bool solve_spd_in_place(Eigen::MatrixXd& a, Eigen::VectorXd& b) { return factor_and_solve(a, b, dpotrf_, dpotrs_); }
+
+bool solve_spd_in_place(Eigen::MatrixXf& a, Eigen::VectorXf& b) { return factor_and_solve(a, b, spotrf_, spotrs_); }
 
 }  // namespace brainshift
