@@ -18,10 +18,6 @@ Compliance::Compliance(const SparseCholesky& k0, const Eigen::SparseMatrix<doubl
   c_ = (0.5f * (c_ + c_.transpose())).eval();
 }
 
-Eigen::VectorXd Compliance::apply(const Eigen::VectorXd& forces_n) const {
-  return (c_ * forces_n.cast<float>()).cast<double>();
-}
-
 DelassusOperator::DelassusOperator(const Compliance& compliance, const std::vector<ConstraintRow>& rows)
     : compliance_(compliance), rows_(rows), diagonal_(rows.size()), columns_(rows.size()), built_(rows.size(), false) {
   const Eigen::MatrixXf& c = compliance_.matrix();

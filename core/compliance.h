@@ -32,8 +32,6 @@ class Compliance {
 
   int vertex_count() const { return static_cast<int>(c_.rows() / 3); }
   const Eigen::MatrixXf& matrix() const { return c_; }  // mm/N
-  // C u for collision forces u (#3P, N): collision displacements (mm).
-  Eigen::VectorXd apply(const Eigen::VectorXd& forces_n) const;
 
  private:
   Eigen::MatrixXf c_;

@@ -43,7 +43,6 @@ PointCloudIndex::PointCloudIndex(PointCloudIndex&&) noexcept = default;
 PointCloudIndex& PointCloudIndex::operator=(PointCloudIndex&&) noexcept = default;
 
 int PointCloudIndex::size() const { return static_cast<int>(impl_->dataset.points.size()); }
-const Eigen::Vector3d& PointCloudIndex::point(int i) const { return impl_->dataset.points[i]; }
 
 int PointCloudIndex::nearest(const Eigen::Vector3d& p, double* squared_distance_mm2) const {
   if (size() == 0) return -1;

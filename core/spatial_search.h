@@ -25,7 +25,6 @@ class PointCloudIndex {
   PointCloudIndex& operator=(PointCloudIndex&&) noexcept;
 
   int size() const;
-  const Eigen::Vector3d& point(int i) const;
   // Index of the nearest point (-1 when empty) and its squared distance (mm^2).
   int nearest(const Eigen::Vector3d& p, double* squared_distance_mm2 = nullptr) const;
   // The k nearest points, nearest first.
