@@ -48,6 +48,18 @@ target_link_libraries(SuiteSparse::CHOLMOD INTERFACE ${CHOLMOD_LIBRARY})
 find_package(Threads REQUIRED)
 # Dense Cholesky of the constraint subspace (dpotrf), provided by OpenBLAS's LAPACK.
 find_package(LAPACK REQUIRED)
+# ITK (image I/O and image filters), VTK (surface files, decimation), CGAL (Mesh_3).
+# ITK bundles its own Eigen 3.3 under the system Eigen's include guard: ITK code lives in
+# its own files and targets and never includes core/ headers that pull in Eigen. Its
+# include directories and libraries are attached per target (no ITK_USE_FILE), and the
+# image-I/O factories are registered explicitly in imaging/image_io.cc.
+find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIONIFTI ITKIOMeta
+             ITKIONRRD ITKImageFunction ITKTransform ITKDistanceMap ITKThresholding
+             ITKImageGrid ITKSmoothing ITKImageStatistics ITKImageIntensity)
+find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOLegacy
+             FiltersCore FiltersGeneral)
+find_package(CGAL REQUIRED COMPONENTS ImageIO)
+enable_testing()  # find_package(CGAL) turned BUILD_TESTING off
 
 add_subdirectory(core)
 if(BRAINSHIFT_WITH_PROTOCOL)

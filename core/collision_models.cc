@@ -40,6 +40,18 @@ void VesselSkeleton::validate() const {
   check_indices<2>(edges, points_mm.rows(), "vessel edge");
 }
 
+VesselSkeleton to_vessel_skeleton(const SkeletonGraph& graph) {
+  VesselSkeleton skeleton;
+  skeleton.points_mm.resize(static_cast<Eigen::Index>(graph.points_ras_mm.size()), 3);
+  for (std::size_t p = 0; p < graph.points_ras_mm.size(); ++p)
+    for (int c = 0; c < 3; ++c) skeleton.points_mm(static_cast<Eigen::Index>(p), c) = graph.points_ras_mm[p][c];
+  skeleton.edges.resize(static_cast<Eigen::Index>(graph.edges.size()), 2);
+  for (std::size_t e = 0; e < graph.edges.size(); ++e)
+    for (int c = 0; c < 2; ++c) skeleton.edges(static_cast<Eigen::Index>(e), c) = graph.edges[e][c];
+  skeleton.validate();
+  return skeleton;
+}
+
 Eigen::Vector3d triangle_normal(const Triangles& triangles, int f, const Positions& x) {
   const Eigen::Vector3d a = x.row(triangles(f, 0)).transpose();
   const Eigen::Vector3d b = x.row(triangles(f, 1)).transpose();

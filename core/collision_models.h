@@ -4,6 +4,7 @@
 #pragma once
 
 #include "core/geometry.h"
+#include "core/skeleton_graph.h"
 
 #include <Eigen/Core>
 
@@ -27,6 +28,10 @@ struct VesselSkeleton {
 struct PointSet {
   Positions points_mm;  // #P x 3
 };
+
+// The engine's form of a skeleton graph (radii dropped). Throws std::invalid_argument on
+// an edge index out of range.
+VesselSkeleton to_vessel_skeleton(const SkeletonGraph& graph);
 
 // Outward unit normal of triangle f of `surface` at positions x (#V x 3).
 Eigen::Vector3d triangle_normal(const Triangles& triangles, int f, const Positions& x);
