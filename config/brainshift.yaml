@@ -1,6 +1,23 @@
 # brainshift default parameters (Morin et al. 2017, Table 4, and the solver's).
 # Units: mm, N, s; stress in N/mm^2 (1.5 kPa = 1.5e-3). Every subcommand reads this
 # file unless --config names another; --set section.key=value overrides one key.
+labels:                          # label numbers of the segmentation volume
+  brain: 1
+  tumor: 2
+  falx: 3
+  tentorium: 4
+  cerebellum: 5                  # excluded from the model
+  brainstem: 6                   # its base is fixed
+model:                           # preop model building (§5.1); changes need a new bundle
+  cell_size_mm: 5.0              # CGAL Mesh_3 tet size (circumradius) in the brain
+  tumor_cell_size_mm: 3.0        # same inside the tumor
+  facet_distance_mm: 1.0         # boundary approximation error
+  surface_spacing_mm: 6.0        # collision/dura surface edge length
+  omega_distance_mm: 4.0         # surface this close to falx/tentorium slides (Omega)
+  fixed_base_height_mm: 6.0      # nodes this close above the brainstem base are fixed
+  mra_crop_margin_mm: 40.0       # MRA crop box = tumor bounding box grown by this
+  skeleton_spacing_mm: 1.0       # skeleton B-spline resampling step (§5.1.5)
+  mesh_seed: 1                   # seed of the mesher's random generator
 material:
   youngs_modulus_brain_n_per_mm2: 1.5e-3   # E brain (1.5 kPa), > 0
   youngs_modulus_tumor_n_per_mm2: 1.0e-2   # E tumor (10 kPa), > 0

@@ -8,6 +8,7 @@ add_library(brainshift_core STATIC
   dense_cholesky.cc
   corotational_fem.cc
   geometry.cc
+  mesh_quality.cc
   parameters.cc
   pn_triangle_surface.cc
   procedural_mesh.cc

@@ -23,6 +23,32 @@ struct Entry {
 
 const std::vector<Entry>& entries() {
   static const std::vector<Entry> table = {
+      {"labels.brain", "label number", {}, [](Parameters& p) -> int& { return p.labels.brain; }},
+      {"labels.tumor", "label number", {}, [](Parameters& p) -> int& { return p.labels.tumor; }},
+      {"labels.falx", "label number", {}, [](Parameters& p) -> int& { return p.labels.falx; }},
+      {"labels.tentorium", "label number", {}, [](Parameters& p) -> int& { return p.labels.tentorium; }},
+      {"labels.cerebellum", "label number (excluded from the model)", {},
+       [](Parameters& p) -> int& { return p.labels.cerebellum; }},
+      {"labels.brainstem", "label number (its base is fixed)", {},
+       [](Parameters& p) -> int& { return p.labels.brainstem; }},
+      {"model.cell_size_mm", "tet size in the brain (CGAL cell_size), mm",
+       [](Parameters& p) -> double& { return p.model.cell_size_mm; }, {}},
+      {"model.tumor_cell_size_mm", "tet size in the tumor, mm",
+       [](Parameters& p) -> double& { return p.model.tumor_cell_size_mm; }, {}},
+      {"model.facet_distance_mm", "boundary approximation error, mm",
+       [](Parameters& p) -> double& { return p.model.facet_distance_mm; }, {}},
+      {"model.surface_spacing_mm", "collision/dura surface edge length, mm",
+       [](Parameters& p) -> double& { return p.model.surface_spacing_mm; }, {}},
+      {"model.omega_distance_mm", "surface within this of falx/tentorium slides (Omega), mm",
+       [](Parameters& p) -> double& { return p.model.omega_distance_mm; }, {}},
+      {"model.fixed_base_height_mm", "nodes this close above the brainstem base are fixed, mm",
+       [](Parameters& p) -> double& { return p.model.fixed_base_height_mm; }, {}},
+      {"model.mra_crop_margin_mm", "MRA crop = tumor box grown by this, mm",
+       [](Parameters& p) -> double& { return p.model.mra_crop_margin_mm; }, {}},
+      {"model.skeleton_spacing_mm", "skeleton B-spline resampling step, mm",
+       [](Parameters& p) -> double& { return p.model.skeleton_spacing_mm; }, {}},
+      {"model.mesh_seed", "seed of the mesher's random generator", {},
+       [](Parameters& p) -> int& { return p.model.mesh_seed; }},
       {"material.youngs_modulus_brain_n_per_mm2", "E brain, N/mm^2 (1.5 kPa)",
        [](Parameters& p) -> double& { return p.material.youngs_modulus_brain_n_per_mm2; }, {}},
       {"material.youngs_modulus_tumor_n_per_mm2", "E tumor, N/mm^2 (10 kPa)",
@@ -89,6 +115,31 @@ void require(bool ok, const std::string& key, double value, const std::string& r
 }  // namespace
 
 void Parameters::validate() const {
+  const std::vector<std::pair<std::string, int>> label_numbers = {
+      {"labels.brain", labels.brain},         {"labels.tumor", labels.tumor},
+      {"labels.falx", labels.falx},           {"labels.tentorium", labels.tentorium},
+      {"labels.cerebellum", labels.cerebellum}, {"labels.brainstem", labels.brainstem}};
+  for (std::size_t a = 0; a < label_numbers.size(); ++a) {
+    require(label_numbers[a].second >= 1 && label_numbers[a].second <= 65535, label_numbers[a].first,
+            label_numbers[a].second, "in [1, 65535]");
+    for (std::size_t b = 0; b < a; ++b) {
+      require(label_numbers[a].second != label_numbers[b].second, label_numbers[a].first,
+              label_numbers[a].second, "different from " + label_numbers[b].first);
+    }
+  }
+  const auto& g = model;
+  const auto in = [](double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; };
+  require(in(g.cell_size_mm, 1, 30), "model.cell_size_mm", g.cell_size_mm, "in [1, 30]");
+  require(in(g.tumor_cell_size_mm, 1, 30), "model.tumor_cell_size_mm", g.tumor_cell_size_mm, "in [1, 30]");
+  require(in(g.facet_distance_mm, 0.1, 10), "model.facet_distance_mm", g.facet_distance_mm, "in [0.1, 10]");
+  require(in(g.surface_spacing_mm, 1, 30), "model.surface_spacing_mm", g.surface_spacing_mm, "in [1, 30]");
+  require(in(g.omega_distance_mm, 0, 30), "model.omega_distance_mm", g.omega_distance_mm, "in [0, 30]");
+  require(in(g.fixed_base_height_mm, 1e-9, 50), "model.fixed_base_height_mm", g.fixed_base_height_mm,
+          "in (0, 50]");
+  require(in(g.mra_crop_margin_mm, 0, 200), "model.mra_crop_margin_mm", g.mra_crop_margin_mm, "in [0, 200]");
+  require(in(g.skeleton_spacing_mm, 0.2, 10), "model.skeleton_spacing_mm", g.skeleton_spacing_mm,
+          "in [0.2, 10]");
+  require(g.mesh_seed >= 0, "model.mesh_seed", g.mesh_seed, ">= 0");
   const auto& m = material;
   require(std::isfinite(m.youngs_modulus_brain_n_per_mm2) && m.youngs_modulus_brain_n_per_mm2 > 0,
           "material.youngs_modulus_brain_n_per_mm2", m.youngs_modulus_brain_n_per_mm2, "> 0");

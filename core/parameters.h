@@ -36,7 +36,34 @@ struct SolverParameters {
                                        // projected_gauss_seidel.h; a step stops at 0.1 x the last increment)
 };
 
+// Label numbers of the segmentation volume (preop model building, §5.1). Each in [1, 65535],
+// all different. The phantom (preop/phantom) writes these numbers.
+struct LabelParameters {
+  int brain = 1;
+  int tumor = 2;
+  int falx = 3;
+  int tentorium = 4;
+  int cerebellum = 5;
+  int brainstem = 6;
+};
+
+// Preop model building (§5.1): meshing, collision surface, boundary conditions, MRA.
+// Changing any of these needs a new model bundle (a new compliance precomputation).
+struct ModelParameters {
+  double cell_size_mm = 5.0;           // CGAL Mesh_3 max tet circumradius, brain; in [1, 30]
+  double tumor_cell_size_mm = 3.0;     // same inside the tumor; in [1, 30]
+  double facet_distance_mm = 1.0;      // max distance boundary facets - label boundary; in [0.1, 10]
+  double surface_spacing_mm = 6.0;     // collision/dura surface target edge length; in [1, 30]
+  double omega_distance_mm = 4.0;      // surface vertices this close to falx/tentorium -> Omega; in [0, 30]
+  double fixed_base_height_mm = 6.0;   // nodes this close above the brainstem's lowest point -> fixed; (0, 50]
+  double mra_crop_margin_mm = 40.0;    // MRA crop box = tumor bounding box grown by this; in [0, 200]
+  double skeleton_spacing_mm = 1.0;    // B-spline resampling of skeleton branches (§5.1.5); in [0.2, 10]
+  int mesh_seed = 1;                   // CGAL's random generator; >= 0
+};
+
 struct Parameters {
+  LabelParameters labels;
+  ModelParameters model;
   MaterialParameters material;
   ConstraintParameters constraints;
   SolverParameters solver;

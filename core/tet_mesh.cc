@@ -126,7 +126,7 @@ Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor> boundary_faces(const TetM
   return out;
 }
 
-int face_connected_component_count(const TetMesh& mesh) {
+std::vector<int> face_connected_components(const TetMesh& mesh) {
   std::vector<int> parent(mesh.tet_count());
   std::iota(parent.begin(), parent.end(), 0);
   std::map<FaceKey, int> first_tet;
@@ -137,9 +137,55 @@ int face_connected_component_count(const TetMesh& mesh) {
       if (!inserted) parent[find_root(parent, t)] = find_root(parent, it->second);
     }
   }
-  int components = 0;
-  for (int t = 0; t < mesh.tet_count(); ++t) components += find_root(parent, t) == t;
-  return components;
+  std::vector<int> component(mesh.tet_count(), -1);
+  std::map<int, int> id_of_root;
+  for (int t = 0; t < mesh.tet_count(); ++t) {
+    const int root = find_root(parent, t);
+    component[t] = id_of_root.emplace(root, static_cast<int>(id_of_root.size())).first->second;
+  }
+  return component;
+}
+
+int face_connected_component_count(const TetMesh& mesh) {
+  const std::vector<int> component = face_connected_components(mesh);
+  return component.empty() ? 0 : *std::max_element(component.begin(), component.end()) + 1;
+}
+
+std::vector<int> keep_largest_face_connected_component(TetMesh& mesh) {
+  const std::vector<int> component = face_connected_components(mesh);
+  if (component.empty()) return {};
+  std::vector<int> tets_in(*std::max_element(component.begin(), component.end()) + 1, 0);
+  for (int c : component) ++tets_in[c];
+  const int largest = static_cast<int>(std::max_element(tets_in.begin(), tets_in.end()) - tets_in.begin());
+  std::vector<int> new_node(mesh.node_count(), -1);
+  std::vector<int> kept_tets;
+  int nodes = 0;
+  for (int t = 0; t < mesh.tet_count(); ++t) {
+    if (component[t] != largest) continue;
+    kept_tets.push_back(t);
+    for (int c = 0; c < 4; ++c) {
+      if (new_node[mesh.tets(t, c)] < 0) new_node[mesh.tets(t, c)] = nodes++;
+    }
+  }
+  // New node numbers follow the old order, so the result does not depend on tet order.
+  nodes = 0;
+  for (int& n : new_node) {
+    if (n >= 0) n = nodes++;
+  }
+  TetMesh kept;
+  kept.rest_positions_mm.resize(nodes, 3);
+  for (int n = 0; n < mesh.node_count(); ++n) {
+    if (new_node[n] >= 0) kept.rest_positions_mm.row(new_node[n]) = mesh.rest_positions_mm.row(n);
+  }
+  kept.tets.resize(static_cast<Eigen::Index>(kept_tets.size()), 4);
+  for (std::size_t i = 0; i < kept_tets.size(); ++i) {
+    const int t = kept_tets[i];
+    for (int c = 0; c < 4; ++c) kept.tets(static_cast<Eigen::Index>(i), c) = new_node[mesh.tets(t, c)];
+    if (!mesh.labels.empty()) kept.labels.push_back(mesh.labels[t]);
+    if (!mesh.materials.empty()) kept.materials.push_back(mesh.materials[t]);
+  }
+  mesh = std::move(kept);
+  return kept_tets;
 }
 
 }  // namespace brainshift

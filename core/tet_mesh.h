@@ -64,4 +64,13 @@ Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor> boundary_faces(const TetM
 // they share a face). A valid FE model has exactly one (DESIGN.md section 8).
 int face_connected_component_count(const TetMesh& mesh);
 
+// Component id (0, 1, ...) of every tet, numbered in order of first appearance (#T).
+std::vector<int> face_connected_components(const TetMesh& mesh);
+
+// Keeps only the largest face-connected component (CGAL Mesh_3 leaves small groups
+// attached by an edge or a vertex, which make K0 singular: DESIGN.md section 8) and
+// drops the nodes no kept tet uses; node and tet order are preserved. Returns the old
+// indices of the kept tets.
+std::vector<int> keep_largest_face_connected_component(TetMesh& mesh);
+
 }  // namespace brainshift
