@@ -19,6 +19,8 @@ add_library(brainshift_core STATIC
   spatial_search.cc
   synthetic_scene.cc
   tet_mesh.cc
+  version.cc
 )
 target_include_directories(brainshift_core PUBLIC ${PROJECT_SOURCE_DIR})
+set_source_files_properties(version.cc PROPERTIES COMPILE_DEFINITIONS BRAINSHIFT_VERSION="${PROJECT_VERSION}")
 target_link_libraries(brainshift_core PUBLIC Eigen3::Eigen PRIVATE SuiteSparse::CHOLMOD LAPACK::LAPACK yaml-cpp)

@@ -163,34 +163,39 @@ void Parameters::validate() const {
 Parameters load_parameters_yaml(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error("cannot open parameter file '" + path + "'");
+  std::stringstream text;
+  text << in.rdbuf();
+  return parse_parameters_yaml(text.str(), "parameter file '" + path + "'");
+}
+
+Parameters parse_parameters_yaml(const std::string& text, const std::string& origin) {
   YAML::Node root;
   try {
-    root = YAML::LoadFile(path);
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
-    throw std::runtime_error("parameter file '" + path + "' is not valid YAML: " + e.what());
+    throw std::runtime_error(origin + " is not valid YAML: " + e.what());
   }
   Parameters p;
   if (root.IsNull()) return p;
-  if (!root.IsMap()) throw std::runtime_error("parameter file '" + path + "': top level must be a map");
+  if (!root.IsMap()) throw std::runtime_error(origin + ": top level must be a map");
   for (const auto& section : root) {
     const std::string section_name = section.first.as<std::string>();
     if (!section.second.IsMap()) {
-      throw std::runtime_error("parameter file '" + path + "': section '" + section_name +
-                               "' must be a map");
+      throw std::runtime_error(origin + ": section '" + section_name + "' must be a map");
     }
     for (const auto& item : section.second) {
       const std::string key = section_name + "." + item.first.as<std::string>();
       try {
         set_from_text(p, find_entry(key), item.second.as<std::string>());
       } catch (const std::invalid_argument& e) {
-        throw std::runtime_error("parameter file '" + path + "': " + e.what());
+        throw std::runtime_error(origin + ": " + e.what());
       }
     }
   }
   try {
     p.validate();
   } catch (const std::invalid_argument& e) {
-    throw std::runtime_error("parameter file '" + path + "': " + e.what());
+    throw std::runtime_error(origin + ": " + e.what());
   }
   return p;
 }

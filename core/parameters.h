@@ -76,6 +76,9 @@ struct Parameters {
 // silently leave a default in place). Throws std::runtime_error naming the file.
 Parameters load_parameters_yaml(const std::string& path);
 
+// The same from YAML text; `origin` names the source in error messages.
+Parameters parse_parameters_yaml(const std::string& text, const std::string& origin);
+
 // Applies one override "section.key=value" (e.g. "solver.max_steps=10").
 // Throws std::invalid_argument naming the key or the value.
 void apply_parameter_override(Parameters& parameters, const std::string& assignment);

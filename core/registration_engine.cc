@@ -100,7 +100,13 @@ std::string to_string(SolveStatus status) {
   return "unknown";
 }
 
-RegistrationEngine::RegistrationEngine(BrainModel model) : model_(validated(std::move(model))), fem_(model_.mesh) {
+RegistrationEngine::RegistrationEngine(BrainModel model) : RegistrationEngine(std::move(model), nullptr) {}
+
+RegistrationEngine::RegistrationEngine(BrainModel model, Compliance precomputed)
+    : RegistrationEngine(std::move(model), &precomputed) {}
+
+RegistrationEngine::RegistrationEngine(BrainModel model, Compliance* precomputed)
+    : model_(validated(std::move(model))), fem_(model_.mesh) {
   auto t = Clock::now();
   const Eigen::SparseMatrix<double> k0 = fem_.rest_stiffness();
   timings_.assembly_s = seconds_since(t);
@@ -115,7 +121,15 @@ RegistrationEngine::RegistrationEngine(BrainModel model) : model_(validated(std:
   timings_.mapping_s = seconds_since(t);
 
   t = Clock::now();
-  compliance_ = Compliance(*k0_, jacobian_);
+  if (precomputed == nullptr) {
+    compliance_ = Compliance(*k0_, jacobian_);
+  } else {
+    if (precomputed->vertex_count() != mapping_.point_count()) {
+      throw std::invalid_argument("stored compliance covers " + std::to_string(precomputed->vertex_count()) +
+                                  " collision vertices, the model has " + std::to_string(mapping_.point_count()));
+    }
+    compliance_ = std::move(*precomputed);
+  }
   timings_.compliance_s = seconds_since(t);
 
   t = Clock::now();

@@ -116,6 +116,10 @@ class RegistrationEngine {
  public:
   // Validates the model and precomputes everything the intraop solve needs.
   explicit RegistrationEngine(BrainModel model);
+  // The same with the compliance C taken from a model bundle instead of recomputed
+  // (K0 is still assembled and factorized: about a second on a 4 mm brain mesh).
+  // Throws std::invalid_argument when its size does not match the collision vertices.
+  RegistrationEngine(BrainModel model, Compliance precomputed);
 
   SolveResult solve(const IntraopTargets& targets, const Parameters& parameters) const;
 
@@ -128,6 +132,7 @@ class RegistrationEngine {
   const PrecomputeTimings& precompute_timings() const { return timings_; }
 
  private:
+  RegistrationEngine(BrainModel model, Compliance* precomputed);  // nullptr: compute C
   BrainModel model_;
   CorotationalFem fem_;
   PrecomputeTimings timings_;
