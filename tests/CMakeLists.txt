@@ -1,4 +1,5 @@
 add_subdirectory(core)
+add_subdirectory(imaging)
 if(BRAINSHIFT_WITH_PROTOCOL)
   add_subdirectory(protocol)
 endif()
