@@ -15,6 +15,8 @@ PACKAGES=(
   libopenigtlink-dev openigtlink-examples
   # config, logging, JSON, tests
   libyaml-cpp-dev libspdlog-dev libfmt-dev nlohmann-json3-dev catch2
+  # SHA-256 checksums of model bundles and inputs (provenance)
+  libssl-dev zlib1g-dev
   # phantom anatomy, reference registration tool, charts
   mricron-data elastix python3-matplotlib
 )

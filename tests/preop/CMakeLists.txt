@@ -1,6 +1,7 @@
 # Unit tests of preop model building.
 add_executable(preop_tests
   label_mesher_test.cc
+  model_bundle_test.cc
 )
 target_link_libraries(preop_tests PRIVATE brainshift_preop Catch2::Catch2WithMain)
 target_compile_definitions(preop_tests PRIVATE BRAINSHIFT_DEFAULT_CONFIG="${PROJECT_SOURCE_DIR}/config/brainshift.yaml")

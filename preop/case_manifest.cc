@@ -1,0 +1,52 @@
+#include "preop/case_manifest.h"
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace brainshift {
+
+std::string CaseManifest::path(const std::string& role) const {
+  const auto it = files.find(role);
+  if (it == files.end()) {
+    throw std::invalid_argument("case manifest '" + folder + "/case.json' lists no file with role '" + role + "'");
+  }
+  return it->second;
+}
+
+CaseManifest read_case_manifest(const std::string& folder) {
+  namespace fs = std::filesystem;
+  const fs::path manifest_path = fs::path(folder) / "case.json";
+  std::ifstream in(manifest_path);
+  if (!in) throw std::runtime_error("no case manifest '" + manifest_path.string() + "'");
+  CaseManifest m;
+  m.folder = folder;
+  std::stringstream text;
+  text << in.rdbuf();
+  m.text = text.str();
+  const auto fail = [&](const std::string& what) {
+    throw std::runtime_error("case manifest '" + manifest_path.string() + "': " + what);
+  };
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(m.text);
+  } catch (const nlohmann::json::exception& e) {
+    fail(std::string("not valid JSON: ") + e.what());
+  }
+  if (!j.is_object() || !j.contains("files") || !j["files"].is_array()) fail("needs a \"files\" array");
+  m.case_id = j.value("case_id", fs::path(folder).filename().string());
+  for (const auto& f : j["files"]) {
+    if (!f.is_object() || !f.contains("role") || !f.contains("path")) fail("every file needs a role and a path");
+    const std::string role = f["role"].get<std::string>();
+    fs::path p = f["path"].get<std::string>();
+    if (p.is_relative()) p = fs::path(folder) / p;
+    if (!fs::exists(p)) fail("file '" + p.string() + "' (role '" + role + "') does not exist");
+    if (!m.files.emplace(role, p.string()).second) fail("role '" + role + "' is listed twice");
+  }
+  return m;
+}
+
+}  // namespace brainshift

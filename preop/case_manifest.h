@@ -1,0 +1,29 @@
+// The case folder manifest `case.json` (written by `brainshift phantom`, or by a user for
+// their own data): every file of the case with its role, frame and units, e.g.
+//   {"case_id": "colin27-s1",
+//    "files": [{"role": "mri", "path": "mri_t1.nii.gz", "frame": "RAS", "units": "mm"}, ...],
+//    "initial_vessel_mm": 5.1, ...}
+// Paths are relative to the folder (absolute paths are allowed). Roles used by model
+// building: "mri", "labels", "mra"; by registration: "doppler", "bmode".
+#pragma once
+
+#include <map>
+#include <string>
+
+namespace brainshift {
+
+struct CaseManifest {
+  std::string folder;
+  std::string case_id;                      // "case_id" key, else the folder name
+  std::map<std::string, std::string> files;  // role -> absolute path
+  std::string text;                         // the manifest's JSON text
+
+  // Path of a role; throws std::invalid_argument naming the role and the manifest.
+  std::string path(const std::string& role) const;
+};
+
+// Throws std::runtime_error naming the folder/file when the manifest is missing or
+// malformed, or lists a file that does not exist.
+CaseManifest read_case_manifest(const std::string& folder);
+
+}  // namespace brainshift

@@ -1,0 +1,186 @@
+#include "preop/model_builder.h"
+
+#include "core/registration_engine.h"
+#include "imaging/mra_vessels.h"
+#include "preop/boundary_conditions.h"
+#include "preop/collision_surface.h"
+#include "preop/label_mesher.h"
+#include "preop/model_domain.h"
+
+#include <Eigen/LU>
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace brainshift {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+template <typename A, typename B>
+void require_same_grid(const Volume<A>& a, const std::string& a_name, const Volume<B>& b, const std::string& b_name) {
+  if (a.size != b.size) {
+    std::ostringstream s;
+    s << a_name << " is " << a.size[0] << "x" << a.size[1] << "x" << a.size[2] << " voxels but " << b_name << " is "
+      << b.size[0] << "x" << b.size[1] << "x" << b.size[2] << ": the preop volumes must share one grid";
+    throw std::invalid_argument(s.str());
+  }
+  for (int e = 0; e < 12; ++e) {
+    if (std::abs(a.X_ras_ijk[e] - b.X_ras_ijk[e]) > 1e-3) {
+      throw std::invalid_argument(a_name + " and " + b_name +
+                                  " have different index-to-RAS matrices: the preop volumes must share one grid");
+    }
+  }
+}
+
+Eigen::Matrix4d matrix_of(const std::array<double, 16>& X) {
+  return Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(X.data());
+}
+
+// Keeps the skeleton points that fall in a model voxel (and the edges between two kept points).
+SkeletonGraph inside_model(const SkeletonGraph& graph, const Volume<std::uint8_t>& domain) {
+  const Eigen::Matrix4d ijk_from_ras = matrix_of(domain.X_ras_ijk).inverse();
+  std::vector<int> new_index(graph.points_ras_mm.size(), -1);
+  SkeletonGraph kept;
+  for (std::size_t p = 0; p < graph.points_ras_mm.size(); ++p) {
+    const auto& q = graph.points_ras_mm[p];
+    const Eigen::Vector4d ijk = ijk_from_ras * Eigen::Vector4d(q[0], q[1], q[2], 1.0);
+    std::array<std::int64_t, 3> v{};
+    bool in = true;
+    for (int c = 0; c < 3; ++c) {
+      v[c] = std::llround(ijk(c));
+      in = in && v[c] >= 0 && v[c] < domain.size[c];
+    }
+    if (!in || domain.at(v[0], v[1], v[2]) == 0) continue;
+    new_index[p] = static_cast<int>(kept.points_ras_mm.size());
+    kept.points_ras_mm.push_back(q);
+    if (!graph.radii_mm.empty()) kept.radii_mm.push_back(graph.radii_mm[p]);
+  }
+  for (const auto& e : graph.edges) {
+    if (new_index[e[0]] >= 0 && new_index[e[1]] >= 0) kept.edges.push_back({new_index[e[0]], new_index[e[1]]});
+  }
+  return kept;
+}
+
+class StageTimer {
+ public:
+  StageTimer(BuildReport& report, const BuildProgress& progress, const std::function<bool()>& cancelled)
+      : report_(report), progress_(progress), cancelled_(cancelled), start_(Clock::now()), total_start_(start_) {}
+  void end(const std::string& name, const std::string& summary) {
+    const auto now = Clock::now();
+    report_.stages.push_back({name, std::chrono::duration<double>(now - start_).count(), summary});
+    report_.total_seconds = std::chrono::duration<double>(now - total_start_).count();
+    if (progress_) progress_(report_.stages.back());
+    if (cancelled_ && cancelled_()) throw std::runtime_error("model build cancelled");
+    start_ = Clock::now();
+  }
+
+ private:
+  BuildReport& report_;
+  const BuildProgress& progress_;
+  const std::function<bool()>& cancelled_;
+  Clock::time_point start_, total_start_;
+};
+
+}  // namespace
+
+ModelBundle build_model(const PreopImages& images, const Parameters& parameters, const std::string& case_id,
+                        BuildReport* report_out, const BuildProgress& progress,
+                        const std::function<bool()>& cancelled) {
+  parameters.validate();
+  BuildReport report;
+  StageTimer timer(report, progress, cancelled);
+
+  require_same_grid(images.labels, "the label volume", images.mri, "the MRI");
+  if (images.mra.voxel_count() == 0) throw std::invalid_argument("the MRA volume is empty");
+  timer.end("check", "MRI and labels share one grid");
+
+  const ModelDomain domain = select_model_domain(images.labels, parameters.labels);
+  {
+    std::ostringstream s;
+    s << domain.brain_voxels << " brain, " << domain.tumor_voxels << " tumor, " << domain.brainstem_voxels
+      << " brainstem voxels on the tumor side of the falx plane";
+    timer.end("domain", s.str());
+  }
+
+  const ModelParameters& mp = parameters.model;
+  LabelMeshingOptions meshing;
+  meshing.cell_size_mm = mp.cell_size_mm;
+  meshing.facet_size_mm = mp.cell_size_mm;
+  meshing.fine_cell_size_mm = mp.tumor_cell_size_mm;
+  meshing.fine_subdomain = static_cast<int>(ModelSubdomain::kTumor);
+  meshing.facet_distance_mm = mp.facet_distance_mm;
+  meshing.seed = static_cast<std::uint64_t>(mp.mesh_seed);
+  LabelMesh meshed = mesh_label_volume(domain.subdomains, meshing);
+  ModelBundle bundle;
+  bundle.case_id = case_id;
+  bundle.parameters = parameters;
+  bundle.mri_size = images.mri.size;
+  bundle.X_ras_ijk_mri = images.mri.X_ras_ijk;
+  BrainModel& model = bundle.model;
+  model.mesh = std::move(meshed.mesh);
+  std::vector<bool> brainstem(meshed.subdomains.size());
+  for (std::size_t t = 0; t < meshed.subdomains.size(); ++t) {
+    const auto s = static_cast<ModelSubdomain>(meshed.subdomains[t]);
+    model.mesh.labels.push_back(s == ModelSubdomain::kTumor ? TissueLabel::kTumor : TissueLabel::kBrain);
+    brainstem[t] = s == ModelSubdomain::kBrainstem;
+  }
+  apply_material_parameters(model.mesh, parameters.material);
+  model.mesh.validate();
+  report.mesh_quality = mesh_quality(model.mesh);
+  report.removed_tets = meshed.removed_tets;
+  timer.end("mesh", to_string(report.mesh_quality) + "; " + std::to_string(meshed.removed_tets) +
+                        " tets outside the largest face-connected component removed");
+
+  model.surface = make_collision_surface(model.mesh, mp.surface_spacing_mm);
+  {
+    std::ostringstream s;
+    s << model.surface.vertices_mm.rows() << " vertices, " << model.surface.triangles.rows()
+      << " triangles, mean edge " << mean_edge_length_mm(model.surface) << " mm";
+    timer.end("surface", s.str());
+  }
+
+  BoundaryConditions bc = choose_boundary_conditions(model.mesh, brainstem, model.surface, domain.falx_points_mm,
+                                                     domain.tentorium_points_mm, mp);
+  model.omega_vertices = std::move(bc.omega_vertices);
+  model.psi_vertices = std::move(bc.psi_vertices);
+  model.fixed_nodes = std::move(bc.fixed_nodes);
+  timer.end("conditions", std::to_string(model.omega_vertices.size()) + " Omega, " +
+                              std::to_string(model.psi_vertices.size()) + " Psi vertices, " +
+                              std::to_string(model.fixed_nodes.size()) + " fixed nodes");
+
+  MraExtractionOptions mra;
+  const Eigen::Vector3d centre = 0.5 * (domain.tumor_min_ras_mm + domain.tumor_max_ras_mm);
+  const Eigen::Vector3d half = 0.5 * (domain.tumor_max_ras_mm - domain.tumor_min_ras_mm) +
+                               Eigen::Vector3d::Constant(mp.mra_crop_margin_mm);
+  mra.crop_centre_ras_mm = {centre.x(), centre.y(), centre.z()};
+  mra.crop_half_extent_mm = {half.x(), half.y(), half.z()};
+  mra.skeleton.sampling_mm = mp.skeleton_spacing_mm;
+  MraExtractionReport mra_report;
+  const SkeletonGraph skeleton = inside_model(extract_mra_vessels(images.mra, mra, &mra_report), domain.subdomains);
+  if (skeleton.points_ras_mm.empty()) {
+    throw std::invalid_argument("no MRA vessel found inside the model around the tumor (crop margin " +
+                                std::to_string(mp.mra_crop_margin_mm) + " mm)");
+  }
+  model.vessels = to_vessel_skeleton(skeleton);
+  bundle.vessel_radii_mm = skeleton.radii_mm;
+  timer.end("vessels", std::to_string(skeleton.points_ras_mm.size()) + " skeleton points, " +
+                           std::to_string(skeleton.edges.size()) + " edges inside the model (MIP threshold " +
+                           std::to_string(mra_report.threshold) + ")");
+
+  const RegistrationEngine engine(model);
+  bundle.compliance = engine.compliance();
+  {
+    const auto& t = engine.precompute_timings();
+    std::ostringstream s;
+    s << engine.collision_vertex_count() << " collision vertices; assembly " << t.assembly_s << " s, factorization "
+      << t.factorization_s << " s, compliance " << t.compliance_s << " s";
+    timer.end("compliance", s.str());
+  }
+  if (report_out) *report_out = report;
+  return bundle;
+}
+
+}  // namespace brainshift
