@@ -1,5 +1,6 @@
 # Unit tests of preop model building.
 add_executable(preop_tests
+  boundary_conditions_test.cc
   label_mesher_test.cc
   model_bundle_test.cc
 )
