@@ -32,3 +32,10 @@ solver:
   step_tolerance_mm: 0.1         # stop when the largest nodal increment < this
   pgs_max_iterations: 500        # Gauss-Seidel sweeps per step
   pgs_tolerance_mm: 1.0e-5       # floor of a step's PGS residual (each step stops at 0.1 x the last increment)
+intraop:                         # extraction and registration; settable during surgery
+  doppler_threshold: 0           # Doppler vessel threshold (image units); 0: automatic
+  bmode_threshold: 0             # B-mode footprint threshold (image units); 0: automatic
+  craniotomy_margin_mm: 5.0      # dura contacts this close to the aligned footprint are off
+  rigid_prealign: 0              # 1: rigidly pre-align the US data to the model (localization errors)
+  background_value: 0            # warped-image value where the brain has left
+  min_vessel_points: 8           # fewer US vessel points after decimation: flagged too sparse

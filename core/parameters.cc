@@ -71,6 +71,18 @@ const std::vector<Entry>& entries() {
        {}, [](Parameters& p) -> int& { return p.solver.pgs_max_iterations; }},
       {"solver.pgs_tolerance_mm", "floor of a step's PGS residual, mm",
        [](Parameters& p) -> double& { return p.solver.pgs_tolerance_mm; }, {}},
+      {"intraop.doppler_threshold", "Doppler vessel threshold, image units; 0: automatic",
+       [](Parameters& p) -> double& { return p.intraop.doppler_threshold; }, {}},
+      {"intraop.bmode_threshold", "B-mode footprint threshold, image units; 0: automatic",
+       [](Parameters& p) -> double& { return p.intraop.bmode_threshold; }, {}},
+      {"intraop.craniotomy_margin_mm", "dura contacts this close to the footprint are off, mm",
+       [](Parameters& p) -> double& { return p.intraop.craniotomy_margin_mm; }, {}},
+      {"intraop.rigid_prealign", "1: rigid pre-alignment of the US data first, 0: none", {},
+       [](Parameters& p) -> int& { return p.intraop.rigid_prealign; }},
+      {"intraop.background_value", "warped-image value where the brain has left, image units",
+       [](Parameters& p) -> double& { return p.intraop.background_value; }, {}},
+      {"intraop.min_vessel_points", "fewer US vessel points: result flagged too sparse, count", {},
+       [](Parameters& p) -> int& { return p.intraop.min_vessel_points; }},
   };
   return table;
 }
@@ -158,6 +170,13 @@ void Parameters::validate() const {
   require(s.step_tolerance_mm > 0, "solver.step_tolerance_mm", s.step_tolerance_mm, "> 0");
   require(s.pgs_max_iterations >= 1, "solver.pgs_max_iterations", s.pgs_max_iterations, ">= 1");
   require(s.pgs_tolerance_mm > 0, "solver.pgs_tolerance_mm", s.pgs_tolerance_mm, "> 0");
+  const auto& i = intraop;
+  require(in(i.doppler_threshold, 0, 1e30), "intraop.doppler_threshold", i.doppler_threshold, ">= 0");
+  require(in(i.bmode_threshold, 0, 1e30), "intraop.bmode_threshold", i.bmode_threshold, ">= 0");
+  require(in(i.craniotomy_margin_mm, 0, 50), "intraop.craniotomy_margin_mm", i.craniotomy_margin_mm, "in [0, 50]");
+  require(i.rigid_prealign == 0 || i.rigid_prealign == 1, "intraop.rigid_prealign", i.rigid_prealign, "0 or 1");
+  require(std::isfinite(i.background_value), "intraop.background_value", i.background_value, "finite");
+  require(i.min_vessel_points >= 0, "intraop.min_vessel_points", i.min_vessel_points, ">= 0");
 }
 
 Parameters load_parameters_yaml(const std::string& path) {

@@ -61,12 +61,24 @@ struct ModelParameters {
   int mesh_seed = 1;                   // CGAL's random generator; >= 0
 };
 
+// Intraoperative extraction and registration choices that need no new precomputation
+// (the daemon accepts them per case during surgery).
+struct IntraopParameters {
+  double doppler_threshold = 0;         // Doppler vessel threshold, image units; 0: automatic (§5.2.1); >= 0
+  double bmode_threshold = 0;           // B-mode footprint threshold, image units; 0: automatic (§5.2.2); >= 0
+  double craniotomy_margin_mm = 5.0;    // dura contacts this close to the aligned footprint are off (§5.2.4); [0, 50]
+  int rigid_prealign = 0;               // 1: rigid pre-alignment of the US data to the model first (§8.1.1); 0 or 1
+  double background_value = 0;          // warped-image value where the brain has left, image units
+  int min_vessel_points = 8;            // fewer decimated US vessel points: result flagged as too sparse; >= 0
+};
+
 struct Parameters {
   LabelParameters labels;
   ModelParameters model;
   MaterialParameters material;
   ConstraintParameters constraints;
   SolverParameters solver;
+  IntraopParameters intraop;
 
   // Throws std::invalid_argument naming the first key out of range.
   void validate() const;

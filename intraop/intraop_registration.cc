@@ -1,0 +1,157 @@
+#include "intraop/intraop_registration.h"
+
+#include <algorithm>
+#include <chrono>
+#include <sstream>
+#include <stdexcept>
+
+namespace brainshift {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Rest positions of the collision vertices in the engine's order: surface, then MRA points.
+Positions rest_collision_positions(const BrainModel& model) {
+  Positions p(model.surface.vertices_mm.rows() + model.vessels.points_mm.rows(), 3);
+  p << model.surface.vertices_mm, model.vessels.points_mm;
+  return p;
+}
+
+IcpResult vessel_icp(const RegistrationEngine& engine, const Positions& vessel_points_mm) {
+  if (vessel_points_mm.rows() < 3) {
+    throw std::invalid_argument("rigid vessel registration needs at least 3 US vessel points, got " +
+                                std::to_string(vessel_points_mm.rows()));
+  }
+  return trimmed_icp(vessel_points_mm, closest_on_curves(engine.model().vessels));
+}
+
+// The model moved rigidly by `motion` (preop -> intraop).
+void move_rigidly(const RegistrationEngine& engine, const RigidTransform& motion, IntraopResult& r) {
+  r.node_positions_mm = motion.apply(engine.model().mesh.rest_positions_mm);
+  r.collision_positions_mm = motion.apply(rest_collision_positions(engine.model()));
+}
+
+class Stopwatch {
+ public:
+  explicit Stopwatch(IntraopResult& r) : r_(r), start_(Clock::now()) {}
+  void end(const std::string& name, const std::string& summary) {
+    const auto now = Clock::now();
+    r_.stages.push_back({name, std::chrono::duration<double>(now - start_).count(), summary});
+    start_ = now;
+  }
+
+ private:
+  IntraopResult& r_;
+  Clock::time_point start_;
+};
+
+}  // namespace
+
+std::string to_string(RegistrationMethod method) {
+  return method == RegistrationMethod::kRigid ? "rigid" : "biomechanical";
+}
+
+RegistrationMethod registration_method_from_string(const std::string& text) {
+  if (text == "biomechanical") return RegistrationMethod::kBiomechanical;
+  if (text == "rigid") return RegistrationMethod::kRigid;
+  throw std::invalid_argument("unknown registration method '" + text + "' (known: biomechanical, rigid)");
+}
+
+IntraopResult register_intraop(const RegistrationEngine& engine, const UsData& data, const Parameters& parameters,
+                               RegistrationMethod method) {
+  parameters.validate();
+  IntraopResult r;
+  r.method = method;
+  Stopwatch watch(r);
+  const int vessel_points = static_cast<int>(data.vessel_points_mm.rows());
+  if (vessel_points < parameters.intraop.min_vessel_points) {
+    r.too_sparse = true;
+    r.warnings.push_back("only " + std::to_string(vessel_points) + " US vessel points after decimation (fewer than " +
+                         "intraop.min_vessel_points = " + std::to_string(parameters.intraop.min_vessel_points) +
+                         "): too sparse to trust the vessel correction");
+  }
+
+  if (method == RegistrationMethod::kRigid) {
+    r.vessel_icp = vessel_icp(engine, data.vessel_points_mm);
+    r.rigid = r.vessel_icp.transform.inverse();
+    move_rigidly(engine, r.rigid, r);
+    std::ostringstream s;
+    s << "trimmed ICP of " << vessel_points << " US vessel points to the MRA skeleton: LTS ratio "
+      << r.vessel_icp.lts_ratio << ", mean distance " << r.vessel_icp.mean_distance_all_mm << " mm";
+    watch.end("rigid", s.str());
+    return r;
+  }
+
+  // Optional pre-alignment of the data onto the model (vessels if there are enough of
+  // them, else the footprint onto the brain surface).
+  UsData aligned = data;
+  if (parameters.intraop.rigid_prealign == 1) {
+    std::ostringstream s;
+    if (vessel_points >= std::max(3, parameters.intraop.min_vessel_points)) {
+      r.vessel_icp = vessel_icp(engine, data.vessel_points_mm);
+      r.prealignment = r.vessel_icp.transform;
+      s << "US vessels to the MRA skeleton, mean distance " << r.vessel_icp.mean_distance_all_mm << " mm";
+    } else {
+      r.prealignment = locate_craniotomy(data.footprint_dense_mm, engine.model().surface, 0).footprint_to_surface.transform;
+      s << "footprint to the brain surface (too few vessel points)";
+    }
+    aligned.vessel_points_mm = r.prealignment.apply(data.vessel_points_mm);
+    aligned.footprint_mm = r.prealignment.apply(data.footprint_mm);
+    aligned.footprint_dense_mm = r.prealignment.apply(data.footprint_dense_mm);
+    s << "; translation " << r.prealignment.translation_mm.norm() << " mm";
+    watch.end("prealign", s.str());
+  }
+
+  r.craniotomy = locate_craniotomy(aligned.footprint_dense_mm, engine.model().surface,
+                                   parameters.intraop.craniotomy_margin_mm);
+  {
+    std::ostringstream s;
+    s << r.craniotomy.deactivated_dura_vertices.size() << " dura contacts off; footprint "
+      << r.craniotomy.footprint_distance_mm << " mm from the surface before ICP, "
+      << r.craniotomy.footprint_to_surface.mean_distance_all_mm << " mm after";
+    watch.end("craniotomy", s.str());
+  }
+
+  IntraopTargets targets;
+  targets.footprint_mm = aligned.footprint_mm;
+  targets.us_vessel_points_mm = aligned.vessel_points_mm;
+  targets.deactivated_dura_vertices = r.craniotomy.deactivated_dura_vertices;
+  SolveResult solved = engine.solve(targets, parameters);
+  r.solve = solved.report;
+  const RigidTransform to_intraop = r.prealignment.inverse();
+  r.node_positions_mm = to_intraop.apply(solved.node_positions_mm);
+  r.collision_positions_mm = to_intraop.apply(solved.collision_positions_mm);
+  {
+    std::ostringstream s;
+    s << to_string(r.solve.status) << " in " << r.solve.steps << " steps; Phi rows "
+      << r.solve.by_kind[static_cast<int>(ConstraintKind::kVessel)].rows << " (" << r.solve.vessel_filter.rejected_distance
+      << " outliers, " << r.solve.vessel_filter.rejected_same_segment << " duplicates rejected, "
+      << r.solve.by_kind[static_cast<int>(ConstraintKind::kVessel)].at_force_bound << " at f_max), beta rows "
+      << r.solve.by_kind[static_cast<int>(ConstraintKind::kProbe)].rows;
+    watch.end("solve", s.str());
+  }
+
+  if (r.solve.status == SolveStatus::kDiverged) {
+    r.warnings.push_back("the biomechanical solve diverged (" + r.solve.message + ")");
+    if (vessel_points >= 3) {
+      r.vessel_icp = vessel_icp(engine, data.vessel_points_mm);
+      r.rigid = r.vessel_icp.transform.inverse();
+      r.warnings.back() += ": the rigid vessel registration is returned instead";
+    } else {
+      r.rigid = RigidTransform{};
+      r.warnings.back() += ": no vessel to fall back on, the preop model is returned unchanged";
+    }
+    r.fell_back_to_rigid = true;
+    move_rigidly(engine, r.rigid, r);
+    watch.end("fallback", r.warnings.back());
+  } else if (r.solve.status == SolveStatus::kMaxSteps) {
+    r.warnings.push_back("the solve stopped at solver.max_steps = " + std::to_string(parameters.solver.max_steps) +
+                         " with a last increment of " + std::to_string(r.solve.last_increment_mm) + " mm");
+  }
+  if (r.solve.inverted_elements > 0 && !r.fell_back_to_rigid) {
+    r.warnings.push_back(std::to_string(r.solve.inverted_elements) + " elements inverted in the deformed mesh");
+  }
+  return r;
+}
+
+}  // namespace brainshift

@@ -1,0 +1,65 @@
+// The intraoperative registration (Morin et al. 2017 §5.2.4, §6.2; DESIGN.md §2) from the
+// extracted, decimated US data to the deformed brain model, by one of two methods:
+//  - biomechanical (the product): craniotomy localization, then the constraint-based
+//    solve with Phi (US vessels -> MRA skeleton), beta (footprint), Omega and Psi (dura);
+//  - rigid (the baseline, Reinertsen et al. 2014): trimmed ICP of the US vessel points to
+//    the MRA skeleton; the model moves by the inverse rigid motion.
+// Beyond the paper (§8.1.1, patient 3): an optional rigid pre-alignment moves the US data,
+// not the model, onto the model (footprint to the brain surface, vessels to the MRA
+// skeleton), so that the precomputed compliance stays valid; its inverse is composed into
+// the result, so node positions are always in the intraop (US) frame.
+// Graceful degradation: too few vessel points, a solve that diverges or leaves inverted
+// elements are reported as warnings; a diverged solve falls back to the rigid result.
+// Positions in patient RAS mm; times in s.
+#pragma once
+
+#include "core/geometry.h"
+#include "core/parameters.h"
+#include "core/registration_engine.h"
+#include "core/rigid_icp.h"
+#include "intraop/craniotomy.h"
+
+#include <string>
+#include <vector>
+
+namespace brainshift {
+
+enum class RegistrationMethod { kBiomechanical, kRigid };
+std::string to_string(RegistrationMethod method);
+// "biomechanical" or "rigid"; throws std::invalid_argument naming the text otherwise.
+RegistrationMethod registration_method_from_string(const std::string& text);
+
+// US data in the intraop RAS frame, as extraction (intraop/us_extraction.h) gives it.
+struct UsData {
+  Positions vessel_points_mm;     // decimated US vessel skeleton points (Phi)
+  Positions footprint_mm;         // decimated probe footprint points (beta)
+  Positions footprint_dense_mm;   // the footprint before decimation (craniotomy ICP)
+};
+
+struct TimedStage {
+  std::string name;
+  double seconds = 0;
+  std::string summary;
+};
+
+struct IntraopResult {
+  RegistrationMethod method = RegistrationMethod::kBiomechanical;
+  Positions node_positions_mm;        // deformed FE nodes, intraop frame (#N x 3)
+  Positions collision_positions_mm;   // deformed surface vertices then MRA points, intraop frame
+  RigidTransform prealignment;        // US data -> model frame (identity when not asked)
+  RigidTransform rigid;               // rigid method: preop -> intraop motion of the model
+  IcpResult vessel_icp;               // rigid method (and pre-alignment): US vessels -> MRA skeleton
+  Craniotomy craniotomy;              // biomechanical method
+  SolveReport solve;                  // biomechanical method
+  bool fell_back_to_rigid = false;    // the biomechanical solve diverged
+  bool too_sparse = false;            // fewer than intraop.min_vessel_points vessel points
+  std::vector<std::string> warnings;  // human-readable, one per problem
+  std::vector<TimedStage> stages;
+};
+
+// Throws std::invalid_argument when the data cannot drive the method (no vessel point for
+// rigid, fewer than 3 footprint points for the craniotomy).
+IntraopResult register_intraop(const RegistrationEngine& engine, const UsData& data, const Parameters& parameters,
+                               RegistrationMethod method);
+
+}  // namespace brainshift
