@@ -9,11 +9,13 @@ add_library(brainshift_core STATIC
   corotational_fem.cc
   geometry.cc
   parameters.cc
+  point_decimation.cc
   pn_triangle_surface.cc
   procedural_mesh.cc
   projected_gauss_seidel.cc
   registration_engine.cc
   rigid_icp.cc
+  smoothing_spline.cc
   sparse_cholesky.cc
   spatial_search.cc
   synthetic_scene.cc

@@ -3,9 +3,14 @@
 # 3.3, which must never reach a translation unit that includes the system Eigen
 # (DESIGN.md section 3); the public headers include neither ITK nor Eigen.
 add_library(brainshift_imaging STATIC
+  distance_map.cc
   image_io.cc
+  vessel_skeleton.cc
+  voxel_grid.cc
 )
 target_include_directories(brainshift_imaging PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(brainshift_imaging SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
 find_package(ZLIB REQUIRED)  # checks NIfTI .nii.gz sizes (imaging/image_io.cc)
-target_link_libraries(brainshift_imaging PRIVATE ${ITK_LIBRARIES} ZLIB::ZLIB)
+# brainshift_core: the branch B-spline (core/smoothing_spline) and point decimation, plain
+# interfaces whose Eigen stays inside core's own translation units.
+target_link_libraries(brainshift_imaging PUBLIC brainshift_core PRIVATE ${ITK_LIBRARIES} ZLIB::ZLIB)

@@ -1,0 +1,52 @@
+// Test scenes for the vessel and footprint extraction: a known tree of tubes (capsules
+// around straight centreline segments, radius linear along each segment) rendered into a
+// voxel grid, as a binary mask or as an intensity volume with partial volume and seeded
+// noise. Everything in patient RAS mm. Shared by the unit tests and the benchmark.
+#pragma once
+
+#include "core/volume.h"
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace brainshift::testing {
+
+struct TubeSegment {
+  std::array<double, 3> a_ras_mm, b_ras_mm;
+  double radius_a_mm, radius_b_mm;
+};
+
+struct TubeTree {
+  std::vector<TubeSegment> segments;
+  std::vector<std::array<double, 3>> junctions_ras_mm;  // true bifurcations
+  std::vector<std::array<double, 3>> ends_ras_mm;       // true free ends
+};
+
+// Five segments, two bifurcations, four ends, radii 1.2-2 mm, inside a 40 mm cube centred
+// on centre_ras_mm; `scale` multiplies the positions (not the radii).
+TubeTree reference_tree(const std::array<double, 3>& centre_ras_mm = {0, 0, 0}, double scale = 1.0);
+
+// Index-to-RAS matrix: rotation by angle_deg about a unit axis, times diag(spacing), with
+// the grid centred on centre_ras_mm for the given size.
+std::array<double, 16> grid_matrix(const std::array<std::int64_t, 3>& size, const std::array<double, 3>& spacing_mm,
+                                   const std::array<double, 3>& centre_ras_mm, const std::array<double, 3>& axis,
+                                   double angle_deg);
+
+// Distance (mm) from p to the nearest centreline segment, and signed distance to the tube
+// surface (negative inside).
+double centreline_distance_mm(const TubeTree& tree, const std::array<double, 3>& p_ras_mm);
+double tube_signed_distance_mm(const TubeTree& tree, const std::array<double, 3>& p_ras_mm);
+
+// Mask: voxel centres inside a tube.
+Volume<std::uint8_t> render_mask(const TubeTree& tree, const std::array<std::int64_t, 3>& size,
+                                 const std::array<double, 16>& X_ras_ijk);
+
+// Intensity: background + (vessel - background) * partial-volume fraction
+// clamp(0.5 - signed distance / min spacing, 0, 1), plus Gaussian noise of sd noise_sd
+// (std::mt19937 seeded with `seed`), clamped at 0.
+ScalarVolume render_intensity(const TubeTree& tree, const std::array<std::int64_t, 3>& size,
+                              const std::array<double, 16>& X_ras_ijk, float background, float vessel, float noise_sd,
+                              unsigned seed);
+
+}  // namespace brainshift::testing
