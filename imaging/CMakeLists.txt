@@ -5,6 +5,8 @@
 add_library(brainshift_imaging STATIC
   distance_map.cc
   image_io.cc
+  intensity_threshold.cc
+  mra_vessels.cc
   vessel_skeleton.cc
   voxel_grid.cc
 )

@@ -1,6 +1,7 @@
 # Unit tests of the image-processing layer (Catch2 2.13, one executable, discovered by ctest).
 add_executable(imaging_tests
   image_io_test.cc
+  mra_vessels_test.cc
   point_decimation_test.cc
   smoothing_spline_test.cc
   synthetic_vessels.cc
