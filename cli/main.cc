@@ -1,6 +1,7 @@
 // brainshift: the single command-line entry point. `brainshift --help` lists the
 // subcommands; `brainshift <command> --help` documents each.
 #include "cli/bench_engine.h"
+#include "cli/build_model_command.h"
 #include "cli/command_line.h"
 
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -18,6 +19,7 @@ const char* const kHelp = R"(brainshift - brain-shift compensation from tracked 
 Usage: brainshift <command> [options]    (brainshift <command> --help for details)
 
 Commands:
+  build-model     build a patient model bundle from MRI, labels and MRA (preop)
   bench engine    time the biomechanical engine on procedural meshes
 
 Options common to all commands:
@@ -48,6 +50,15 @@ int main(int argc, char** argv) {
       }
       return brainshift::cli::run_bench_engine(rest);
     }
+    const brainshift::cli::Arguments rest(std::vector<std::string>(args.begin() + 1, args.end()));
+    const auto run = [&](const char* help, int (*command)(const brainshift::cli::Arguments&)) {
+      if (rest.has("help")) {
+        std::fputs(help, stdout);
+        return 0;
+      }
+      return command(rest);
+    };
+    if (args[0] == "build-model") return run(brainshift::cli::kBuildModelHelp, brainshift::cli::run_build_model);
     throw std::invalid_argument("unknown command '" + args[0] + "' (see brainshift --help)");
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());

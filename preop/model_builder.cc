@@ -157,7 +157,7 @@ ModelBundle build_model(const PreopImages& images, const Parameters& parameters,
                                Eigen::Vector3d::Constant(mp.mra_crop_margin_mm);
   mra.crop_centre_ras_mm = {centre.x(), centre.y(), centre.z()};
   mra.crop_half_extent_mm = {half.x(), half.y(), half.z()};
-  mra.skeleton.sampling_mm = mp.skeleton_spacing_mm;
+  mra.skeleton.resample_spacing_mm = mp.skeleton_spacing_mm;
   MraExtractionReport mra_report;
   const SkeletonGraph skeleton = inside_model(extract_mra_vessels(images.mra, mra, &mra_report), domain.subdomains);
   if (skeleton.points_ras_mm.empty()) {
