@@ -4,6 +4,7 @@
 # (DESIGN.md section 3); the public headers include neither ITK nor Eigen.
 add_library(brainshift_imaging STATIC
   distance_map.cc
+  doppler_vessels.cc
   image_io.cc
   intensity_threshold.cc
   mra_vessels.cc

@@ -1,0 +1,76 @@
+#include "imaging/doppler_vessels.h"
+
+#include "imaging/intensity_threshold.h"
+#include "imaging/voxel_grid.h"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace brainshift {
+
+SkeletonGraph extract_doppler_vessels(const ScalarVolume& doppler, const DopplerExtractionOptions& options,
+                                      DopplerExtractionReport* report) {
+  const VoxelGrid grid(doppler, "Doppler volume");
+  if (options.threshold && !std::isfinite(*options.threshold)) {
+    std::ostringstream s;
+    s << "Doppler threshold = " << *options.threshold << " (need a finite value)";
+    throw std::invalid_argument(s.str());
+  }
+  std::vector<float> nonzero;
+  for (std::size_t n = 0; n < doppler.voxels.size(); ++n) {
+    const float x = doppler.voxels[n];
+    if (!std::isfinite(x)) {
+      std::ostringstream s;
+      s << "Doppler volume: voxel " << n << " is " << x;
+      throw std::invalid_argument(s.str());
+    }
+    if (x > 0) nonzero.push_back(x);
+  }
+  DopplerExtractionReport r;
+  r.nonzero_voxels = static_cast<std::int64_t>(nonzero.size());
+  if (nonzero.empty()) {
+    std::ostringstream s;
+    s << "Doppler volume: empty (none of its " << doppler.voxels.size() << " voxels is > 0)";
+    throw std::invalid_argument(s.str());
+  }
+  r.automatic = !options.threshold.has_value();
+  if (options.threshold) {
+    r.threshold = *options.threshold;
+  } else {
+    try {
+      r.threshold = otsu_threshold(nonzero, "Doppler nonzero voxels");
+    } catch (const std::invalid_argument&) {
+      r.threshold = nonzero.front();  // one nonzero value only: those voxels are the vessels
+    }
+  }
+  Volume<std::uint8_t> mask = make_volume<std::uint8_t>(doppler.size, doppler.X_ras_ijk);
+  for (std::size_t n = 0; n < doppler.voxels.size(); ++n) {
+    mask.voxels[n] = doppler.voxels[n] >= r.threshold ? 1 : 0;
+    r.mask_voxels += mask.voxels[n];
+  }
+  auto context = [&] {
+    std::ostringstream s;
+    s << " (" << (r.automatic ? "automatic" : "operator") << " threshold " << r.threshold << "; " << r.mask_voxels
+      << " voxels above it, " << r.nonzero_voxels << " voxels > 0)";
+    return s.str();
+  };
+  if (r.mask_voxels == 0) throw std::runtime_error("Doppler volume: no voxel reaches the threshold" + context());
+  if (r.mask_voxels == doppler.voxel_count())
+    throw std::runtime_error("Doppler volume: every voxel reaches the threshold" + context());
+  SkeletonResult skeleton;
+  try {
+    skeleton = skeletonize(mask, options.skeleton);
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(std::string("Doppler volume: ") + e.what() + context());
+  }
+  r.components_found = skeleton.components_found;
+  r.components_kept = skeleton.components_kept;
+  r.branches = skeleton.branches;
+  r.junctions = skeleton.junctions;
+  r.ends = skeleton.ends;
+  if (report) *report = r;
+  return std::move(skeleton.graph);
+}
+
+}  // namespace brainshift
