@@ -8,6 +8,7 @@ add_library(brainshift_imaging STATIC
   image_io.cc
   intensity_threshold.cc
   mra_vessels.cc
+  probe_footprint.cc
   vessel_skeleton.cc
   voxel_grid.cc
 )

@@ -4,6 +4,7 @@ add_executable(imaging_tests
   image_io_test.cc
   mra_vessels_test.cc
   point_decimation_test.cc
+  probe_footprint_test.cc
   smoothing_spline_test.cc
   synthetic_vessels.cc
   vessel_skeleton_test.cc
