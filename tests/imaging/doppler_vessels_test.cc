@@ -16,32 +16,6 @@ using namespace brainshift::testing;
 
 namespace {
 
-// Swept region: a cone of half-angle 40 deg and depth 50 mm pointing from probe_ras (above
-// the tree, +S) down. Inside: flow 220 on the vessels (partial volume, noise sd 15) and, on
-// 5% of the other voxels, noise uniform in [1, 40]; elsewhere 0.
-ScalarVolume synthetic_doppler(const TubeTree& tree, const std::array<std::int64_t, 3>& size,
-                               const std::array<double, 16>& X, const std::array<double, 3>& probe_ras, unsigned seed) {
-  ScalarVolume v = make_volume<float>(size, X);
-  const double voxel = VoxelGrid(v, "test Doppler").min_spacing_mm();
-  std::mt19937 random(seed);
-  std::uniform_real_distribution<float> uniform(0.f, 1.f);
-  std::normal_distribution<float> flow_noise(0.f, 15.f);
-  for (std::int64_t k = 0; k < size[2]; ++k)
-    for (std::int64_t j = 0; j < size[1]; ++j)
-      for (std::int64_t i = 0; i < size[0]; ++i) {
-        const auto p = v.ras_of_index(i, j, k);
-        const double depth = probe_ras[2] - p[2];
-        const double off_axis = std::hypot(p[0] - probe_ras[0], p[1] - probe_ras[1]);
-        if (depth <= 0 || depth > 50 || off_axis > depth * std::tan(40 * M_PI / 180)) continue;
-        const double fraction = std::clamp(0.5 - tube_signed_distance_mm(tree, p) / voxel, 0.0, 1.0);
-        float value = 0;
-        if (fraction > 0) value = std::max(0.f, static_cast<float>(220 * fraction) + flow_noise(random));
-        else if (uniform(random) < 0.05f) value = 1 + 39 * uniform(random);
-        v.at(i, j, k) = value;
-      }
-  return v;
-}
-
 struct Scene {
   TubeTree tree = reference_tree({0, 0, 0});
   ScalarVolume doppler;
@@ -51,7 +25,7 @@ Scene make_scene(double angle_deg) {
   Scene s;
   const std::array<std::int64_t, 3> size{100, 96, 80};
   const auto X = grid_matrix(size, {0.5, 0.5, 0.55}, {0, 0, 0}, {1, 1, 0}, angle_deg);
-  s.doppler = synthetic_doppler(s.tree, size, X, {0, 0, 20}, 4u);
+  s.doppler = render_doppler(s.tree, size, X, {0, 0, 20}, 4u);
   return s;
 }
 

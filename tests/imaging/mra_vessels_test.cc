@@ -23,28 +23,6 @@ const std::array<double, 3> kTreeCentre{10, 20, 30};
 const std::array<double, 3> kBlobCentre{10 - 12, 20 + 12, 30 + 10};  // >= 7 mm from every tube surface
 constexpr double kBlobRadiusMm = 4.0;
 
-// Air 5, head (sphere of radius 34 mm below the tree centre) 100, vessels 320, blob 400,
-// Gaussian noise sd 10 (seeded), partial volume over one voxel.
-ScalarVolume synthetic_mra(const TubeTree& tree, const TubeTree& outside, const std::array<std::int64_t, 3>& size,
-                           const std::array<double, 16>& X, unsigned seed) {
-  ScalarVolume v = make_volume<float>(size, X);
-  const double voxel = VoxelGrid(v, "test MRA").min_spacing_mm();
-  std::mt19937 random(seed);
-  std::normal_distribution<float> noise(0.f, 10.f);
-  const std::array<double, 3> head{kTreeCentre[0], kTreeCentre[1], kTreeCentre[2] - 14};
-  for (std::int64_t k = 0; k < size[2]; ++k)
-    for (std::int64_t j = 0; j < size[1]; ++j)
-      for (std::int64_t i = 0; i < size[0]; ++i) {
-        const auto p = v.ras_of_index(i, j, k);
-        auto fraction = [&](double signed_mm) { return std::clamp(0.5 - signed_mm / voxel, 0.0, 1.0); };
-        double value = 5 + 95 * fraction(distance_mm(p, head) - 34);
-        value += (320 - value) * std::max(fraction(tube_signed_distance_mm(tree, p)), fraction(tube_signed_distance_mm(outside, p)));
-        value += (400 - value) * fraction(distance_mm(p, kBlobCentre) - kBlobRadiusMm);
-        v.at(i, j, k) = std::max(0.f, static_cast<float>(value) + noise(random));
-      }
-  return v;
-}
-
 struct Scene {
   TubeTree tree = reference_tree(kTreeCentre);
   TubeTree outside;
@@ -60,7 +38,8 @@ Scene make_scene(const std::array<double, 3>& spacing_mm, double angle_deg) {
   std::array<std::int64_t, 3> size{};
   for (int d = 0; d < 3; ++d) size[d] = static_cast<std::int64_t>(std::ceil(96.0 / spacing_mm[d]));
   const auto X = grid_matrix(size, spacing_mm, {kTreeCentre[0] + 8, kTreeCentre[1], kTreeCentre[2]}, {1, -1, 2}, angle_deg);
-  s.mra = synthetic_mra(s.tree, s.outside, size, X, 5u);
+  const MraScene scene{{kTreeCentre[0], kTreeCentre[1], kTreeCentre[2] - 14}, 34.0, kBlobCentre, kBlobRadiusMm};
+  s.mra = render_mra(s.tree, s.outside, scene, size, X, 5u);
   s.options.crop_centre_ras_mm = kTreeCentre;
   s.options.crop_half_extent_mm = {24, 24, 24};
   return s;

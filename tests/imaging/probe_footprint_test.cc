@@ -18,61 +18,19 @@ using namespace brainshift::testing;
 
 namespace {
 
-struct ProbeFrame {  // orthonormal: u, v along the face, w = beam direction (depth)
-  std::array<double, 3> origin_ras, u, v, w;
-  std::array<double, 3> local(const std::array<double, 3>& p) const {
-    const double d[3] = {p[0] - origin_ras[0], p[1] - origin_ras[1], p[2] - origin_ras[2]};
-    auto dot = [&](const std::array<double, 3>& a) { return a[0] * d[0] + a[1] * d[1] + a[2] * d[2]; };
-    return {dot(u), dot(v), dot(w)};
-  }
-};
-
-ProbeFrame tilted_probe() {
-  // w: mostly inferior (-S), tilted; u, v completed by Gram-Schmidt.
-  auto normalise = [](std::array<double, 3> a) {
-    const double n = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
-    return std::array<double, 3>{a[0] / n, a[1] / n, a[2] / n};
-  };
-  const auto w = normalise({0.25, -0.15, -1});
-  auto u = std::array<double, 3>{1, 0, 0};
-  const double uw = u[0] * w[0] + u[1] * w[1] + u[2] * w[2];
-  u = normalise({u[0] - uw * w[0], u[1] - uw * w[1], u[2] - uw * w[2]});
-  const std::array<double, 3> v{w[1] * u[2] - w[2] * u[1], w[2] * u[0] - w[0] * u[2], w[0] * u[1] - w[1] * u[0]};
-  return {{1, 2, 20}, u, v, w};
-}
-
-// Region |u| <= 15, |v| <= 12, 0 <= w <= 40 mm; speckle Rayleigh(scale 40 exp(-w / 30));
-// w < 1.5 mm: 200 + Rayleigh(20); far face patch |u|, |v| <= 4, w > 38.5: 300.
-ScalarVolume synthetic_bmode(const ProbeFrame& probe, const std::array<std::int64_t, 3>& size,
-                             const std::array<double, 16>& X, unsigned seed) {
-  ScalarVolume v = make_volume<float>(size, X);
-  std::mt19937 random(seed);
-  std::uniform_real_distribution<double> uniform(1e-12, 1.0);
-  auto rayleigh = [&](double scale) { return scale * std::sqrt(-2 * std::log(uniform(random))); };
-  for (std::int64_t k = 0; k < size[2]; ++k)
-    for (std::int64_t j = 0; j < size[1]; ++j)
-      for (std::int64_t i = 0; i < size[0]; ++i) {
-        const auto q = probe.local(v.ras_of_index(i, j, k));
-        if (std::abs(q[0]) > 15 || std::abs(q[1]) > 12 || q[2] < 0 || q[2] > 40) continue;
-        double value = 1 + rayleigh(40 * std::exp(-q[2] / 30));
-        if (q[2] < 1.5) value = 200 + rayleigh(20);
-        if (q[2] > 38.5 && std::abs(q[0]) <= 4 && std::abs(q[1]) <= 4) value = 300;
-        v.at(i, j, k) = static_cast<float>(value);
-      }
-  return v;
-}
+const std::array<double, 3> kFaceCentre{1, 2, 20};
 
 ScalarVolume make_bmode() {
   const std::array<std::int64_t, 3> size{110, 100, 120};
   const auto X = grid_matrix(size, {0.45, 0.5, 0.4}, {3, 1, 1}, {0.3, 1, 0.2}, 28.0);
-  return synthetic_bmode(tilted_probe(), size, X, 21u);
+  return render_bmode(tilted_probe(kFaceCentre), 15, 12, 40, size, X, 21u);
 }
 
 }  // namespace
 
 TEST_CASE("footprint: the transducer face, flat, covered, beam direction into the sweep", "[footprint]") {
   const ScalarVolume bmode = make_bmode();
-  const ProbeFrame probe = tilted_probe();
+  const ProbeFrame probe = tilted_probe(kFaceCentre);
   const bool with_origin = GENERATE(false, true);
   CAPTURE(with_origin);
   FootprintOptions options;
@@ -132,7 +90,7 @@ TEST_CASE("footprint: an operator threshold overrides; determinism", "[footprint
   // Above the near-field band, only the far reflector remains: the largest patch moves there.
   options.threshold = 280.f;  // band: 200 + Rayleigh(20) > 280 for 1 voxel in 3000
   const FootprintResult far = extract_probe_footprint(bmode, options);
-  for (const auto& p : far.points_ras_mm) CHECK(tilted_probe().local(p)[2] > 38);
+  for (const auto& p : far.points_ras_mm) CHECK(tilted_probe(kFaceCentre).local(p)[2] > 38);
 }
 
 TEST_CASE("footprint: errors for an empty volume, no bright boundary, bad options", "[footprint]") {

@@ -108,4 +108,97 @@ ScalarVolume render_intensity(const TubeTree& tree, const std::array<std::int64_
   return volume;
 }
 
+namespace {
+double min_spacing_mm(const std::array<double, 16>& X) {
+  double best = std::numeric_limits<double>::infinity();
+  for (int c = 0; c < 3; ++c) best = std::min(best, std::sqrt(X[c] * X[c] + X[4 + c] * X[4 + c] + X[8 + c] * X[8 + c]));
+  return best;
+}
+double distance(const std::array<double, 3>& a, const std::array<double, 3>& b) {
+  return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
+}
+std::array<double, 3> normalise(const std::array<double, 3>& a) {
+  const double n = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+  return {a[0] / n, a[1] / n, a[2] / n};
+}
+}  // namespace
+
+ScalarVolume render_mra(const TubeTree& tree, const TubeTree& other, const MraScene& scene,
+                        const std::array<std::int64_t, 3>& size, const std::array<double, 16>& X, unsigned seed) {
+  ScalarVolume v = make_volume<float>(size, X);
+  const double voxel = min_spacing_mm(X);
+  std::mt19937 random(seed);
+  std::normal_distribution<float> noise(0.f, 10.f);
+  auto fraction = [&](double signed_mm) { return std::clamp(0.5 - signed_mm / voxel, 0.0, 1.0); };
+  for (std::int64_t k = 0; k < size[2]; ++k)
+    for (std::int64_t j = 0; j < size[1]; ++j)
+      for (std::int64_t i = 0; i < size[0]; ++i) {
+        const auto p = v.ras_of_index(i, j, k);
+        double value = 5 + 95 * fraction(distance(p, scene.head_centre_ras_mm) - scene.head_radius_mm);
+        double vessel = fraction(tube_signed_distance_mm(tree, p));
+        if (!other.segments.empty()) vessel = std::max(vessel, fraction(tube_signed_distance_mm(other, p)));
+        value += (320 - value) * vessel;
+        value += (400 - value) * fraction(distance(p, scene.blob_centre_ras_mm) - scene.blob_radius_mm);
+        v.at(i, j, k) = std::max(0.f, static_cast<float>(value) + noise(random));
+      }
+  return v;
+}
+
+ScalarVolume render_doppler(const TubeTree& tree, const std::array<std::int64_t, 3>& size, const std::array<double, 16>& X,
+                            const std::array<double, 3>& probe_ras, unsigned seed) {
+  ScalarVolume v = make_volume<float>(size, X);
+  const double voxel = min_spacing_mm(X);
+  std::mt19937 random(seed);
+  std::uniform_real_distribution<float> uniform(0.f, 1.f);
+  std::normal_distribution<float> flow_noise(0.f, 15.f);
+  const double tan_half_angle = std::tan(40 * M_PI / 180);
+  for (std::int64_t k = 0; k < size[2]; ++k)
+    for (std::int64_t j = 0; j < size[1]; ++j)
+      for (std::int64_t i = 0; i < size[0]; ++i) {
+        const auto p = v.ras_of_index(i, j, k);
+        const double depth = probe_ras[2] - p[2];
+        const double off_axis = std::hypot(p[0] - probe_ras[0], p[1] - probe_ras[1]);
+        if (depth <= 0 || depth > 50 || off_axis > depth * tan_half_angle) continue;
+        const double fraction = std::clamp(0.5 - tube_signed_distance_mm(tree, p) / voxel, 0.0, 1.0);
+        float value = 0;
+        if (fraction > 0) value = std::max(0.f, static_cast<float>(220 * fraction) + flow_noise(random));
+        else if (uniform(random) < 0.05f) value = 1 + 39 * uniform(random);
+        v.at(i, j, k) = value;
+      }
+  return v;
+}
+
+std::array<double, 3> ProbeFrame::local(const std::array<double, 3>& p) const {
+  const double d[3] = {p[0] - origin_ras[0], p[1] - origin_ras[1], p[2] - origin_ras[2]};
+  auto dot = [&](const std::array<double, 3>& a) { return a[0] * d[0] + a[1] * d[1] + a[2] * d[2]; };
+  return {dot(u), dot(v), dot(w)};
+}
+
+ProbeFrame tilted_probe(const std::array<double, 3>& origin_ras) {
+  const auto w = normalise({0.25, -0.15, -1});
+  const double uw = w[0];  // u starts as (1, 0, 0), Gram-Schmidt against w
+  const auto u = normalise({1 - uw * w[0], -uw * w[1], -uw * w[2]});
+  const std::array<double, 3> v{w[1] * u[2] - w[2] * u[1], w[2] * u[0] - w[0] * u[2], w[0] * u[1] - w[1] * u[0]};
+  return {origin_ras, u, v, w};
+}
+
+ScalarVolume render_bmode(const ProbeFrame& probe, double half_u_mm, double half_v_mm, double depth_mm,
+                          const std::array<std::int64_t, 3>& size, const std::array<double, 16>& X, unsigned seed) {
+  ScalarVolume v = make_volume<float>(size, X);
+  std::mt19937 random(seed);
+  std::uniform_real_distribution<double> uniform(1e-12, 1.0);
+  auto rayleigh = [&](double scale) { return scale * std::sqrt(-2 * std::log(uniform(random))); };
+  for (std::int64_t k = 0; k < size[2]; ++k)
+    for (std::int64_t j = 0; j < size[1]; ++j)
+      for (std::int64_t i = 0; i < size[0]; ++i) {
+        const auto q = probe.local(v.ras_of_index(i, j, k));
+        if (std::abs(q[0]) > half_u_mm || std::abs(q[1]) > half_v_mm || q[2] < 0 || q[2] > depth_mm) continue;
+        double value = 1 + rayleigh(40 * std::exp(-q[2] / 30));
+        if (q[2] < 1.5) value = 200 + rayleigh(20);
+        if (q[2] > depth_mm - 1.5 && std::abs(q[0]) <= 4 && std::abs(q[1]) <= 4) value = 300;
+        v.at(i, j, k) = static_cast<float>(value);
+      }
+  return v;
+}
+
 }  // namespace brainshift::testing

@@ -49,4 +49,34 @@ ScalarVolume render_intensity(const TubeTree& tree, const std::array<std::int64_
                               const std::array<double, 16>& X_ras_ijk, float background, float vessel, float noise_sd,
                               unsigned seed);
 
+// MRA: air 5, a head (ball) 100, vessels of `tree` and `other` 320, a round blob 400,
+// Gaussian noise sd 10 (seeded), partial volume over one voxel; clamped at 0.
+struct MraScene {
+  std::array<double, 3> head_centre_ras_mm;
+  double head_radius_mm;
+  std::array<double, 3> blob_centre_ras_mm;
+  double blob_radius_mm;
+};
+ScalarVolume render_mra(const TubeTree& tree, const TubeTree& other, const MraScene& scene,
+                        const std::array<std::int64_t, 3>& size, const std::array<double, 16>& X_ras_ijk, unsigned seed);
+
+// Doppler: swept region a cone of half-angle 40 deg and depth 50 mm pointing from probe_ras
+// towards -S. Inside: flow 220 on the vessels (partial volume, noise sd 15) and, on 5% of
+// the other voxels, noise uniform in [1, 40]; elsewhere 0.
+ScalarVolume render_doppler(const TubeTree& tree, const std::array<std::int64_t, 3>& size,
+                            const std::array<double, 16>& X_ras_ijk, const std::array<double, 3>& probe_ras, unsigned seed);
+
+// A linear probe's sweep: orthonormal frame, u and v along the face, w the beam direction.
+struct ProbeFrame {
+  std::array<double, 3> origin_ras, u, v, w;
+  std::array<double, 3> local(const std::array<double, 3>& p_ras) const;  // (u, v, w) coordinates, mm
+};
+// Face centre at origin_ras, beam mostly towards -S, tilted by about 17 deg.
+ProbeFrame tilted_probe(const std::array<double, 3>& origin_ras);
+// B-mode: region |u| <= half_u, |v| <= half_v, 0 <= w <= depth (mm), 0 elsewhere; speckle
+// 1 + Rayleigh(scale 40 exp(-w / 30)); near-field band w < 1.5 mm: 200 + Rayleigh(20);
+// a far-face reflector |u|, |v| <= 4, w > depth - 1.5: 300.
+ScalarVolume render_bmode(const ProbeFrame& probe, double half_u_mm, double half_v_mm, double depth_mm,
+                          const std::array<std::int64_t, 3>& size, const std::array<double, 16>& X_ras_ijk, unsigned seed);
+
 }  // namespace brainshift::testing
