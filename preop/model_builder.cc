@@ -117,8 +117,8 @@ ModelBundle build_model(const PreopImages& images, const Parameters& parameters,
   ModelBundle bundle;
   bundle.case_id = case_id;
   bundle.parameters = parameters;
-  bundle.mri_size = images.mri.size;
-  bundle.X_ras_ijk_mri = images.mri.X_ras_ijk;
+  bundle.mri = images.mri;
+  bundle.labels = images.labels;
   BrainModel& model = bundle.model;
   model.mesh = std::move(meshed.mesh);
   std::vector<bool> brainstem(meshed.subdomains.size());

@@ -148,6 +148,8 @@ std::string save_model_bundle(const std::string& path, const ModelBundle& bundle
       index_section("bc.psi_vertices", m.psi_vertices),
       index_section("bc.fixed_nodes", m.fixed_nodes),
       section("compliance_mm_per_n", "f32", c.data(), c.rows(), c.cols()),
+      section("mri.voxels", "f32", bundle.mri.voxels.data(), static_cast<std::int64_t>(bundle.mri.voxels.size()), 1),
+      section("labels.voxels", "u16", bundle.labels.voxels.data(), static_cast<std::int64_t>(bundle.labels.voxels.size()), 1),
   };
   nlohmann::json table = nlohmann::json::array();
   std::uint64_t offset = 0;
@@ -162,7 +164,7 @@ std::string save_model_bundle(const std::string& path, const ModelBundle& bundle
       {"software_version", software_version()},
       {"case_id", bundle.case_id},
       {"parameters_yaml", to_yaml(bundle.parameters)},
-      {"mri_geometry", {{"size", bundle.mri_size}, {"X_ras_ijk", bundle.X_ras_ijk_mri}, {"frame", "RAS"}, {"units", "mm"}}},
+      {"mri_geometry", {{"size", bundle.mri.size}, {"X_ras_ijk", bundle.mri.X_ras_ijk}, {"frame", "RAS"}, {"units", "mm"}}},
       {"input_sha256", bundle.input_sha256},
       {"counts", {{"nodes", m.mesh.node_count()}, {"tets", m.mesh.tet_count()},
                   {"surface_vertices", m.surface.vertices_mm.rows()}, {"vessel_points", m.vessels.points_mm.rows()},
@@ -255,8 +257,8 @@ ModelBundle load_model_bundle(const std::string& path, std::string* sha256_hex) 
   try {
     b.case_id = header.at("case_id").get<std::string>();
     b.software_version = header.at("software_version").get<std::string>();
-    b.mri_size = header.at("mri_geometry").at("size").get<std::array<std::int64_t, 3>>();
-    b.X_ras_ijk_mri = header.at("mri_geometry").at("X_ras_ijk").get<std::array<double, 16>>();
+    const auto mri_size = header.at("mri_geometry").at("size").get<std::array<std::int64_t, 3>>();
+    const auto X_ras_ijk_mri = header.at("mri_geometry").at("X_ras_ijk").get<std::array<double, 16>>();
     b.input_sha256 = header.at("input_sha256").get<std::map<std::string, std::string>>();
     b.parameters = parse_parameters_yaml(header.at("parameters_yaml").get<std::string>(), "model bundle '" + path + "'");
     const SectionReader r(header.at("sections"), bytes.data() + kPreambleBytes + header_bytes, section_bytes, path);
@@ -298,6 +300,15 @@ ModelBundle load_model_bundle(const std::string& path, std::string* sha256_hex) 
     const float* c = r.get<float>("compliance_mm_per_n", "f32", &rows, cols);
     if (rows != cols) r.fail("has a non-square compliance block");
     b.compliance = Compliance(matrix_from<Eigen::MatrixXf>(c, rows, cols));
+    const std::int64_t voxels = mri_size[0] * mri_size[1] * mri_size[2];
+    const float* mri = r.get<float>("mri.voxels", "f32", &n, 1);
+    if (n != voxels) r.fail("has " + std::to_string(n) + " MRI voxels for a grid of " + std::to_string(voxels));
+    b.mri = make_volume<float>(mri_size, X_ras_ijk_mri, 0.0f);
+    std::memcpy(b.mri.voxels.data(), mri, static_cast<std::size_t>(n) * sizeof(float));
+    const std::uint16_t* labels_voxels = r.get<std::uint16_t>("labels.voxels", "u16", &n, 1);
+    if (n != voxels) r.fail("has " + std::to_string(n) + " label voxels for a grid of " + std::to_string(voxels));
+    b.labels = make_volume<std::uint16_t>(mri_size, X_ras_ijk_mri, 0);
+    std::memcpy(b.labels.voxels.data(), labels_voxels, static_cast<std::size_t>(n) * sizeof(std::uint16_t));
     m.validate();
   } catch (const nlohmann::json::exception& e) {
     fail(std::string("has an inconsistent header: ") + e.what());

@@ -27,6 +27,8 @@
 #include <array>
 #include <cstdint>
 #include <map>
+#include "core/volume.h"
+
 #include <string>
 #include <vector>
 
@@ -40,8 +42,8 @@ struct ModelBundle {
   BrainModel model;       // mesh with labels and materials, BCs, surface, MRA skeleton
   std::vector<double> vessel_radii_mm;  // #vessel points, or empty
   Compliance compliance;  // C = J K0^-1 J^T over surface vertices then vessel points
-  std::array<std::int64_t, 3> mri_size{0, 0, 0};  // the MRI grid the outputs are resampled on
-  std::array<double, 16> X_ras_ijk_mri{};         // row-major index-to-RAS, mm
+  ScalarVolume mri;     // the preop MRI: its grid carries the output field; warped intraop
+  LabelVolume labels;   // the label map on the MRI grid (warped intraop with the MRI)
   std::map<std::string, std::string> input_sha256;  // role -> hex digest of the input file
   std::string software_version;                     // set by save_model_bundle
 };

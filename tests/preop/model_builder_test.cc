@@ -68,8 +68,9 @@ TEST_CASE("build_model runs every stage and gives a usable, deterministic bundle
   CHECK_FALSE(m.omega_vertices.empty());
   CHECK_FALSE(m.psi_vertices.empty());
   CHECK_FALSE(m.fixed_nodes.empty());
-  CHECK(a.mri_size == im.mri.size);
-  CHECK(a.X_ras_ijk_mri == im.mri.X_ras_ijk);
+  CHECK(a.mri.size == im.mri.size);
+  CHECK(a.mri.X_ras_ijk == im.mri.X_ras_ijk);
+  CHECK(a.labels.voxels == im.labels.voxels);
   // The stored compliance fits the model: an engine takes it without recomputing.
   const RegistrationEngine stored(a.model, a.compliance);
   CHECK(stored.collision_vertex_count() == m.surface.vertices_mm.rows() + m.vessels.points_mm.rows());

@@ -34,8 +34,11 @@ const ModelBundle& reference_bundle() {
     bundle.model = make_synthetic_scene(o, bundle.parameters.material).model;
     bundle.vessel_radii_mm.assign(bundle.model.vessels.points_mm.rows(), 1.25);
     bundle.compliance = RegistrationEngine(bundle.model).compliance();
-    bundle.mri_size = {10, 20, 30};
-    bundle.X_ras_ijk_mri = {-1, 0, 0, 5, 0, -1, 0, 6, 0, 0, 1.5, 7, 0, 0, 0, 1};
+    const std::array<double, 16> X{-1, 0, 0, 5, 0, -1, 0, 6, 0, 0, 1.5, 7, 0, 0, 0, 1};
+    bundle.mri = make_volume<float>({10, 20, 30}, X, 0.0f);
+    for (std::size_t v = 0; v < bundle.mri.voxels.size(); ++v) bundle.mri.voxels[v] = 0.25f * static_cast<float>(v % 97);
+    bundle.labels = make_volume<std::uint16_t>({10, 20, 30}, X, 0);
+    for (std::size_t v = 0; v < bundle.labels.voxels.size(); ++v) bundle.labels.voxels[v] = static_cast<std::uint16_t>(v % 7);
     bundle.input_sha256["mri"] = "00ff";
     bundle.parameters.model.cell_size_mm = 7;
     return bundle;
@@ -74,8 +77,11 @@ TEST_CASE("a bundle round trip gives back every part bit for bit", "[bundle]") {
   CHECK(b.model.psi_vertices == a.model.psi_vertices);
   CHECK(b.model.fixed_nodes == a.model.fixed_nodes);
   CHECK(b.compliance.matrix() == a.compliance.matrix());
-  CHECK(b.mri_size == a.mri_size);
-  CHECK(b.X_ras_ijk_mri == a.X_ras_ijk_mri);
+  CHECK(b.mri.size == a.mri.size);
+  CHECK(b.mri.X_ras_ijk == a.mri.X_ras_ijk);
+  CHECK(b.mri.voxels == a.mri.voxels);
+  CHECK(b.labels.voxels == a.labels.voxels);
+  CHECK(b.labels.X_ras_ijk == a.labels.X_ras_ijk);
   CHECK(b.input_sha256 == a.input_sha256);
   CHECK(b.software_version == std::string(software_version()));
   // Materials are rebuilt from the stored parameters.
