@@ -64,6 +64,7 @@ enable_testing()  # find_package(CGAL) turned BUILD_TESTING off
 add_subdirectory(core)
 add_subdirectory(imaging)
 add_subdirectory(preop)
+add_subdirectory(intraop)
 if(BRAINSHIFT_WITH_PROTOCOL)
   add_subdirectory(protocol)
 endif()

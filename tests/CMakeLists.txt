@@ -1,6 +1,7 @@
 add_subdirectory(core)
 add_subdirectory(imaging)
 add_subdirectory(preop)
+add_subdirectory(intraop)
 if(BRAINSHIFT_WITH_PROTOCOL)
   add_subdirectory(protocol)
 endif()

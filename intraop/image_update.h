@@ -1,0 +1,89 @@
+// Update of the preoperative images from the deformed FE mesh (§6.3, DESIGN.md §4
+// "Displacement fields"). Positions and vectors are patient RAS millimetres.
+//
+// Forward field (what the product outputs, what landmarks and targets need): at every
+// voxel centre x of the MRI grid that lies inside the REST mesh, in rest tet t with
+// barycentric weights b,
+//     u(x) = sum_m b_m (x_m - x0_m)        (x node positions deformed, x0 at rest),
+// which carries x to x + u(x) in the intraop brain. Outside the rest mesh u = 0: the
+// model says nothing there and the tissue around the brain (skull, background) does not
+// move; `inside` marks the voxels where u comes from the mesh.
+//
+// Backward map (what resampling needs, computed exactly through the deformed mesh, not
+// by inverting u): at every voxel centre y of the output grid,
+//   kMapped        y is in deformed tet t with weights b: X(y) = sum_m b_m x0_m, the
+//                  preop position whose tissue is now at y; the output samples the preop
+//                  image at X(y);
+//   kVacated       y is in no deformed tet but inside the rest mesh: the brain has left
+//                  y (e.g. sagged away from the craniotomy); the output is the background
+//                  value (what fills that space, CSF or air, is not modelled);
+//   kOutsideModel  y is in neither mesh: identity, X(y) = y, the output keeps the preop
+//                  value (tissue outside the model is unchanged).
+// A voxel is "in" a mesh by the rule of intraop/tet_rasterizer.h (lowest-index tet on
+// shared faces and overlaps). The output grid of a warp is the warped volume's own grid,
+// whatever it is (the MRI, a label map, an MRA on another grid): the backward map is
+// always evaluated on the grid of the volume it resamples.
+//
+// Interpolation: intensities trilinear (voxel_grid.h: a sample at a voxel centre, up to
+// round-off, returns that voxel exactly), labels nearest neighbour (a label is never
+// blended). A mapped position X(y) outside the input grid's box of voxel centres gives
+// the background value.
+//
+// Threads: std::thread (intraop/parallel_for.h); outputs are bit-identical for any
+// thread count.
+#pragma once
+
+#include "core/geometry.h"
+#include "core/tet_mesh.h"
+#include "core/volume.h"
+#include "intraop/voxel_grid.h"
+
+#include <cstdint>
+
+namespace brainshift {
+
+struct ImageUpdateOptions {
+  int thread_count = 0;  // worker threads, >= 0; 0 = std::thread::hardware_concurrency()
+};
+
+struct ForwardDisplacementField {
+  VectorVolume displacement_mm;        // u(x), RAS components, mm; the grid it was asked on
+  Volume<std::uint8_t> inside;         // 1 where x is inside the rest mesh, else 0
+  std::int64_t inside_count = 0;       // voxels with inside == 1
+};
+
+enum class BackwardStatus : std::uint8_t { kOutsideModel = 0, kMapped = 1, kVacated = 2 };
+
+struct BackwardMap {
+  // X(y) - y, RAS components, mm (0 where status != kMapped). Stored as an offset so
+  // that float keeps sub-micrometre precision far from the RAS origin.
+  VectorVolume source_offset_mm;
+  Volume<std::uint8_t> status;         // BackwardStatus per voxel
+  std::int64_t mapped_count = 0;
+  std::int64_t vacated_count = 0;
+};
+
+// u on `grid`. deformed_positions_mm: #N x 3 (mesh.node_count() rows). Throws
+// std::invalid_argument on a row count mismatch or a bad thread count, naming them.
+ForwardDisplacementField forward_displacement_field(const TetMesh& mesh, const Positions& deformed_positions_mm,
+                                                    const VoxelGrid& grid, const ImageUpdateOptions& options = {});
+
+// X on `grid` (see the header comment). Same preconditions.
+BackwardMap backward_map(const TetMesh& mesh, const Positions& deformed_positions_mm, const VoxelGrid& grid,
+                         const ImageUpdateOptions& options = {});
+
+// The preop volume resampled through `map`, which must be on the volume's own grid
+// (throws std::invalid_argument otherwise, naming both sizes). Vacated voxels and
+// samples outside the volume take background_value / background_label.
+ScalarVolume warp_scalar(const ScalarVolume& preop, const BackwardMap& map, float background_value = 0.0f,
+                         const ImageUpdateOptions& options = {});
+LabelVolume warp_labels(const LabelVolume& preop, const BackwardMap& map, std::uint16_t background_label = 0,
+                        const ImageUpdateOptions& options = {});
+
+// Convenience: backward_map on the volume's own grid, then the warp.
+ScalarVolume warp_scalar(const ScalarVolume& preop, const TetMesh& mesh, const Positions& deformed_positions_mm,
+                         float background_value = 0.0f, const ImageUpdateOptions& options = {});
+LabelVolume warp_labels(const LabelVolume& preop, const TetMesh& mesh, const Positions& deformed_positions_mm,
+                        std::uint16_t background_label = 0, const ImageUpdateOptions& options = {});
+
+}  // namespace brainshift
