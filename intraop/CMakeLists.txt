@@ -4,6 +4,7 @@ add_library(brainshift_intraop STATIC
   image_update.cc
   parallel_for.cc
   tet_rasterizer.cc
+  volume_allocation.cc
   voxel_grid.cc
 )
 target_include_directories(brainshift_intraop PUBLIC ${PROJECT_SOURCE_DIR})

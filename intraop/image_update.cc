@@ -2,6 +2,7 @@
 
 #include "intraop/parallel_for.h"
 #include "intraop/tet_rasterizer.h"
+#include "intraop/volume_allocation.h"
 
 #include <algorithm>
 #include <stdexcept>
@@ -60,7 +61,7 @@ Volume<T> warp(const Volume<T>& preop, const BackwardMap& map, T background, con
   const VoxelGrid grid(preop);
   check_map_grid(grid, map, what);
   const Eigen::Matrix3d index_per_mm = grid.X_ijk_ras().topLeftCorner<3, 3>();
-  Volume<T> out = make_volume<T>(preop.size, preop.X_ras_ijk, background);
+  Volume<T> out = make_volume_huge_pages<T>(preop.size, preop.X_ras_ijk, background);
   for_each_voxel(grid, options.thread_count, [&](std::int64_t i, std::int64_t j, std::int64_t k, std::int64_t v) {
     switch (static_cast<BackwardStatus>(map.status.voxels[v])) {
       case BackwardStatus::kOutsideModel:
@@ -85,51 +86,59 @@ Volume<T> warp(const Volume<T>& preop, const BackwardMap& map, T background, con
 ForwardDisplacementField forward_displacement_field(const TetMesh& mesh, const Positions& deformed_positions_mm,
                                                     const VoxelGrid& grid, const ImageUpdateOptions& options) {
   check_inputs(mesh, deformed_positions_mm, options);
-  const TetRaster raster(mesh.tets, mesh.rest_positions_mm, grid, options.thread_count);
+  const TetRasterPlan rest(mesh.tets, mesh.rest_positions_mm, grid);
   const Positions node_u_mm = deformed_positions_mm - mesh.rest_positions_mm;
   ForwardDisplacementField field;
-  field.displacement_mm = make_volume<std::array<float, 3>>(grid.size(), grid.X_ras_ijk_row_major(), {0, 0, 0});
-  field.inside = make_volume<std::uint8_t>(grid.size(), grid.X_ras_ijk_row_major(), 0);
-  for_each_voxel(grid, options.thread_count, [&](std::int64_t i, std::int64_t j, std::int64_t k, std::int64_t v) {
-    const int t = raster.containing_tet(v);
-    if (t < 0) return;
-    const Eigen::Vector4d w = raster.weights(t, Eigen::Vector3d(static_cast<double>(i), static_cast<double>(j), static_cast<double>(k)));
+  field.displacement_mm =
+      make_volume_huge_pages<std::array<float, 3>>(grid.size(), grid.X_ras_ijk_row_major(), {0, 0, 0});
+  field.inside = make_volume_huge_pages<std::uint8_t>(grid.size(), grid.X_ras_ijk_row_major(), 0);
+  rest.rasterize(options.thread_count, [&](const RasterHit& hit) {
+    std::uint8_t& inside = field.inside.voxels[hit.voxel];
+    if (inside) return;  // a lower-index tet already holds this voxel
+    inside = 1;
+    const Eigen::Vector4d w = hit.weights();
     Eigen::Vector3d u = Eigen::Vector3d::Zero();
-    for (int m = 0; m < 4; ++m) u += w[m] * node_u_mm.row(mesh.tets(t, m)).transpose();
-    field.displacement_mm.voxels[v] = {static_cast<float>(u[0]), static_cast<float>(u[1]), static_cast<float>(u[2])};
-    field.inside.voxels[v] = 1;
+    for (int m = 0; m < 4; ++m) u += w[m] * node_u_mm.row(mesh.tets(hit.tet, m)).transpose();
+    field.displacement_mm.voxels[hit.voxel] = {static_cast<float>(u[0]), static_cast<float>(u[1]),
+                                               static_cast<float>(u[2])};
   });
-  field.inside_count = raster.inside_count();
+  field.inside_count = std::count(field.inside.voxels.begin(), field.inside.voxels.end(), std::uint8_t{1});
   return field;
 }
 
 BackwardMap backward_map(const TetMesh& mesh, const Positions& deformed_positions_mm, const VoxelGrid& grid,
                          const ImageUpdateOptions& options) {
   check_inputs(mesh, deformed_positions_mm, options);
-  const TetRaster deformed(mesh.tets, deformed_positions_mm, grid, options.thread_count);
-  const TetRaster rest(mesh.tets, mesh.rest_positions_mm, grid, options.thread_count);
+  constexpr auto kOutside = static_cast<std::uint8_t>(BackwardStatus::kOutsideModel);
+  constexpr auto kMapped = static_cast<std::uint8_t>(BackwardStatus::kMapped);
+  constexpr auto kVacated = static_cast<std::uint8_t>(BackwardStatus::kVacated);
   BackwardMap map;
-  map.source_offset_mm = make_volume<std::array<float, 3>>(grid.size(), grid.X_ras_ijk_row_major(), {0, 0, 0});
-  map.status = make_volume<std::uint8_t>(grid.size(), grid.X_ras_ijk_row_major(),
-                                         static_cast<std::uint8_t>(BackwardStatus::kOutsideModel));
-  for_each_voxel(grid, options.thread_count, [&](std::int64_t i, std::int64_t j, std::int64_t k, std::int64_t v) {
-    const int t = deformed.containing_tet(v);
-    if (t >= 0) {
-      const Eigen::Vector3d q(static_cast<double>(i), static_cast<double>(j), static_cast<double>(k));
-      const Eigen::Vector4d w = deformed.weights(t, q);
-      Eigen::Vector3d x0 = Eigen::Vector3d::Zero();
-      for (int m = 0; m < 4; ++m) x0 += w[m] * mesh.rest_positions_mm.row(mesh.tets(t, m)).transpose();
-      const Eigen::Vector3d offset = x0 - grid.ras_of_index(q);
-      map.source_offset_mm.voxels[v] = {static_cast<float>(offset[0]), static_cast<float>(offset[1]),
-                                        static_cast<float>(offset[2])};
-      map.status.voxels[v] = static_cast<std::uint8_t>(BackwardStatus::kMapped);
-    } else if (rest.containing_tet(v) >= 0) {
-      map.status.voxels[v] = static_cast<std::uint8_t>(BackwardStatus::kVacated);
-    }
+  map.source_offset_mm =
+      make_volume_huge_pages<std::array<float, 3>>(grid.size(), grid.X_ras_ijk_row_major(), {0, 0, 0});
+  map.status = make_volume_huge_pages<std::uint8_t>(grid.size(), grid.X_ras_ijk_row_major(), kOutside);
+  const TetRasterPlan deformed(mesh.tets, deformed_positions_mm, grid);
+  deformed.rasterize(options.thread_count, [&](const RasterHit& hit) {
+    std::uint8_t& status = map.status.voxels[hit.voxel];
+    if (status == kMapped) return;  // a lower-index tet already holds this voxel
+    status = kMapped;
+    const Eigen::Vector4d w = hit.weights();
+    Eigen::Vector3d x0 = Eigen::Vector3d::Zero();
+    for (int m = 0; m < 4; ++m) x0 += w[m] * mesh.rest_positions_mm.row(mesh.tets(hit.tet, m)).transpose();
+    const Eigen::Vector3d y = grid.ras_of_index(
+        Eigen::Vector3d(static_cast<double>(hit.i), static_cast<double>(hit.j), static_cast<double>(hit.k)));
+    const Eigen::Vector3d offset = x0 - y;
+    map.source_offset_mm.voxels[hit.voxel] = {static_cast<float>(offset[0]), static_cast<float>(offset[1]),
+                                              static_cast<float>(offset[2])};
   });
-  map.mapped_count = deformed.inside_count();
-  map.vacated_count = std::count(map.status.voxels.begin(), map.status.voxels.end(),
-                                 static_cast<std::uint8_t>(BackwardStatus::kVacated));
+  const TetRasterPlan rest(mesh.tets, mesh.rest_positions_mm, grid);
+  rest.rasterize(options.thread_count, [&](const RasterHit& hit) {
+    std::uint8_t& status = map.status.voxels[hit.voxel];
+    if (status == kOutside) status = kVacated;
+  });
+  for (const std::uint8_t s : map.status.voxels) {
+    map.mapped_count += s == kMapped;
+    map.vacated_count += s == kVacated;
+  }
   return map;
 }
 

@@ -5,3 +5,6 @@ add_executable(intraop_tests
 )
 target_link_libraries(intraop_tests PRIVATE brainshift_intraop Catch2::Catch2WithMain)
 catch_discover_tests(intraop_tests)
+
+add_executable(image_update_bench image_update_bench.cc)
+target_link_libraries(image_update_bench PRIVATE brainshift_intraop)

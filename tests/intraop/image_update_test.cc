@@ -80,19 +80,35 @@ constexpr double kBoundaryMargin = 1e-6;
 
 }  // namespace
 
-TEST_CASE("voxel centres on shared faces, edges and vertices are rasterized exactly once", "[image_update]") {
+TEST_CASE("voxel centres on shared faces, edges and vertices are found, lowest tet first", "[image_update]") {
   // 1 mm axis-aligned grid whose voxel centres are the 2 mm mesh's nodes and lie on its
-  // faces: every centre of the closed box [0, 10]^3 is inside, each in one tet.
+  // faces: every centre of the closed box [0, 10]^3 is visited, by its tets in
+  // increasing order, and no centre outside it.
   const TetMesh mesh = make_box_mesh(Eigen::Vector3d::Zero(), Eigen::Vector3d(10, 10, 10), 5, 5, 5);
   std::array<double, 16> X{1, 0, 0, -3, 0, 1, 0, -3, 0, 0, 1, -3, 0, 0, 0, 1};
   const VoxelGrid grid({17, 17, 17}, X);
-  const TetRaster raster(mesh.tets, mesh.rest_positions_mm, grid, 2);
-  CHECK(raster.inside_count() == 11 * 11 * 11);
+  std::vector<int> visits(grid.voxel_count(), 0), last_tet(grid.voxel_count(), -1);
+  bool increasing = true, weights_ok = true;
+  TetRasterPlan(mesh.tets, mesh.rest_positions_mm, grid).rasterize(2, [&](const RasterHit& hit) {
+    ++visits[hit.voxel];
+    increasing = increasing && hit.tet > last_tet[hit.voxel];
+    last_tet[hit.voxel] = hit.tet;
+    const Eigen::Vector4d w = hit.weights();
+    Eigen::Vector3d p = Eigen::Vector3d::Zero();
+    for (int m = 0; m < 4; ++m) p += w[m] * mesh.rest_positions_mm.row(mesh.tets(hit.tet, m)).transpose();
+    weights_ok = weights_ok && w.minCoeff() >= -1e-9 && std::abs(w.sum() - 1) < 1e-12 &&
+                 (p - grid.ras_of_index(Eigen::Vector3d(hit.i, hit.j, hit.k))).norm() < 1e-12;
+  });
+  CHECK(increasing);
+  CHECK(weights_ok);
+  std::int64_t shared = 0;
   for (std::int64_t v = 0; v < grid.voxel_count(); ++v) {
     const std::int64_t i = v % 17, j = (v / 17) % 17, k = v / 289;
     const bool in_box = i >= 3 && i <= 13 && j >= 3 && j <= 13 && k >= 3 && k <= 13;
-    CHECK((raster.containing_tet(v) >= 0) == in_box);
+    REQUIRE((visits[v] > 0) == in_box);
+    shared += visits[v] > 1;
   }
+  CHECK(shared > 1000);  // most centres are nodes or on shared faces: the tie rule is exercised
 }
 
 TEST_CASE("forward field of an affine deformation is the affine displacement inside the mesh, 0 outside",
