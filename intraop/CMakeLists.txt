@@ -2,6 +2,7 @@
 # deformed mesh, landmark metrics, 3D Slicer markups. Eigen only, no ITK (DESIGN.md §3).
 add_library(brainshift_intraop STATIC
   image_update.cc
+  landmark_metrics.cc
   parallel_for.cc
   tet_rasterizer.cc
   volume_allocation.cc

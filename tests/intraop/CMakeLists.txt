@@ -2,6 +2,7 @@
 # image-update benchmark (prints figures, no pass/fail).
 add_executable(intraop_tests
   image_update_test.cc
+  landmark_metrics_test.cc
 )
 target_link_libraries(intraop_tests PRIVATE brainshift_intraop Catch2::Catch2WithMain)
 catch_discover_tests(intraop_tests)

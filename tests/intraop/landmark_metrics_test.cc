@@ -1,0 +1,140 @@
+// Landmark and structure metrics (Tables 1, 5, 6; §7.2, §8.3).
+#include "intraop/landmark_metrics.h"
+
+#include "core/procedural_mesh.h"
+
+#include <Eigen/Geometry>
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <random>
+
+using namespace brainshift;
+
+namespace {
+
+// A smooth non-rigid "brain shift": a Gaussian sag plus a twist (mm).
+Eigen::Vector3d true_shift(const Eigen::Vector3d& x) {
+  const double sag = 6.0 * std::exp(-(x - Eigen::Vector3d(10, 0, 30)).squaredNorm() / (2 * 20.0 * 20.0));
+  return Eigen::Vector3d(0.05 * x.y(), -0.05 * x.x(), -sag);
+}
+
+Positions random_points(int count, double half_extent_mm, std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-half_extent_mm, half_extent_mm);
+  Positions p(count, 3);
+  for (int i = 0; i < count; ++i) p.row(i) << u(rng), u(rng), u(rng);
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("distance statistics are mean, sample sd and max", "[landmarks]") {
+  // {3, 4, 5}: mean 4, squared deviations 1 + 0 + 1 over n - 1 = 2 -> sd 1, max 5.
+  const DistanceStats s = distance_stats({3, 4, 5});
+  CHECK(s.count == 3);
+  CHECK(s.mean_mm == Approx(4.0));
+  CHECK(s.sd_mm == Approx(1.0));
+  CHECK(s.max_mm == 5.0);
+  CHECK(distance_stats({2.5}).sd_mm == 0.0);
+  CHECK_THROWS_WITH(distance_stats({}), Catch::Contains("empty"));
+  CHECK_THROWS_WITH(distance_stats({1.0, -2.0}), Catch::Contains("distance 1 is -2"));
+  // 4 mm before, 1 mm after: three quarters of the shift corrected.
+  CHECK(percent_shift_corrected(4.0, 1.0) == Approx(75.0));
+  CHECK_THROWS_WITH(percent_shift_corrected(0.0, 1.0), Catch::Contains("no shift"));
+}
+
+TEST_CASE("a forward field equal to the truth scores 0 mm and 100%", "[landmarks]") {
+  const Positions preop = random_points(40, 50, 3);
+  const Positions truth = map_points(preop, true_shift);
+  const LandmarkComparison c = compare_landmarks(preop, truth, map_points(preop, true_shift));
+  REQUIRE(c.before.mean_mm > 1.0);  // there is a shift to correct
+  CHECK(c.after.max_mm == 0.0);
+  CHECK(c.percent_shift_corrected == 100.0);
+  // The before distances are |u(x)| themselves.
+  for (int i = 0; i < preop.rows(); ++i) {
+    CHECK(c.before_mm[i] == Approx(true_shift(preop.row(i).transpose()).norm()).epsilon(1e-12));
+  }
+  // The shift is not rigid: the best rigid motion leaves a residual.
+  CHECK(c.best_rigid_residual.count == 40);
+  CHECK(c.best_rigid_residual.mean_mm > 0.1);
+}
+
+TEST_CASE("a forward field off the truth by a constant offset scores that offset", "[landmarks]") {
+  const Positions preop = random_points(25, 50, 5);
+  const Positions truth = map_points(preop, true_shift);
+  const Eigen::Vector3d offset(0.6, -1.2, 0.4);  // |offset| = 1.4 mm
+  const Positions mapped = map_points(preop, [&](const Eigen::Vector3d& x) -> Eigen::Vector3d { return true_shift(x) + offset; });
+  const LandmarkComparison c = compare_landmarks(preop, truth, mapped);
+  CHECK(c.after.mean_mm == Approx(offset.norm()).epsilon(1e-12));
+  CHECK(c.after.max_mm == Approx(offset.norm()).epsilon(1e-12));
+  CHECK(c.after.sd_mm == Approx(0.0).margin(1e-12));
+  CHECK(c.percent_shift_corrected == Approx(100.0 * (1.0 - offset.norm() / c.before.mean_mm)));
+}
+
+TEST_CASE("landmarks mapped through a sampled field or the mesh follow the field", "[landmarks]") {
+  // u(x) = G x + t is linear, so trilinear sampling and FE interpolation are both exact.
+  Eigen::Matrix3d G;
+  G << 0.02, -0.05, 0.01, 0.04, 0.0, -0.03, 0.01, 0.02, 0.03;
+  const Eigen::Vector3d t(1.0, -2.0, 3.0);
+  auto u = [&](const Eigen::Vector3d& x) -> Eigen::Vector3d { return G * x + t; };
+  const std::array<double, 16> X{1.5, 0, 0, -30, 0, 1.5, 0, -30, 0, 0, 2.0, -40, 0, 0, 0, 1};
+  VectorVolume field = make_volume<std::array<float, 3>>({41, 41, 41}, X);
+  for (std::int64_t k = 0; k < 41; ++k)
+    for (std::int64_t j = 0; j < 41; ++j)
+      for (std::int64_t i = 0; i < 41; ++i) {
+        const auto p = field.ras_of_index(double(i), double(j), double(k));
+        const Eigen::Vector3d v = u(Eigen::Vector3d(p[0], p[1], p[2]));
+        field.at(i, j, k) = {float(v[0]), float(v[1]), float(v[2])};
+      }
+  const Positions preop = random_points(30, 25, 9);
+  const Positions expected = map_points(preop, u);
+  // Float samples of ~5 mm displacements: 1e-5 mm.
+  CHECK((map_points(preop, field) - expected).cwiseAbs().maxCoeff() < 1e-5);
+
+  const TetMesh mesh = make_box_mesh(Eigen::Vector3d(-30, -30, -30), Eigen::Vector3d(60, 60, 60), 6, 6, 6);
+  const Positions deformed = map_points(mesh.rest_positions_mm, u);
+  CHECK((map_points(preop, mesh, deformed) - expected).cwiseAbs().maxCoeff() < 1e-10);
+
+  Positions outside = preop;
+  outside.row(7) << 100, 0, 0;
+  CHECK_THROWS_WITH(map_points(outside, field), Catch::Contains("landmark 7 at (100") && Catch::Contains("outside"));
+}
+
+TEST_CASE("compare_landmarks refuses lists that do not pair by row", "[landmarks]") {
+  const Positions a = random_points(5, 10, 1);
+  const Positions b = random_points(4, 10, 2);
+  CHECK_THROWS_WITH(compare_landmarks(a, b, a), Catch::Contains("5 points") && Catch::Contains("4"));
+}
+
+TEST_CASE("closest-point pairing keeps one query point per reference point, the closest", "[landmarks][table6]") {
+  // Reference: 20 points 10 mm apart on a line. Query: each reference point + 0.5 mm
+  // along y (their own nearest), and 10 more at + 2 mm along y next to the first 10
+  // (the same nearest reference point, farther): those lose.
+  Positions reference(20, 3), query(30, 3);
+  for (int r = 0; r < 20; ++r) reference.row(r) << 10.0 * r, 0, 0;
+  for (int r = 0; r < 20; ++r) query.row(r) = reference.row(r) + Eigen::RowVector3d(0, 0.5, 0);
+  for (int r = 0; r < 10; ++r) query.row(20 + r) = reference.row(r) + Eigen::RowVector3d(0, 2.0, 0);
+  const StructurePairing p = closest_point_unique_pairing(query, reference);
+  CHECK(p.stats.count == 20);
+  CHECK(p.percent_associated == Approx(100.0 * 20 / 30));
+  CHECK(p.stats.mean_mm == Approx(0.5));
+  CHECK(p.stats.max_mm == Approx(0.5));
+  for (int r = 0; r < 20; ++r) CHECK(p.reference_of_query[r] == r);
+  for (int r = 20; r < 30; ++r) CHECK(p.reference_of_query[r] == -1);
+
+  // A perfect superposition associates every query point at distance 0.
+  const StructurePairing same = closest_point_unique_pairing(reference, reference);
+  CHECK(same.percent_associated == 100.0);
+  CHECK(same.stats.max_mm == 0.0);
+
+  // Exact ties (two query points at the same distance) keep the lower row.
+  Positions twins(2, 3);
+  twins << 0, 1, 0, 0, -1, 0;
+  const StructurePairing tie = closest_point_unique_pairing(twins, reference);
+  CHECK(tie.reference_of_query[0] == 0);
+  CHECK(tie.reference_of_query[1] == -1);
+  CHECK(tie.percent_associated == 50.0);
+
+  CHECK_THROWS_WITH(closest_point_unique_pairing(Positions(0, 3), reference), Catch::Contains("0 query"));
+}
