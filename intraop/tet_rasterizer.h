@@ -86,23 +86,28 @@ void TetRasterPlan::rasterize(int thread_count, Visit&& visit) const {
         const int t = slab_tets_[e];
         const Box& b = boxes_[t];
         const Eigen::Matrix4d& map = barycentric_of_index_[t];
+        // Along a row b_m(i) = c_m + d_m i, and b_m >= -tol bounds i on one side:
+        // i >= (-tol - c_m) / d_m for d_m > 0, i <= (-tol - c_m) / d_m for d_m < 0.
+        double inv_d[4];
+        for (int m = 0; m < 4; ++m) inv_d[m] = map(m, 0) != 0.0 ? 1.0 / map(m, 0) : 0.0;
         for (std::int64_t k = std::max(k_first, b.lo[2]); k <= std::min(k_last, b.hi[2]); ++k) {
+          double c_k[4];
+          for (int m = 0; m < 4; ++m) c_k[m] = map(m, 2) * static_cast<double>(k) + map(m, 3);
           for (std::int64_t j = b.lo[1]; j <= b.hi[1]; ++j) {
-            // Along the row b_m(i) = c_m + d_m i, and b_m >= -tol bounds i on one side.
             double lo = static_cast<double>(b.lo[0]);
             double hi = static_cast<double>(b.hi[0]);
-            for (int m = 0; m < 4 && lo <= hi; ++m) {
-              const double c = map(m, 1) * static_cast<double>(j) + map(m, 2) * static_cast<double>(k) + map(m, 3);
-              const double d = map(m, 0);
-              const double bound = -kContainmentTolerance - c;
-              if (d > 0) {
-                lo = std::max(lo, std::ceil(bound / d));
-              } else if (d < 0) {
-                hi = std::min(hi, std::floor(bound / d));
-              } else if (c < -kContainmentTolerance) {
+            for (int m = 0; m < 4; ++m) {
+              const double bound = -kContainmentTolerance - (c_k[m] + map(m, 1) * static_cast<double>(j));
+              if (map(m, 0) > 0) {
+                lo = std::max(lo, bound * inv_d[m]);
+              } else if (map(m, 0) < 0) {
+                hi = std::min(hi, bound * inv_d[m]);
+              } else if (bound > 0) {
                 hi = lo - 1;
               }
             }
+            lo = std::ceil(lo);  // the box bounds are integers: one rounding per row suffices
+            hi = std::floor(hi);
             if (lo > hi) continue;
             const std::int64_t row = n[0] * (j + n[1] * k);
             for (auto i = static_cast<std::int64_t>(lo); i <= static_cast<std::int64_t>(hi); ++i) {
