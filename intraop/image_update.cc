@@ -71,8 +71,9 @@ Volume<T> warp(const Volume<T>& preop, const BackwardMap& map, T background, con
         break;  // background
       case BackwardStatus::kMapped: {
         const auto& o = map.source_offset_mm.voxels[v];
-        const Eigen::Vector3d q = Eigen::Vector3d(static_cast<double>(i), static_cast<double>(j), static_cast<double>(k)) +
-                                  index_per_mm * Eigen::Vector3d(o[0], o[1], o[2]);
+        const Eigen::Vector3d q =
+            Eigen::Vector3d(static_cast<double>(i), static_cast<double>(j), static_cast<double>(k)) +
+            index_per_mm * Eigen::Vector3d(o[0], o[1], o[2]);
         if (const auto value = sample(preop, q)) out.voxels[v] = *value;
         break;
       }

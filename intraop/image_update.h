@@ -47,9 +47,9 @@ struct ImageUpdateOptions {
 };
 
 struct ForwardDisplacementField {
-  VectorVolume displacement_mm;        // u(x), RAS components, mm; the grid it was asked on
-  Volume<std::uint8_t> inside;         // 1 where x is inside the rest mesh, else 0
-  std::int64_t inside_count = 0;       // voxels with inside == 1
+  VectorVolume displacement_mm;   // u(x), RAS components, mm; the grid it was asked on
+  Volume<std::uint8_t> inside;    // 1 where x is inside the rest mesh, else 0
+  std::int64_t inside_count = 0;  // voxels with inside == 1
 };
 
 enum class BackwardStatus : std::uint8_t { kOutsideModel = 0, kMapped = 1, kVacated = 2 };
@@ -58,7 +58,7 @@ struct BackwardMap {
   // X(y) - y, RAS components, mm (0 where status != kMapped). Stored as an offset so
   // that float keeps sub-micrometre precision far from the RAS origin.
   VectorVolume source_offset_mm;
-  Volume<std::uint8_t> status;         // BackwardStatus per voxel
+  Volume<std::uint8_t> status;  // BackwardStatus per voxel
   std::int64_t mapped_count = 0;
   std::int64_t vacated_count = 0;
 };

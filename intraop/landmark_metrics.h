@@ -31,7 +31,7 @@ namespace brainshift {
 struct DistanceStats {
   int count = 0;
   double mean_mm = 0;
-  double sd_mm = 0;   // sample standard deviation (n - 1)
+  double sd_mm = 0;  // sample standard deviation (n - 1)
   double max_mm = 0;
 };
 

@@ -223,7 +223,8 @@ MarkupsPointList parse_markups_fcsv(const std::string& text, const std::string& 
     const char* names[3] = {"x", "y", "z"};
     for (int a = 0; a < 3; ++a) {
       if (columns[a] >= static_cast<int>(fields.size())) {
-        fail(std::to_string(fields.size()) + " fields, no column " + std::to_string(columns[a] + 1) + " (" + names[a] + ")");
+        fail(std::to_string(fields.size()) + " fields, no column " + std::to_string(columns[a] + 1) + " (" + names[a] +
+             ")");
       }
       if (!parse_number(fields[columns[a]], &xyz[a])) {
         fail(std::string("field ") + names[a] + " = '" + fields[columns[a]] + "' is not a finite number");
@@ -257,7 +258,8 @@ LabelPairs pair_by_label(const MarkupsPointList& first, const MarkupsPointList& 
     for (std::size_t i = 0; i < list.labels.size(); ++i) {
       const std::string& label = list.labels[i];
       if (label.empty()) {
-        throw std::invalid_argument(list.source + ": point " + std::to_string(i) + " has no label, cannot pair by label");
+        throw std::invalid_argument(list.source + ": point " + std::to_string(i) +
+                                    " has no label, cannot pair by label");
       }
       if (!index.emplace(label, static_cast<int>(i)).second) {
         throw std::invalid_argument(list.source + ": label '" + label + "' is used by more than one point");

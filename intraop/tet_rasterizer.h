@@ -41,8 +41,8 @@ struct RasterHit {
   int tet;
   const Eigen::Matrix4d* barycentric_of_index;  // [B_t | c_t]
   Eigen::Vector4d weights() const {
-    return barycentric_of_index->leftCols<3>() * Eigen::Vector3d(static_cast<double>(i), static_cast<double>(j),
-                                                                static_cast<double>(k)) +
+    return barycentric_of_index->leftCols<3>() *
+               Eigen::Vector3d(static_cast<double>(i), static_cast<double>(j), static_cast<double>(k)) +
            barycentric_of_index->col(3);
   }
 };

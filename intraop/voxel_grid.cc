@@ -53,8 +53,7 @@ VoxelGrid::VoxelGrid(const std::array<std::int64_t, 3>& size, const std::array<d
     : size_(size), X_ras_ijk_array_(X_ras_ijk) {
   for (int a = 0; a < 3; ++a) {
     if (size[a] < 1) {
-      throw std::invalid_argument("voxel grid: size[" + std::to_string(a) + "] = " + std::to_string(size[a]) +
-                                  " < 1");
+      throw std::invalid_argument("voxel grid: size[" + std::to_string(a) + "] = " + std::to_string(size[a]) + " < 1");
     }
   }
   X_ras_ijk_ = Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(X_ras_ijk.data());
@@ -77,9 +76,9 @@ std::optional<float> sample_trilinear_at_index(const ScalarVolume& volume, const
 }
 
 std::optional<Eigen::Vector3d> sample_trilinear_at_index(const VectorVolume& volume, const Eigen::Vector3d& ijk) {
-  return trilinear<std::array<float, 3>, Eigen::Vector3d>(volume, ijk, Eigen::Vector3d::Zero(), [](const std::array<float, 3>& x) {
-    return Eigen::Vector3d(x[0], x[1], x[2]);
-  });
+  return trilinear<std::array<float, 3>, Eigen::Vector3d>(
+      volume, ijk, Eigen::Vector3d::Zero(),
+      [](const std::array<float, 3>& x) { return Eigen::Vector3d(x[0], x[1], x[2]); });
 }
 
 std::optional<std::uint16_t> sample_nearest_at_index(const LabelVolume& volume, const Eigen::Vector3d& ijk) {

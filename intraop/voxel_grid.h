@@ -78,6 +78,7 @@ std::optional<std::uint16_t> sample_nearest_at_index(const LabelVolume& volume, 
 std::optional<float> sample_trilinear(const ScalarVolume& volume, const VoxelGrid& grid, const Eigen::Vector3d& p_ras);
 std::optional<Eigen::Vector3d> sample_trilinear(const VectorVolume& volume, const VoxelGrid& grid,
                                                 const Eigen::Vector3d& p_ras);
-std::optional<std::uint16_t> sample_nearest(const LabelVolume& volume, const VoxelGrid& grid, const Eigen::Vector3d& p_ras);
+std::optional<std::uint16_t> sample_nearest(const LabelVolume& volume, const VoxelGrid& grid,
+                                            const Eigen::Vector3d& p_ras);
 
 }  // namespace brainshift

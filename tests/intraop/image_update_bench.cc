@@ -54,10 +54,11 @@ int main() {
         labels.at(i, j, k) = static_cast<std::uint16_t>((i / 8 + j / 8 + k / 8) % 4);
       }
 
-  std::printf("image update benchmark: grid %lld x %lld x %lld (%.1f M voxels), mesh %d nodes, %d tets (%.1f mm), "
-              "sag %.1f mm\n",
-              static_cast<long long>(size[0]), static_cast<long long>(size[1]), static_cast<long long>(size[2]),
-              grid.voxel_count() / 1e6, mesh.node_count(), mesh.tet_count(), spacing_mm, sag_mm);
+  std::printf(
+      "image update benchmark: grid %lld x %lld x %lld (%.1f M voxels), mesh %d nodes, %d tets (%.1f mm), "
+      "sag %.1f mm\n",
+      static_cast<long long>(size[0]), static_cast<long long>(size[1]), static_cast<long long>(size[2]),
+      grid.voxel_count() / 1e6, mesh.node_count(), mesh.tet_count(), spacing_mm, sag_mm);
   for (int threads : {1, 2}) {
     const ImageUpdateOptions options{.thread_count = threads};
     ForwardDisplacementField field;
@@ -68,11 +69,12 @@ int main() {
     const double backward_ms = best_ms(3, [&] { map = backward_map(mesh, deformed, grid, options); });
     const double warp_ms = best_ms(3, [&] { warped = warp_scalar(mri, map, 0.0f, options); });
     const double labels_ms = best_ms(3, [&] { warped_labels = warp_labels(labels, map, 0, options); });
-    std::printf("threads %d: forward field %.1f ms (%lld voxels inside), backward map %.1f ms (%lld mapped, %lld "
-                "vacated), warp_scalar %.1f ms, warp_labels %.1f ms; field + map + warp %.1f ms\n",
-                threads, forward_ms, static_cast<long long>(field.inside_count), backward_ms,
-                static_cast<long long>(map.mapped_count), static_cast<long long>(map.vacated_count), warp_ms, labels_ms,
-                forward_ms + backward_ms + warp_ms);
+    std::printf(
+        "threads %d: forward field %.1f ms (%lld voxels inside), backward map %.1f ms (%lld mapped, %lld "
+        "vacated), warp_scalar %.1f ms, warp_labels %.1f ms; field + map + warp %.1f ms\n",
+        threads, forward_ms, static_cast<long long>(field.inside_count), backward_ms,
+        static_cast<long long>(map.mapped_count), static_cast<long long>(map.vacated_count), warp_ms, labels_ms,
+        forward_ms + backward_ms + warp_ms);
   }
   return 0;
 }

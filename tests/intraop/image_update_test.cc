@@ -20,9 +20,7 @@ const Eigen::Vector3d kBoxLo(-20, -15, -10), kBoxHi(20, 15, 10);
 TetMesh box_mesh() { return make_box_mesh(kBoxLo, kBoxHi - kBoxLo, 8, 6, 4); }
 
 // How far p is inside the box (negative outside), mm.
-double depth_in_box(const Eigen::Vector3d& p) {
-  return std::min((p - kBoxLo).minCoeff(), (kBoxHi - p).minCoeff());
-}
+double depth_in_box(const Eigen::Vector3d& p) { return std::min((p - kBoxLo).minCoeff(), (kBoxHi - p).minCoeff()); }
 
 // An oblique, anisotropic grid (spacing 1.3, 1.1, 1.6 mm) centred on the origin that
 // contains the box with a margin, so that the mesh crosses voxel rows at odd angles.
@@ -71,7 +69,8 @@ Volume<T> sampled(const VoxelGrid& grid, F f) {
   Volume<T> v = make_volume<T>(grid.size(), grid.X_ras_ijk_row_major());
   for (std::int64_t k = 0; k < grid.size()[2]; ++k)
     for (std::int64_t j = 0; j < grid.size()[1]; ++j)
-      for (std::int64_t i = 0; i < grid.size()[0]; ++i) v.at(i, j, k) = f(i, j, k, grid.ras_of_index(Eigen::Vector3d(i, j, k)));
+      for (std::int64_t i = 0; i < grid.size()[0]; ++i)
+        v.at(i, j, k) = f(i, j, k, grid.ras_of_index(Eigen::Vector3d(i, j, k)));
   return v;
 }
 
@@ -149,7 +148,8 @@ TEST_CASE("warped image of an affine deformation matches the analytically warped
   const TetMesh mesh = box_mesh();
   const Affine affine = test_affine();
   const VoxelGrid grid = oblique_grid();
-  const ScalarVolume preop = sampled<float>(grid, [](auto, auto, auto, const Eigen::Vector3d& p) { return linear_intensity(p); });
+  const ScalarVolume preop =
+      sampled<float>(grid, [](auto, auto, auto, const Eigen::Vector3d& p) { return linear_intensity(p); });
   const float background = -7.0f;
   const BackwardMap map = backward_map(mesh, deform(mesh, affine), grid);
   const ScalarVolume warped = warp_scalar(preop, map, background);
@@ -168,7 +168,8 @@ TEST_CASE("warped image of an affine deformation matches the analytically warped
       REQUIRE(status == BackwardStatus::kMapped);
       const auto& o = map.source_offset_mm.voxels[v];
       max_position_error_mm = std::max(max_position_error_mm, (y + Eigen::Vector3d(o[0], o[1], o[2]) - x_true).norm());
-      max_intensity_error = std::max(max_intensity_error, std::abs(double(warped.voxels[v]) - linear_intensity(x_true)));
+      max_intensity_error =
+          std::max(max_intensity_error, std::abs(double(warped.voxels[v]) - linear_intensity(x_true)));
     } else if (depth_deformed < -kBoundaryMargin && depth_rest > kBoundaryMargin) {
       ++vacated;
       REQUIRE(status == BackwardStatus::kVacated);
@@ -187,6 +188,28 @@ TEST_CASE("warped image of an affine deformation matches the analytically warped
   // (1e-5 relative) interpolated from float samples: 1e-3 absolute.
   CHECK(max_position_error_mm < 1e-4);
   CHECK(max_intensity_error < 1e-3);
+}
+
+TEST_CASE("a volume on its own grid (not the MRI's) is warped through the backward map on that grid",
+          "[image_update]") {
+  // An MRA-like volume on a coarser axis-aligned 2 mm grid, offset by half a voxel.
+  const TetMesh mesh = box_mesh();
+  const Affine affine = test_affine();
+  const VoxelGrid grid({30, 26, 20}, {2, 0, 0, -29, 0, 2, 0, -25, 0, 0, 2, -19, 0, 0, 0, 1});
+  const ScalarVolume mra =
+      sampled<float>(grid, [](auto, auto, auto, const Eigen::Vector3d& p) { return linear_intensity(p); });
+  const ScalarVolume warped = warp_scalar(mra, mesh, deform(mesh, affine), -1.0f);
+  REQUIRE(VoxelGrid(warped).matches(mra));
+  std::int64_t checked = 0;
+  for (std::int64_t v = 0; v < grid.voxel_count(); ++v) {
+    const Eigen::Vector3d ijk(v % grid.size()[0], (v / grid.size()[0]) % grid.size()[1],
+                              v / (grid.size()[0] * grid.size()[1]));
+    const Eigen::Vector3d x_true = affine.inverse(grid.ras_of_index(ijk));
+    if (depth_in_box(x_true) <= kBoundaryMargin) continue;
+    CHECK(warped.voxels[v] == Approx(linear_intensity(x_true)).margin(1e-3));
+    ++checked;
+  }
+  REQUIRE(checked > 500);
 }
 
 namespace {
@@ -309,5 +332,6 @@ TEST_CASE("image update refuses mismatched inputs, naming them", "[image_update]
   truncated.voxels.pop_back();
   CHECK_THROWS_WITH(warp_scalar(truncated, map), Catch::Contains("warp_scalar holds"));
   CHECK_THROWS_WITH(VoxelGrid({4, 0, 4}, grid.X_ras_ijk_row_major()), Catch::Contains("size[1] = 0"));
-  CHECK_THROWS_WITH(VoxelGrid({4, 4, 4}, {1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}), Catch::Contains("singular"));
+  CHECK_THROWS_WITH(VoxelGrid({4, 4, 4}, {1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}),
+                    Catch::Contains("singular"));
 }

@@ -64,7 +64,8 @@ TEST_CASE("a forward field off the truth by a constant offset scores that offset
   const Positions preop = random_points(25, 50, 5);
   const Positions truth = map_points(preop, true_shift);
   const Eigen::Vector3d offset(0.6, -1.2, 0.4);  // |offset| = 1.4 mm
-  const Positions mapped = map_points(preop, [&](const Eigen::Vector3d& x) -> Eigen::Vector3d { return true_shift(x) + offset; });
+  const Positions mapped =
+      map_points(preop, [&](const Eigen::Vector3d& x) -> Eigen::Vector3d { return true_shift(x) + offset; });
   const LandmarkComparison c = compare_landmarks(preop, truth, mapped);
   CHECK(c.after.mean_mm == Approx(offset.norm()).epsilon(1e-12));
   CHECK(c.after.max_mm == Approx(offset.norm()).epsilon(1e-12));

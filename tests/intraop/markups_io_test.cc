@@ -25,12 +25,16 @@ struct ScratchDir {
 };
 
 // The same three points, written by Slicer in LPS (x, y negated) and in RAS.
-const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> kRas = (Eigen::Matrix<double, 3, 3, Eigen::RowMajor>() <<
-    12.5, -30.25, 41.0,   //
-    -7.0, 55.5, -3.125,   //
-    0.0, 0.5, 60.0).finished();
+Positions ras_points() {
+  Positions p(3, 3);
+  p << 12.5, -30.25, 41.0,  //
+      -7.0, 55.5, -3.125,   //
+      0.0, 0.5, 60.0;
+  return p;
+}
 
-const char* kJsonLps = R"({"@schema": "https://raw.githubusercontent.com/slicer/slicer/master/Modules/Loadable/Markups/Resources/Schema/markups-schema-v1.0.3.json#",
+const char* kJsonLps =
+    R"({"@schema": "https://raw.githubusercontent.com/slicer/slicer/master/Modules/Loadable/Markups/Resources/Schema/markups-schema-v1.0.3.json#",
 "markups": [{"type": "Fiducial", "coordinateSystem": "LPS", "coordinateUnits": "mm", "controlPoints": [
   {"id": "1", "label": "V1", "position": [-12.5, 30.25, 41.0], "positionStatus": "defined"},
   {"id": "2", "label": "V2", "position": [7.0, -55.5, -3.125]},
@@ -64,7 +68,7 @@ const char* kFcsvRasNumeric =
 
 void check_points(const MarkupsPointList& list) {
   REQUIRE(list.points_ras_mm.rows() == 3);
-  CHECK((list.points_ras_mm - kRas).cwiseAbs().maxCoeff() < 1e-12);
+  CHECK((list.points_ras_mm - ras_points()).cwiseAbs().maxCoeff() < 1e-12);
   CHECK(list.labels[0] == "V1");
   CHECK(list.labels[1] == "V2");
 }
@@ -86,8 +90,7 @@ TEST_CASE("markups json in LPS and in RAS (mm and um) read as the same RAS point
   CHECK(implicit.points_ras_mm.row(0) == Eigen::RowVector3d(-1, -2, 3));
 }
 
-TEST_CASE("fcsv in LPS (named columns) and RAS (numeric, legacy layout) read as the same RAS points",
-          "[markups]") {
+TEST_CASE("fcsv in LPS (named columns) and RAS (numeric, legacy layout) read as the same RAS points", "[markups]") {
   const ScratchDir dir;
   const MarkupsPointList lps = read_markups(dir.write("landmarks.fcsv", kFcsvLps));
   check_points(lps);
@@ -96,8 +99,8 @@ TEST_CASE("fcsv in LPS (named columns) and RAS (numeric, legacy layout) read as 
   check_points(ras);
   CHECK(ras.labels[2] == "V3, \"deep\"");
   // Columns in another order are followed by name.
-  const MarkupsPointList reordered = parse_markups_fcsv(
-      "# CoordinateSystem = 1\n# columns = label,z,y,x\nP,3,2,1\n", "reordered");
+  const MarkupsPointList reordered =
+      parse_markups_fcsv("# CoordinateSystem = 1\n# columns = label,z,y,x\nP,3,2,1\n", "reordered");
   CHECK(reordered.labels[0] == "P");
   CHECK(reordered.points_ras_mm.row(0) == Eigen::RowVector3d(-1, -2, 3));
 }
@@ -106,7 +109,8 @@ TEST_CASE("malformed markups name the file and the line or field", "[markups]") 
   const ScratchDir dir;
   CHECK_THROWS_WITH(read_markups(dir.write("broken.mrk.json", "{\"markups\": [")),
                     Catch::Contains("broken.mrk.json") && Catch::Contains("not valid JSON"));
-  CHECK_THROWS_WITH(parse_markups_json(R"({"points": []})", "a.json"), Catch::Contains("a.json: markups must be an array"));
+  CHECK_THROWS_WITH(parse_markups_json(R"({"points": []})", "a.json"),
+                    Catch::Contains("a.json: markups must be an array"));
   CHECK_THROWS_WITH(
       parse_markups_json(R"({"markups":[{"controlPoints":[{"position":[1,2,3]},{"position":[1,2]}]}]})", "b.json"),
       Catch::Contains("b.json: markups[0].controlPoints[1].position must be an array of 3 numbers"));
