@@ -1,0 +1,12 @@
+# Unit tests of the intraop outputs (image update, landmark metrics, markups) and the
+# image-update benchmark (prints figures, no pass/fail).
+add_executable(intraop_tests
+  image_update_test.cc
+  landmark_metrics_test.cc
+  markups_io_test.cc
+)
+target_link_libraries(intraop_tests PRIVATE brainshift_intraop Catch2::Catch2WithMain)
+catch_discover_tests(intraop_tests)
+
+add_executable(image_update_bench image_update_bench.cc)
+target_link_libraries(image_update_bench PRIVATE brainshift_intraop)
