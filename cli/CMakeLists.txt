@@ -3,6 +3,7 @@ add_executable(brainshift
   bench_engine.cc
   build_model_command.cc
   command_line.cc
+  register_command.cc
 )
 target_compile_definitions(brainshift PRIVATE BRAINSHIFT_DEFAULT_CONFIG="${PROJECT_SOURCE_DIR}/config/brainshift.yaml")
-target_link_libraries(brainshift PRIVATE brainshift_core brainshift_preop brainshift_imaging spdlog::spdlog nlohmann_json::nlohmann_json)
+target_link_libraries(brainshift PRIVATE brainshift_core brainshift_intraop brainshift_preop brainshift_imaging spdlog::spdlog nlohmann_json::nlohmann_json)

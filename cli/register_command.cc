@@ -1,0 +1,138 @@
+#include "cli/register_command.h"
+
+#include "core/registration_engine.h"
+#include "imaging/image_io.h"
+#include "intraop/intraop_outputs.h"
+#include "intraop/intraop_registration.h"
+#include "intraop/provenance.h"
+#include "intraop/us_extraction.h"
+#include "preop/case_manifest.h"
+#include "preop/model_bundle.h"
+
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+
+namespace brainshift::cli {
+
+const char* const kRegisterHelp = R"(brainshift register - correct the brain shift from one tracked US acquisition (paper §5.2, §6)
+
+Usage:
+  brainshift register --case DIR [--out DIR] [options]
+  brainshift register --bundle FILE --doppler FILE --bmode FILE --out DIR [options]
+
+Extracts the vessels (Doppler) and the probe footprint (B-mode), finds the craniotomy,
+deforms the model bundle's brain by the constraint-based solve, and writes into the output
+folder: displacement_field.nii (forward field u on the MRI grid: x -> x + u(x); vector
+components LPS, as ITK writes them), grid_transform.nii (the same deformation as a 3D Slicer
+grid transform: put the preop MRI or markups under it), warped_mri.nii, warped_labels.nii,
+warped_<NAME>.nii for each --warp, deformed_mesh.vtu, deformed_surface.vtp,
+deformed_vessels.vtp, deformed_tumor.vtp (RAS), and provenance.json (checksums,
+parameters, stage timings, solve report, warnings). Nothing is written when it fails.
+
+Options:
+  --case DIR          case folder (case.json with roles doppler, bmode); bundle DIR/model.bsm,
+                      output DIR/registration (or DIR/registration-rigid) unless given
+  --bundle FILE       model bundle from build-model
+  --doppler FILE      Doppler US volume (its index-to-RAS includes the probe pose)
+  --bmode FILE        B-mode US volume (0 outside the swept region)
+  --out DIR           output folder
+  --method M          biomechanical (default) or rigid (trimmed ICP of the US vessels to the
+                      MRA skeleton: the baseline of Reinertsen et al. 2014)
+  --warp NAME=FILE    another preop volume to warp (repeatable)
+  --json              print a summary as JSON on stdout
+  --config FILE       parameter file (default config/brainshift.yaml)
+  --set KEY=VALUE     override one parameter, e.g. --set intraop.doppler_threshold=40
+Parameters that change the model (labels.*, model.*, material.*) are taken from the bundle.
+)";
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+}  // namespace
+
+int run_register(const Arguments& args) {
+  args.check_known({"case", "bundle", "doppler", "bmode", "out", "method", "warp", "json", "config", "set"});
+  const auto load_start = Clock::now();
+  Parameters parameters = load_parameters(args);
+  const RegistrationMethod method = registration_method_from_string(args.get("method", "biomechanical"));
+  std::map<std::string, std::string> paths;
+  std::string bundle_path = args.get("bundle", ""), out = args.get("out", "");
+  if (args.has("case")) {
+    const CaseManifest manifest = read_case_manifest(args.get("case", ""));
+    for (const char* role : {"doppler", "bmode"}) paths[role] = manifest.path(role);
+    if (bundle_path.empty()) bundle_path = (std::filesystem::path(manifest.folder) / "model.bsm").string();
+    if (out.empty())
+      out = (std::filesystem::path(manifest.folder) /
+             (method == RegistrationMethod::kRigid ? "registration-rigid" : "registration")).string();
+  } else {
+    for (const char* role : {"doppler", "bmode"}) {
+      if (!args.has(role)) throw std::invalid_argument(std::string("missing --") + role + " (or give --case DIR)");
+      paths[role] = args.get(role, "");
+    }
+  }
+  if (bundle_path.empty()) throw std::invalid_argument("missing --bundle FILE (or give --case DIR)");
+  if (out.empty()) throw std::invalid_argument("missing --out DIR");
+  std::vector<std::pair<std::string, ScalarVolume>> extra;
+  for (const std::string& w : args.all("warp")) {
+    const auto eq = w.find('=');
+    if (eq == std::string::npos || eq == 0) throw std::invalid_argument("--warp '" + w + "' is not NAME=FILE");
+    const std::string name = w.substr(0, eq);
+    if (name.find_first_of("/\\. ") != std::string::npos)
+      throw std::invalid_argument("--warp name '" + name + "' must not contain '/', '\\', '.' or spaces");
+    paths["warp:" + name] = w.substr(eq + 1);
+    extra.emplace_back(name, read_scalar_volume(w.substr(eq + 1)));
+  }
+
+  ProvenanceInputs provenance;
+  const ModelBundle bundle = load_model_bundle(bundle_path, &provenance.bundle_sha256);
+  // Model-changing parameters come from the bundle (its compliance was computed with them).
+  parameters.labels = bundle.parameters.labels;
+  parameters.model = bundle.parameters.model;
+  parameters.material = bundle.parameters.material;
+  const ScalarVolume doppler = read_scalar_volume(paths["doppler"]);
+  const ScalarVolume bmode = read_scalar_volume(paths["bmode"]);
+  const RegistrationEngine engine(bundle.model, bundle.compliance);
+  provenance.case_id = bundle.case_id;
+  provenance.bundle_path = bundle_path;
+  for (const auto& [role, path] : paths) provenance.input_sha256[role] = file_sha256(path);
+  provenance.load_seconds = seconds_since(load_start);
+  spdlog::info("loaded bundle {} (case {}), Doppler and B-mode volumes, engine ready in {:.2f} s", bundle_path,
+               bundle.case_id, provenance.load_seconds);
+
+  const auto intraop_start = Clock::now();
+  const UsExtraction extraction = extract_us_data(doppler, bmode, parameters);
+  for (const TimedStage& s : extraction.stages) spdlog::info("{:<11} {:6.3f} s  {}", s.name, s.seconds, s.summary);
+  const IntraopResult result = register_intraop(engine, extraction.data, parameters, method);
+  for (const TimedStage& s : result.stages) spdlog::info("{:<11} {:6.3f} s  {}", s.name, s.seconds, s.summary);
+  for (const std::string& w : result.warnings) spdlog::warn("{}", w);
+  const IntraopOutputs outputs = compute_intraop_outputs(bundle, result, parameters, extra);
+  for (const TimedStage& s : outputs.stages) spdlog::info("{:<11} {:6.3f} s  {}", s.name, s.seconds, s.summary);
+  const auto write_start = Clock::now();
+  write_intraop_outputs(out, bundle, outputs, provenance_json(provenance, parameters, extraction, result, outputs));
+  const double write_seconds = seconds_since(write_start);
+  const double intraop_s = seconds_since(intraop_start);
+  spdlog::info("{:<11} {:6.3f} s  outputs in {}", "write", write_seconds, out);
+  spdlog::info("intraop time {:.2f} s (volumes loaded to outputs written), {} method", intraop_s, to_string(method));
+
+  if (args.has("json")) {
+    nlohmann::json j = {{"out", out},
+                        {"method", to_string(method)},
+                        {"intraop_seconds", intraop_s},
+                        {"write_seconds", write_seconds},
+                        {"load_seconds", provenance.load_seconds},
+                        {"warnings", result.warnings},
+                        {"too_sparse", result.too_sparse}};
+    if (method == RegistrationMethod::kBiomechanical) j["status"] = to_string(result.solve.status);
+    std::printf("%s\n", j.dump(2).c_str());
+  }
+  return 0;
+}
+
+}  // namespace brainshift::cli

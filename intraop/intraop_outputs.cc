@@ -1,0 +1,114 @@
+#include "intraop/intraop_outputs.h"
+
+#include "imaging/image_io.h"
+#include "intraop/image_update.h"
+#include "preop/vtk_files.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+namespace brainshift {
+namespace fs = std::filesystem;
+
+void tumor_surface(const TetMesh& mesh, const Positions& positions, Positions* vertices_mm, Triangles* triangles) {
+  TetMesh tumor;
+  tumor.rest_positions_mm = mesh.rest_positions_mm;
+  std::vector<int> rows;
+  for (int t = 0; t < mesh.tet_count(); ++t)
+    if (mesh.labels[t] == TissueLabel::kTumor) rows.push_back(t);
+  tumor.tets.resize(static_cast<Eigen::Index>(rows.size()), 4);
+  for (std::size_t r = 0; r < rows.size(); ++r) tumor.tets.row(static_cast<Eigen::Index>(r)) = mesh.tets.row(rows[r]);
+  const auto faces = boundary_faces(tumor);
+  std::map<int, int> local;
+  for (int f = 0; f < faces.rows(); ++f)
+    for (int c = 0; c < 3; ++c) local.emplace(faces(f, c), 0);
+  vertices_mm->resize(static_cast<Eigen::Index>(local.size()), 3);
+  int next = 0;
+  for (auto& [node, index] : local) {
+    index = next;
+    vertices_mm->row(next++) = positions.row(node);
+  }
+  triangles->resize(faces.rows(), 3);
+  for (int f = 0; f < faces.rows(); ++f)
+    for (int c = 0; c < 3; ++c) (*triangles)(f, c) = local.at(faces(f, c));
+}
+
+IntraopOutputs compute_intraop_outputs(const ModelBundle& bundle, const IntraopResult& result,
+                                       const Parameters& parameters,
+                                       const std::vector<std::pair<std::string, ScalarVolume>>& extra) {
+  using Clock = std::chrono::steady_clock;
+  auto start = Clock::now();
+  const auto lap = [&] {
+    const auto now = Clock::now();
+    const double s = std::chrono::duration<double>(now - start).count();
+    start = now;
+    return s;
+  };
+  const TetMesh& mesh = bundle.model.mesh;
+  const Positions& x = result.node_positions_mm;
+  IntraopOutputs o;
+  const VoxelGrid grid(bundle.mri);
+  o.forward_displacement_mm = forward_displacement_field(mesh, x, grid).displacement_mm;
+  const BackwardMap map = backward_map(mesh, x, grid);
+  o.grid_transform_offset_mm = map.source_offset_mm;
+  o.vacated_voxels = map.vacated_count;
+  o.stages.push_back({"field", lap(),
+                      std::to_string(map.mapped_count) + " voxels mapped, " + std::to_string(map.vacated_count) +
+                          " vacated by the brain"});
+  const float background = static_cast<float>(parameters.intraop.background_value);
+  o.warped_mri = warp_scalar(bundle.mri, map, background);
+  o.warped_labels = warp_labels(bundle.labels, map, 0);
+  for (const auto& [name, volume] : extra) o.warped_extra.emplace_back(name, warp_scalar(volume, mesh, x, background));
+  const int surface_count = static_cast<int>(bundle.model.surface.vertices_mm.rows());
+  o.surface_vertices_mm = result.collision_positions_mm.topRows(surface_count);
+  o.vessel_points_mm = result.collision_positions_mm.bottomRows(result.collision_positions_mm.rows() - surface_count);
+  o.node_positions_mm = x;
+  tumor_surface(mesh, x, &o.tumor_vertices_mm, &o.tumor_triangles);
+  o.stages.push_back({"warp", lap(), "MRI, labels and " + std::to_string(extra.size()) + " other volumes warped"});
+  return o;
+}
+
+void write_intraop_outputs(const std::string& folder, const ModelBundle& bundle, const IntraopOutputs& outputs,
+                           const std::string& provenance_json) {
+  const fs::path target(folder);
+  const fs::path staging = target.string() + ".partial-" + std::to_string(::getpid());
+  fs::remove_all(staging);
+  fs::create_directories(staging);
+  try {
+    const auto at = [&](const std::string& name) { return (staging / name).string(); };
+    write_volume(at("displacement_field.nii"), outputs.forward_displacement_mm);
+    write_volume(at("grid_transform.nii"), outputs.grid_transform_offset_mm);
+    write_volume(at("warped_mri.nii"), outputs.warped_mri);
+    write_volume(at("warped_labels.nii"), outputs.warped_labels);
+    for (const auto& [name, volume] : outputs.warped_extra) write_volume(at("warped_" + name + ".nii"), volume);
+    const BrainModel& m = bundle.model;
+    std::vector<double> tumor;
+    for (int t = 0; t < m.mesh.tet_count(); ++t) tumor.push_back(m.mesh.labels[t] == TissueLabel::kTumor ? 1.0 : 0.0);
+    NamedArrays displacement;
+    for (const char* axis : {"displacement_r_mm", "displacement_a_mm", "displacement_s_mm"}) displacement[axis] = {};
+    for (int n = 0; n < m.mesh.node_count(); ++n) {
+      displacement["displacement_r_mm"].push_back(outputs.node_positions_mm(n, 0) - m.mesh.rest_positions_mm(n, 0));
+      displacement["displacement_a_mm"].push_back(outputs.node_positions_mm(n, 1) - m.mesh.rest_positions_mm(n, 1));
+      displacement["displacement_s_mm"].push_back(outputs.node_positions_mm(n, 2) - m.mesh.rest_positions_mm(n, 2));
+    }
+    write_vtu(at("deformed_mesh.vtu"), m.mesh, outputs.node_positions_mm, {{"tumor", tumor}}, displacement);
+    write_vtp_surface(at("deformed_surface.vtp"), outputs.surface_vertices_mm, m.surface.triangles);
+    write_vtp_lines(at("deformed_vessels.vtp"), outputs.vessel_points_mm, m.vessels.edges);
+    write_vtp_surface(at("deformed_tumor.vtp"), outputs.tumor_vertices_mm, outputs.tumor_triangles);
+    std::ofstream(at("provenance.json")) << provenance_json << "\n";
+  } catch (...) {
+    fs::remove_all(staging);
+    throw;
+  }
+  fs::create_directories(target);
+  for (const auto& entry : fs::directory_iterator(staging)) fs::rename(entry.path(), target / entry.path().filename());
+  fs::remove_all(staging);
+}
+
+}  // namespace brainshift

@@ -1,0 +1,64 @@
+// What one registration produces (§6.3; DESIGN.md §4 "Displacement fields"), in memory
+// and as files:
+//   forward field   u(x) on the MRI grid, RAS mm: x + u(x) is the intraop position of the
+//                   preop point x (0 outside the model);
+//   grid transform  the backward offset X(y) - y on the MRI grid: what 3D Slicer stores
+//                   for a transform (its "FromParent", ITK's resampling convention), so a
+//                   preop volume or markup placed under it shows at its intraop place;
+//   warped volumes  the MRI (trilinear) and label map (nearest), and any other preop
+//                   volume named, through the exact backward map (intraop/image_update.h);
+//                   where the brain has left, intraop.background_value (labels: 0);
+//   models          the deformed FE mesh, brain surface, MRA vessels and tumor surface.
+// Files (in a folder, written under a temporary name and moved in place only when all are
+// written, so a failed run leaves no partial output):
+//   displacement_field.nii   forward u, 3 x float, components in LPS as ITK writes them
+//   grid_transform.nii       backward offsets, LPS components: load in Slicer as a transform
+//   warped_mri.nii, warped_labels.nii, warped_<name>.nii
+//   deformed_mesh.vtu, deformed_surface.vtp, deformed_vessels.vtp, deformed_tumor.vtp
+// Uncompressed NIfTI: writing the 7 M-voxel fields compressed takes seconds, raw takes
+// tenths (intraop time is the target). Positions in patient RAS mm.
+#pragma once
+
+#include "core/collision_models.h"
+#include "core/geometry.h"
+#include "core/volume.h"
+#include "intraop/intraop_registration.h"
+#include "preop/model_bundle.h"
+
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace brainshift {
+
+struct IntraopOutputs {
+  VectorVolume forward_displacement_mm;   // RAS components, on the MRI grid
+  VectorVolume grid_transform_offset_mm;  // X(y) - y, RAS components, on the MRI grid
+  ScalarVolume warped_mri;
+  LabelVolume warped_labels;
+  std::vector<std::pair<std::string, ScalarVolume>> warped_extra;  // name -> volume on its own grid
+  Positions node_positions_mm;    // deformed FE nodes
+  Positions surface_vertices_mm;  // deformed collision surface (triangles: the bundle's)
+  Positions vessel_points_mm;     // deformed MRA skeleton (edges: the bundle's)
+  Positions tumor_vertices_mm;    // deformed tumor surface
+  Triangles tumor_triangles;
+  std::int64_t vacated_voxels = 0;  // MRI voxels the brain has left
+  std::vector<TimedStage> stages;   // "field", "warp"
+};
+
+// The tumor's boundary: faces of tumor tets not shared with another tumor tet, outward,
+// re-indexed onto the tumor's own vertices (taken from `positions`).
+void tumor_surface(const TetMesh& mesh, const Positions& positions, Positions* vertices_mm, Triangles* triangles);
+
+// extra: other preop volumes to warp (each on its own grid), named for the output files.
+IntraopOutputs compute_intraop_outputs(const ModelBundle& bundle, const IntraopResult& result,
+                                       const Parameters& parameters,
+                                       const std::vector<std::pair<std::string, ScalarVolume>>& extra = {});
+
+// Writes the files above and `provenance_json` as provenance.json into `folder` (created if
+// needed; files of the same names are replaced). Throws std::runtime_error naming the file
+// that could not be written; then nothing of this run is left in `folder`.
+void write_intraop_outputs(const std::string& folder, const ModelBundle& bundle, const IntraopOutputs& outputs,
+                           const std::string& provenance_json);
+
+}  // namespace brainshift

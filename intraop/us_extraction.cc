@@ -1,0 +1,98 @@
+#include "intraop/us_extraction.h"
+
+#include "core/point_decimation.h"
+#include "imaging/doppler_vessels.h"
+#include "imaging/probe_footprint.h"
+
+#include <chrono>
+#include <sstream>
+#include <stdexcept>
+
+namespace brainshift {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point& start) {
+  const auto now = Clock::now();
+  const double s = std::chrono::duration<double>(now - start).count();
+  start = now;
+  return s;
+}
+
+template <typename F>
+auto prefixed(const std::string& role, F&& f) {
+  try {
+    return f();
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(role + ": " + e.what());
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(role + ": " + e.what());
+  }
+}
+
+Positions to_positions(const std::vector<std::array<double, 3>>& points, const std::vector<int>& keep) {
+  Positions p(static_cast<Eigen::Index>(keep.size()), 3);
+  for (std::size_t r = 0; r < keep.size(); ++r)
+    for (int c = 0; c < 3; ++c) p(static_cast<Eigen::Index>(r), c) = points[keep[r]][c];
+  return p;
+}
+
+std::vector<int> all_indices(std::size_t n) {
+  std::vector<int> i(n);
+  for (std::size_t k = 0; k < n; ++k) i[k] = static_cast<int>(k);
+  return i;
+}
+
+}  // namespace
+
+UsExtraction extract_us_data(const ScalarVolume& doppler, const ScalarVolume& bmode, const Parameters& parameters,
+                             const std::optional<std::array<double, 3>>& probe_origin_ras_mm) {
+  parameters.validate();
+  const IntraopParameters& ip = parameters.intraop;
+  UsExtraction x;
+  auto start = Clock::now();
+
+  DopplerExtractionOptions vessel_options;
+  if (ip.doppler_threshold > 0) vessel_options.threshold = static_cast<float>(ip.doppler_threshold);
+  DopplerExtractionReport vessel_report;
+  x.vessels = prefixed("Doppler volume", [&] { return extract_doppler_vessels(doppler, vessel_options, &vessel_report); });
+  x.doppler_threshold = vessel_report.threshold;
+  x.doppler_automatic = vessel_report.automatic;
+  {
+    std::ostringstream s;
+    s << x.vessels.points_ras_mm.size() << " skeleton points, " << vessel_report.branches << " branches, "
+      << vessel_report.junctions << " junctions; threshold " << vessel_report.threshold
+      << (vessel_report.automatic ? " (automatic)" : " (operator)");
+    x.stages.push_back({"vessels", seconds_since(start), s.str()});
+  }
+
+  FootprintOptions footprint_options;
+  if (ip.bmode_threshold > 0) footprint_options.threshold = static_cast<float>(ip.bmode_threshold);
+  footprint_options.probe_origin_ras_mm = probe_origin_ras_mm;
+  const FootprintResult footprint = prefixed("B-mode volume", [&] { return extract_probe_footprint(bmode, footprint_options); });
+  x.bmode_threshold = footprint.threshold;
+  x.bmode_automatic = footprint.automatic;
+  {
+    std::ostringstream s;
+    s << footprint.points_ras_mm.size() << " footprint samples (" << footprint.components << " components); threshold "
+      << footprint.threshold << (footprint.automatic ? " (automatic)" : " (operator)");
+    x.stages.push_back({"footprint", seconds_since(start), s.str()});
+  }
+
+  const SkeletonGraph decimated = decimate_skeleton(x.vessels, parameters.constraints.vessel_decimation_mm);
+  x.data.vessel_points_mm = to_positions(decimated.points_ras_mm, all_indices(decimated.points_ras_mm.size()));
+  x.data.footprint_dense_mm = to_positions(footprint.points_ras_mm, all_indices(footprint.points_ras_mm.size()));
+  x.data.footprint_mm =
+      to_positions(footprint.points_ras_mm, decimate_points(footprint.points_ras_mm, parameters.constraints.footprint_decimation_mm));
+  {
+    std::ostringstream s;
+    s << x.data.vessel_points_mm.rows() << " vessel points (1 / " << parameters.constraints.vessel_decimation_mm
+      << " mm), " << x.data.footprint_mm.rows() << " footprint points (1 / "
+      << parameters.constraints.footprint_decimation_mm << " mm)";
+    x.stages.push_back({"decimation", seconds_since(start), s.str()});
+  }
+  return x;
+}
+
+}  // namespace brainshift

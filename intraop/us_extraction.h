@@ -1,0 +1,37 @@
+// Intraoperative data from one tracked US acquisition (Morin et al. 2017 §5.2.1-5.2.3):
+//   vessels    Doppler threshold (intraop.doppler_threshold, 0 = automatic) -> skeleton
+//              (imaging/doppler_vessels.h), decimated to 1 point / constraints.vessel_decimation_mm
+//   footprint  B-mode boundary, threshold (intraop.bmode_threshold, 0 = automatic), graph,
+//              largest component (imaging/probe_footprint.h), decimated to 1 point /
+//              constraints.footprint_decimation_mm
+// Both volumes carry their own index-to-RAS matrix (the tracked probe pose composed in).
+// Positions in patient RAS mm.
+#pragma once
+
+#include "core/parameters.h"
+#include "core/skeleton_graph.h"
+#include "core/volume.h"
+#include "intraop/intraop_registration.h"
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace brainshift {
+
+struct UsExtraction {
+  UsData data;
+  SkeletonGraph vessels;          // the full US skeleton (before decimation), with radii
+  float doppler_threshold = 0;    // used; automatic unless intraop.doppler_threshold > 0
+  float bmode_threshold = 0;
+  bool doppler_automatic = true, bmode_automatic = true;
+  std::vector<TimedStage> stages;  // "vessels", "footprint", "decimation"
+};
+
+// probe_origin_ras_mm: any point on the probe side of the B-mode volume, if known (it
+// picks the transducer face; without it the brightest large boundary patch is taken).
+// Errors are those of the extraction functions, prefixed with the volume's role.
+UsExtraction extract_us_data(const ScalarVolume& doppler, const ScalarVolume& bmode, const Parameters& parameters,
+                             const std::optional<std::array<double, 3>>& probe_origin_ras_mm = std::nullopt);
+
+}  // namespace brainshift
