@@ -3,6 +3,7 @@ add_executable(brainshift
   bench_engine.cc
   build_model_command.cc
   command_line.cc
+  evaluate_command.cc
   register_command.cc
 )
 target_compile_definitions(brainshift PRIVATE BRAINSHIFT_DEFAULT_CONFIG="${PROJECT_SOURCE_DIR}/config/brainshift.yaml")

@@ -3,6 +3,7 @@
 #include "cli/bench_engine.h"
 #include "cli/build_model_command.h"
 #include "cli/command_line.h"
+#include "cli/evaluate_command.h"
 #include "cli/register_command.h"
 
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -22,6 +23,7 @@ Usage: brainshift <command> [options]    (brainshift <command> --help for detail
 Commands:
   build-model     build a patient model bundle from MRI, labels and MRA (preop)
   register        correct the brain shift from one tracked US acquisition (intraop)
+  evaluate        score displacement fields against ground truth (phantom or landmarks)
   bench engine    time the biomechanical engine on procedural meshes
 
 Options common to all commands:
@@ -62,6 +64,7 @@ int main(int argc, char** argv) {
     };
     if (args[0] == "build-model") return run(brainshift::cli::kBuildModelHelp, brainshift::cli::run_build_model);
     if (args[0] == "register") return run(brainshift::cli::kRegisterHelp, brainshift::cli::run_register);
+    if (args[0] == "evaluate") return run(brainshift::cli::kEvaluateHelp, brainshift::cli::run_evaluate);
     throw std::invalid_argument("unknown command '" + args[0] + "' (see brainshift --help)");
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());

@@ -2,6 +2,7 @@
 
 #include "core/registration_engine.h"
 #include "imaging/image_io.h"
+#include "intraop/ground_truth.h"
 #include "intraop/intraop_outputs.h"
 #include "intraop/intraop_registration.h"
 #include "intraop/provenance.h"
@@ -43,6 +44,9 @@ Options:
   --method M          biomechanical (default) or rigid (trimmed ICP of the US vessels to the
                       MRA skeleton: the baseline of Reinertsen et al. 2014)
   --warp NAME=FILE    another preop volume to warp (repeatable)
+  --us-vessels FILE   US vessel centrelines given instead of the Doppler extraction, as JSON
+                      {"points_after": [[r, a, s], ...], "edges": [[i, j], ...]} (RAS mm; the
+                      format of a phantom's vessel_tree.json); --doppler is then not needed
   --json              print a summary as JSON on stdout
   --config FILE       parameter file (default config/brainshift.yaml)
   --set KEY=VALUE     override one parameter, e.g. --set intraop.doppler_threshold=40
@@ -58,7 +62,7 @@ double seconds_since(Clock::time_point t) { return std::chrono::duration<double>
 }  // namespace
 
 int run_register(const Arguments& args) {
-  args.check_known({"case", "bundle", "doppler", "bmode", "out", "method", "warp", "json", "config", "set"});
+  args.check_known({"case", "bundle", "doppler", "bmode", "out", "method", "warp", "us-vessels", "json", "config", "set"});
   const auto load_start = Clock::now();
   Parameters parameters = load_parameters(args);
   const RegistrationMethod method = registration_method_from_string(args.get("method", "biomechanical"));
@@ -66,13 +70,15 @@ int run_register(const Arguments& args) {
   std::string bundle_path = args.get("bundle", ""), out = args.get("out", "");
   if (args.has("case")) {
     const CaseManifest manifest = read_case_manifest(args.get("case", ""));
-    for (const char* role : {"doppler", "bmode"}) paths[role] = manifest.path(role);
+    paths["bmode"] = manifest.path("bmode");
+    if (!args.has("us-vessels")) paths["doppler"] = manifest.path("doppler");
     if (bundle_path.empty()) bundle_path = (std::filesystem::path(manifest.folder) / "model.bsm").string();
     if (out.empty())
       out = (std::filesystem::path(manifest.folder) /
              (method == RegistrationMethod::kRigid ? "registration-rigid" : "registration")).string();
   } else {
     for (const char* role : {"doppler", "bmode"}) {
+      if (std::string(role) == "doppler" && args.has("us-vessels")) continue;
       if (!args.has(role)) throw std::invalid_argument(std::string("missing --") + role + " (or give --case DIR)");
       paths[role] = args.get(role, "");
     }
@@ -96,7 +102,12 @@ int run_register(const Arguments& args) {
   parameters.labels = bundle.parameters.labels;
   parameters.model = bundle.parameters.model;
   parameters.material = bundle.parameters.material;
-  const ScalarVolume doppler = read_scalar_volume(paths["doppler"]);
+  GroundTruth given;  // --us-vessels
+  if (args.has("us-vessels")) {
+    paths["us_vessels"] = args.get("us-vessels", "");
+    read_vessel_tree_json(paths["us_vessels"], &given);
+  }
+  const ScalarVolume doppler = args.has("us-vessels") ? ScalarVolume{} : read_scalar_volume(paths["doppler"]);
   const ScalarVolume bmode = read_scalar_volume(paths["bmode"]);
   const RegistrationEngine engine(bundle.model, bundle.compliance);
   provenance.case_id = bundle.case_id;
@@ -107,7 +118,9 @@ int run_register(const Arguments& args) {
                bundle.case_id, provenance.load_seconds);
 
   const auto intraop_start = Clock::now();
-  const UsExtraction extraction = extract_us_data(doppler, bmode, parameters);
+  const UsExtraction extraction = args.has("us-vessels")
+                                      ? extract_us_data(given.vessel_tree_after, bmode, parameters)
+                                      : extract_us_data(doppler, bmode, parameters);
   for (const TimedStage& s : extraction.stages) spdlog::info("{:<11} {:6.3f} s  {}", s.name, s.seconds, s.summary);
   const IntraopResult result = register_intraop(engine, extraction.data, parameters, method);
   for (const TimedStage& s : result.stages) spdlog::info("{:<11} {:6.3f} s  {}", s.name, s.seconds, s.summary);
@@ -115,7 +128,9 @@ int run_register(const Arguments& args) {
   const IntraopOutputs outputs = compute_intraop_outputs(bundle, result, parameters, extra);
   for (const TimedStage& s : outputs.stages) spdlog::info("{:<11} {:6.3f} s  {}", s.name, s.seconds, s.summary);
   const auto write_start = Clock::now();
-  write_intraop_outputs(out, bundle, outputs, provenance_json(provenance, parameters, extraction, result, outputs));
+  write_intraop_outputs(out, bundle, outputs, [&](double write_s) {
+    return provenance_json(provenance, parameters, extraction, result, outputs, write_s);
+  });
   const double write_seconds = seconds_since(write_start);
   const double intraop_s = seconds_since(intraop_start);
   spdlog::info("{:<11} {:6.3f} s  outputs in {}", "write", write_seconds, out);

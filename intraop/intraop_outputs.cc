@@ -75,7 +75,8 @@ IntraopOutputs compute_intraop_outputs(const ModelBundle& bundle, const IntraopR
 }
 
 void write_intraop_outputs(const std::string& folder, const ModelBundle& bundle, const IntraopOutputs& outputs,
-                           const std::string& provenance_json) {
+                           const std::function<std::string(double write_seconds)>& provenance_json) {
+  const auto start = std::chrono::steady_clock::now();
   const fs::path target(folder);
   const fs::path staging = target.string() + ".partial-" + std::to_string(::getpid());
   fs::remove_all(staging);
@@ -101,7 +102,10 @@ void write_intraop_outputs(const std::string& folder, const ModelBundle& bundle,
     write_vtp_surface(at("deformed_surface.vtp"), outputs.surface_vertices_mm, m.surface.triangles);
     write_vtp_lines(at("deformed_vessels.vtp"), outputs.vessel_points_mm, m.vessels.edges);
     write_vtp_surface(at("deformed_tumor.vtp"), outputs.tumor_vertices_mm, outputs.tumor_triangles);
-    std::ofstream(at("provenance.json")) << provenance_json << "\n";
+    const double write_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::ofstream provenance(at("provenance.json"));
+    provenance << provenance_json(write_seconds) << "\n";
+    if (!provenance) throw std::runtime_error("cannot write '" + at("provenance.json") + "'");
   } catch (...) {
     fs::remove_all(staging);
     throw;

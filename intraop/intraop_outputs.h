@@ -25,6 +25,7 @@
 #include "intraop/intraop_registration.h"
 #include "preop/model_bundle.h"
 
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -55,10 +56,11 @@ IntraopOutputs compute_intraop_outputs(const ModelBundle& bundle, const IntraopR
                                        const Parameters& parameters,
                                        const std::vector<std::pair<std::string, ScalarVolume>>& extra = {});
 
-// Writes the files above and `provenance_json` as provenance.json into `folder` (created if
-// needed; files of the same names are replaced). Throws std::runtime_error naming the file
-// that could not be written; then nothing of this run is left in `folder`.
+// Writes the files above into `folder` (created if needed; files of the same names are
+// replaced), then provenance.json from `provenance_json(seconds spent writing the others)`.
+// Throws std::runtime_error naming the file that could not be written; then nothing of
+// this run is left in `folder`.
 void write_intraop_outputs(const std::string& folder, const ModelBundle& bundle, const IntraopOutputs& outputs,
-                           const std::string& provenance_json);
+                           const std::function<std::string(double write_seconds)>& provenance_json);
 
 }  // namespace brainshift

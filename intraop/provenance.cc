@@ -31,7 +31,7 @@ double intraop_seconds(const UsExtraction& extraction, const IntraopResult& resu
 
 std::string provenance_json(const ProvenanceInputs& inputs, const Parameters& parameters,
                             const UsExtraction& extraction, const IntraopResult& result,
-                            const IntraopOutputs& outputs) {
+                            const IntraopOutputs& outputs, double write_seconds) {
   nlohmann::json j;
   j["software_version"] = software_version();
   j["case_id"] = inputs.case_id;
@@ -95,8 +95,9 @@ std::string provenance_json(const ProvenanceInputs& inputs, const Parameters& pa
   nlohmann::json stages = stages_json(extraction.stages);
   for (const auto& s : stages_json(result.stages)) stages.push_back(s);
   for (const auto& s : stages_json(outputs.stages)) stages.push_back(s);
+  stages.push_back({{"name", "write"}, {"seconds", write_seconds}, {"summary", "output files"}});
   j["stages"] = stages;
-  j["intraop_seconds"] = intraop_seconds(extraction, result, outputs);
+  j["intraop_seconds"] = intraop_seconds(extraction, result, outputs) + write_seconds;
   return j.dump(2);
 }
 

@@ -25,10 +25,11 @@ struct ProvenanceInputs {
 
 // One JSON object (pretty-printed). Keys: software_version, case_id, method, inputs,
 // bundle, parameters_yaml, extraction, registration (status, steps, constraints, warnings,
-// ...), stages [{name, seconds, summary}], intraop_seconds (sum of the stages).
+// ...), stages [{name, seconds, summary}] (the last one "write", the file writing),
+// intraop_seconds (sum of the stages: from volumes loaded to outputs written).
 std::string provenance_json(const ProvenanceInputs& inputs, const Parameters& parameters,
                             const UsExtraction& extraction, const IntraopResult& result,
-                            const IntraopOutputs& outputs);
+                            const IntraopOutputs& outputs, double write_seconds = 0);
 
 // Sum of the stage times of extraction, registration and outputs (s).
 double intraop_seconds(const UsExtraction& extraction, const IntraopResult& result, const IntraopOutputs& outputs);

@@ -44,29 +44,11 @@ std::vector<int> all_indices(std::size_t n) {
   return i;
 }
 
-}  // namespace
-
-UsExtraction extract_us_data(const ScalarVolume& doppler, const ScalarVolume& bmode, const Parameters& parameters,
-                             const std::optional<std::array<double, 3>>& probe_origin_ras_mm) {
-  parameters.validate();
+// Footprint from B-mode, then both point sets decimated (§5.2.2-5.2.3).
+void add_footprint_and_decimate(UsExtraction& x, const ScalarVolume& bmode, const Parameters& parameters,
+                                const std::optional<std::array<double, 3>>& probe_origin_ras_mm,
+                                Clock::time_point& start) {
   const IntraopParameters& ip = parameters.intraop;
-  UsExtraction x;
-  auto start = Clock::now();
-
-  DopplerExtractionOptions vessel_options;
-  if (ip.doppler_threshold > 0) vessel_options.threshold = static_cast<float>(ip.doppler_threshold);
-  DopplerExtractionReport vessel_report;
-  x.vessels = prefixed("Doppler volume", [&] { return extract_doppler_vessels(doppler, vessel_options, &vessel_report); });
-  x.doppler_threshold = vessel_report.threshold;
-  x.doppler_automatic = vessel_report.automatic;
-  {
-    std::ostringstream s;
-    s << x.vessels.points_ras_mm.size() << " skeleton points, " << vessel_report.branches << " branches, "
-      << vessel_report.junctions << " junctions; threshold " << vessel_report.threshold
-      << (vessel_report.automatic ? " (automatic)" : " (operator)");
-    x.stages.push_back({"vessels", seconds_since(start), s.str()});
-  }
-
   FootprintOptions footprint_options;
   if (ip.bmode_threshold > 0) footprint_options.threshold = static_cast<float>(ip.bmode_threshold);
   footprint_options.probe_origin_ras_mm = probe_origin_ras_mm;
@@ -92,7 +74,47 @@ UsExtraction extract_us_data(const ScalarVolume& doppler, const ScalarVolume& bm
       << parameters.constraints.footprint_decimation_mm << " mm)";
     x.stages.push_back({"decimation", seconds_since(start), s.str()});
   }
+}
+
+}  // namespace
+
+UsExtraction extract_us_data(const ScalarVolume& doppler, const ScalarVolume& bmode, const Parameters& parameters,
+                             const std::optional<std::array<double, 3>>& probe_origin_ras_mm) {
+  parameters.validate();
+  const IntraopParameters& ip = parameters.intraop;
+  UsExtraction x;
+  auto start = Clock::now();
+
+  DopplerExtractionOptions vessel_options;
+  if (ip.doppler_threshold > 0) vessel_options.threshold = static_cast<float>(ip.doppler_threshold);
+  DopplerExtractionReport vessel_report;
+  x.vessels = prefixed("Doppler volume", [&] { return extract_doppler_vessels(doppler, vessel_options, &vessel_report); });
+  x.doppler_threshold = vessel_report.threshold;
+  x.doppler_automatic = vessel_report.automatic;
+  {
+    std::ostringstream s;
+    s << x.vessels.points_ras_mm.size() << " skeleton points, " << vessel_report.branches << " branches, "
+      << vessel_report.junctions << " junctions; threshold " << vessel_report.threshold
+      << (vessel_report.automatic ? " (automatic)" : " (operator)");
+    x.stages.push_back({"vessels", seconds_since(start), s.str()});
+  }
+
+  add_footprint_and_decimate(x, bmode, parameters, probe_origin_ras_mm, start);
   return x;
 }
+
+UsExtraction extract_us_data(const SkeletonGraph& us_vessels, const ScalarVolume& bmode, const Parameters& parameters,
+                             const std::optional<std::array<double, 3>>& probe_origin_ras_mm) {
+  parameters.validate();
+  UsExtraction x;
+  auto start = Clock::now();
+  x.vessels = us_vessels;
+  x.doppler_automatic = false;
+  x.stages.push_back({"vessels", seconds_since(start),
+                      std::to_string(us_vessels.points_ras_mm.size()) + " skeleton points given (no Doppler extraction)"});
+  add_footprint_and_decimate(x, bmode, parameters, probe_origin_ras_mm, start);
+  return x;
+}
+
 
 }  // namespace brainshift

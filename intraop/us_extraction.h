@@ -34,4 +34,9 @@ struct UsExtraction {
 UsExtraction extract_us_data(const ScalarVolume& doppler, const ScalarVolume& bmode, const Parameters& parameters,
                              const std::optional<std::array<double, 3>>& probe_origin_ras_mm = std::nullopt);
 
+// The same with the US vessel centrelines given (a user's own extraction, or the §7.2.2
+// noise model applied to a phantom's true skeleton) instead of extracted from Doppler.
+UsExtraction extract_us_data(const SkeletonGraph& us_vessels, const ScalarVolume& bmode, const Parameters& parameters,
+                             const std::optional<std::array<double, 3>>& probe_origin_ras_mm = std::nullopt);
+
 }  // namespace brainshift

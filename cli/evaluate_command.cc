@@ -1,0 +1,142 @@
+#include "cli/evaluate_command.h"
+
+#include "imaging/image_io.h"
+#include "intraop/ground_truth.h"
+#include "intraop/markups_io.h"
+#include "preop/case_manifest.h"
+
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace brainshift::cli {
+
+const char* const kEvaluateHelp = R"(brainshift evaluate - score brain-shift corrections against ground truth
+
+Usage:
+  brainshift evaluate --case DIR [--field FILE] [--rigid-field FILE] [--json]
+  brainshift evaluate --before FILE --after FILE --field FILE [--json]
+
+With --case (a phantom folder or any case whose case.json has the roles landmarks and
+optionally vessel_tree), scores the forward displacement field FILE (default
+DIR/registration/displacement_field.nii) and the rigid baseline's (default
+DIR/registration-rigid/displacement_field.nii, when present) on the vessel landmarks
+(Table 5), the tumor landmarks (Table 1) and the anatomical structure (Table 6: closest
+point with unique pairing, % associated). Any tool's field works (e.g. elastix's
+deformationField.nii); it must be the forward field u (x -> x + u(x)), components LPS as
+ITK writes them.
+With --before/--after, two 3D Slicer markups point lists (.mrk.json or .fcsv) paired by
+label score the field on those landmarks.
+% of shift corrected = 100 (1 - mean after / mean before).
+
+Options:
+  --json            print one JSON object (keys vessel_before_mm, vessel_after_mm,
+                    vessel_rigid_mm, tumor_*, structure_*: means, mm; *_corrected_percent)
+)";
+
+namespace {
+
+nlohmann::json stats_json(const DistanceStats& s) {
+  return {{"count", s.count}, {"mean_mm", s.mean_mm}, {"sd_mm", s.sd_mm}, {"max_mm", s.max_mm}};
+}
+
+std::string table_cell(const DistanceStats& s) {
+  std::ostringstream o;
+  o.setf(std::ios::fixed);
+  o.precision(2);
+  o << s.mean_mm << " +- " << s.sd_mm << " (" << s.max_mm << ")";
+  return o.str();
+}
+
+std::string structure_cell(const StructurePairing& p) {
+  std::ostringstream o;
+  o.setf(std::ios::fixed);
+  o.precision(2);
+  o << p.stats.mean_mm << " mm, " << p.percent_associated << "% associated";
+  return o.str();
+}
+
+}  // namespace
+
+int run_evaluate(const Arguments& args) {
+  args.check_known({"case", "field", "rigid-field", "before", "after", "json", "config", "set"});
+  nlohmann::json j;
+  std::FILE* const out = args.has("json") ? stderr : stdout;  // --json: stdout holds the JSON only
+  if (args.has("before") || args.has("after")) {
+    if (!args.has("before") || !args.has("after") || !args.has("field"))
+      throw std::invalid_argument("--before, --after and --field go together");
+    const LabelPairs pairs = pair_by_label(read_markups(args.get("before", "")), read_markups(args.get("after", "")));
+    if (pairs.labels.empty()) throw std::invalid_argument("the two markups lists share no label");
+    const VectorVolume field = read_vector_volume(args.get("field", ""));
+    const LandmarkComparison c =
+        compare_landmarks(pairs.first_ras_mm, pairs.second_ras_mm, map_points(pairs.first_ras_mm, field));
+    std::fprintf(out, "%zu landmark pairs: before %s mm, after %s mm, %.1f%% of the shift corrected\n", pairs.labels.size(),
+                table_cell(c.before).c_str(), table_cell(c.after).c_str(), c.percent_shift_corrected);
+    j = {{"landmarks", pairs.labels.size()}, {"before", stats_json(c.before)}, {"after", stats_json(c.after)},
+         {"corrected_percent", c.percent_shift_corrected}, {"landmark_before_mm", c.before.mean_mm},
+         {"landmark_after_mm", c.after.mean_mm}};
+    if (args.has("json")) std::printf("%s\n", j.dump(2).c_str());
+    return 0;
+  }
+  if (!args.has("case")) throw std::invalid_argument("give --case DIR, or --before/--after/--field");
+  const CaseManifest manifest = read_case_manifest(args.get("case", ""));
+  const GroundTruth truth = read_landmarks_json(manifest.path("landmarks"));
+  const std::filesystem::path folder(manifest.folder);
+  const std::string field_path = args.get("field", (folder / "registration" / "displacement_field.nii").string());
+  std::string rigid_path = args.get("rigid-field", (folder / "registration-rigid" / "displacement_field.nii").string());
+  if (!args.has("rigid-field") && !std::filesystem::exists(rigid_path)) rigid_path.clear();
+  const FieldScore ours = score_field(truth, read_vector_volume(field_path));
+  j["case_id"] = manifest.case_id;
+  j["field"] = field_path;
+  j["vessel_before_mm"] = ours.vessel.before.mean_mm;
+  j["vessel_after_mm"] = ours.vessel.after.mean_mm;
+  j["vessel_corrected_percent"] = ours.vessel.percent_shift_corrected;
+  j["tumor_before_mm"] = ours.tumor.before.mean_mm;
+  j["tumor_after_mm"] = ours.tumor.after.mean_mm;
+  j["tumor_corrected_percent"] = ours.tumor.percent_shift_corrected;
+  j["structure_before_mm"] = ours.structure_before.stats.mean_mm;
+  j["structure_after_mm"] = ours.structure_after.stats.mean_mm;
+  j["structure_before_associated_percent"] = ours.structure_before.percent_associated;
+  j["structure_after_associated_percent"] = ours.structure_after.percent_associated;
+  j["vessel"] = {{"before", stats_json(ours.vessel.before)}, {"after", stats_json(ours.vessel.after)},
+                 {"best_rigid_fit", stats_json(ours.vessel.best_rigid_residual)}};
+  j["tumor"] = {{"before", stats_json(ours.tumor.before)}, {"after", stats_json(ours.tumor.after)},
+                {"best_rigid_fit", stats_json(ours.tumor.best_rigid_residual)}};
+  std::fprintf(out, "case %s (%s)\n", manifest.case_id.c_str(), field_path.c_str());
+  std::fprintf(out, "  vessel landmarks (Table 5)  before %s  after %s mm  corrected %.1f%%\n",
+              table_cell(ours.vessel.before).c_str(), table_cell(ours.vessel.after).c_str(),
+              ours.vessel.percent_shift_corrected);
+  std::fprintf(out, "  tumor landmarks  (Table 1)  before %s  after %s mm  corrected %.1f%%\n",
+              table_cell(ours.tumor.before).c_str(), table_cell(ours.tumor.after).c_str(),
+              ours.tumor.percent_shift_corrected);
+  std::fprintf(out, "  structure        (Table 6)  before %s  after %s\n", structure_cell(ours.structure_before).c_str(),
+              structure_cell(ours.structure_after).c_str());
+  if (!rigid_path.empty()) {
+    const FieldScore rigid = score_field(truth, read_vector_volume(rigid_path));
+    j["rigid_field"] = rigid_path;
+    j["vessel_rigid_mm"] = rigid.vessel.after.mean_mm;
+    j["vessel_rigid_corrected_percent"] = rigid.vessel.percent_shift_corrected;
+    j["tumor_rigid_mm"] = rigid.tumor.after.mean_mm;
+    j["tumor_rigid_corrected_percent"] = rigid.tumor.percent_shift_corrected;
+    j["structure_rigid_mm"] = rigid.structure_after.stats.mean_mm;
+    j["structure_rigid_associated_percent"] = rigid.structure_after.percent_associated;
+    std::fprintf(out, "  rigid baseline (%s)\n", rigid_path.c_str());
+    std::fprintf(out, "    vessel %s mm (%.1f%%), tumor %s mm (%.1f%%), structure %s\n", table_cell(rigid.vessel.after).c_str(),
+                rigid.vessel.percent_shift_corrected, table_cell(rigid.tumor.after).c_str(),
+                rigid.tumor.percent_shift_corrected, structure_cell(rigid.structure_after).c_str());
+  }
+  const auto provenance = std::filesystem::path(field_path).parent_path() / "provenance.json";
+  if (std::filesystem::exists(provenance)) {
+    std::ifstream in(provenance);
+    const nlohmann::json p = nlohmann::json::parse(in, nullptr, false);
+    if (p.is_object() && p.contains("intraop_seconds")) j["intraop_seconds"] = p["intraop_seconds"];
+  }
+  if (args.has("json")) std::printf("%s\n", j.dump(2).c_str());
+  return 0;
+}
+
+}  // namespace brainshift::cli

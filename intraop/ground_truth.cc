@@ -1,0 +1,94 @@
+#include "intraop/ground_truth.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace brainshift {
+namespace {
+
+nlohmann::json read_json(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot open ground-truth file '" + path + "'");
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error("ground-truth file '" + path + "' is not valid JSON: " + e.what());
+  }
+}
+
+Positions points_of(const nlohmann::json& j, const std::string& path, const std::string& key) {
+  if (!j.is_array()) throw std::runtime_error("'" + path + "': '" + key + "' is not a list of points");
+  Positions p(static_cast<Eigen::Index>(j.size()), 3);
+  for (std::size_t r = 0; r < j.size(); ++r) {
+    const auto& q = j[r];
+    if (!q.is_array() || q.size() != 3)
+      throw std::runtime_error("'" + path + "': " + key + "[" + std::to_string(r) + "] is not 3 numbers");
+    for (int c = 0; c < 3; ++c) {
+      if (!q[c].is_number() || !std::isfinite(q[c].get<double>()))
+        throw std::runtime_error("'" + path + "': " + key + "[" + std::to_string(r) + "] is not 3 finite numbers");
+      p(static_cast<Eigen::Index>(r), c) = q[c].get<double>();
+    }
+  }
+  return p;
+}
+
+void read_pair(const nlohmann::json& root, const std::string& path, const std::string& name, bool paired,
+               Positions* before, Positions* after) {
+  if (!root.contains(name) || !root[name].contains("before") || !root[name].contains("after"))
+    throw std::runtime_error("'" + path + "' has no '" + name + "' with 'before' and 'after'");
+  *before = points_of(root[name]["before"], path, name + ".before");
+  *after = points_of(root[name]["after"], path, name + ".after");
+  if (before->rows() == 0 || after->rows() == 0) throw std::runtime_error("'" + path + "': '" + name + "' is empty");
+  if (paired && before->rows() != after->rows())
+    throw std::runtime_error("'" + path + "': '" + name + "' has " + std::to_string(before->rows()) +
+                             " points before and " + std::to_string(after->rows()) + " after");
+}
+
+}  // namespace
+
+GroundTruth read_landmarks_json(const std::string& path) {
+  const nlohmann::json root = read_json(path);
+  if (root.value("frame", std::string("RAS")) != "RAS")
+    throw std::runtime_error("'" + path + "': frame '" + root.value("frame", std::string()) + "' is not RAS");
+  GroundTruth t;
+  read_pair(root, path, "vessel", true, &t.vessel_before_mm, &t.vessel_after_mm);
+  read_pair(root, path, "tumor", true, &t.tumor_before_mm, &t.tumor_after_mm);
+  read_pair(root, path, "structure", false, &t.structure_before_mm, &t.structure_after_mm);
+  return t;
+}
+
+void read_vessel_tree_json(const std::string& path, GroundTruth* truth) {
+  const nlohmann::json root = read_json(path);
+  if (!root.contains("points_after") || !root.contains("edges"))
+    throw std::runtime_error("'" + path + "' has no 'points_after' and 'edges'");
+  const Positions p = points_of(root["points_after"], path, "points_after");
+  SkeletonGraph& g = truth->vessel_tree_after;
+  g = SkeletonGraph{};
+  for (int r = 0; r < p.rows(); ++r) g.points_ras_mm.push_back({p(r, 0), p(r, 1), p(r, 2)});
+  for (const auto& e : root["edges"]) {
+    if (!e.is_array() || e.size() != 2) throw std::runtime_error("'" + path + "': an edge is not 2 indices");
+    const int a = e[0].get<int>(), b = e[1].get<int>();
+    if (a < 0 || b < 0 || a >= p.rows() || b >= p.rows())
+      throw std::runtime_error("'" + path + "': edge [" + std::to_string(a) + ", " + std::to_string(b) + "] out of range");
+    g.edges.push_back({a, b});
+  }
+  if (root.contains("radii_mm")) g.radii_mm = root["radii_mm"].get<std::vector<double>>();
+  if (!g.radii_mm.empty() && g.radii_mm.size() != g.points_ras_mm.size())
+    throw std::runtime_error("'" + path + "': radii_mm has " + std::to_string(g.radii_mm.size()) + " values for " +
+                             std::to_string(g.points_ras_mm.size()) + " points");
+}
+
+FieldScore score_field(const GroundTruth& truth, const VectorVolume& field_mm) {
+  FieldScore s;
+  s.vessel = compare_landmarks(truth.vessel_before_mm, truth.vessel_after_mm, map_points(truth.vessel_before_mm, field_mm));
+  s.tumor = compare_landmarks(truth.tumor_before_mm, truth.tumor_after_mm, map_points(truth.tumor_before_mm, field_mm));
+  s.structure_before = closest_point_unique_pairing(truth.structure_after_mm, truth.structure_before_mm);
+  s.structure_after = closest_point_unique_pairing(truth.structure_after_mm, map_points(truth.structure_before_mm, field_mm));
+  return s;
+}
+
+}  // namespace brainshift

@@ -1,0 +1,49 @@
+// Ground truth of a validation case (a `brainshift phantom` folder, or a user's own case
+// with the same manifest roles), and the scoring of any forward displacement field
+// against it by one path (intraop/landmark_metrics.h), whichever method made the field.
+//   role "landmarks":   {"frame": "RAS", "units": "mm",
+//                        "vessel":    {"before": [[x, y, z], ...], "after": [...]},
+//                        "tumor":     {"before": [...], "after": [...]},
+//                        "structure": {"before": [...], "after": [...]}}
+//                       vessel and tumor rows are pairs; the structure's two sets are not
+//                       (Table 6 pairs them by closest point).
+//   role "vessel_tree": {"frame": "RAS", "units": "mm", "points_before": [...],
+//                        "points_after": [...], "edges": [[i, j], ...], "radii_mm": [...]}
+//                       the true vessel centrelines (for the §7.2.2 noise model).
+// Positions in patient RAS mm.
+#pragma once
+
+#include "core/geometry.h"
+#include "core/skeleton_graph.h"
+#include "core/volume.h"
+#include "intraop/landmark_metrics.h"
+
+#include <string>
+
+namespace brainshift {
+
+struct GroundTruth {
+  Positions vessel_before_mm, vessel_after_mm;
+  Positions tumor_before_mm, tumor_after_mm;
+  Positions structure_before_mm, structure_after_mm;
+  SkeletonGraph vessel_tree_after;  // points_after + edges + radii (empty without the role)
+};
+
+// Throws std::runtime_error naming the file and the key when a file is missing or malformed
+// (a landmark list that is empty, pair lists of different lengths, a point that is not 3
+// finite numbers).
+GroundTruth read_landmarks_json(const std::string& path);
+void read_vessel_tree_json(const std::string& path, GroundTruth* truth);
+
+struct FieldScore {
+  LandmarkComparison vessel;
+  LandmarkComparison tumor;
+  StructurePairing structure_before;  // intraop structure vs the unmoved preop one
+  StructurePairing structure_after;   // ... vs the preop one carried by the field
+};
+
+// field_mm: a forward field u (RAS components, mm) on any grid, sampled trilinearly;
+// throws std::invalid_argument naming a landmark outside the field's grid.
+FieldScore score_field(const GroundTruth& truth, const VectorVolume& field_mm);
+
+}  // namespace brainshift
