@@ -147,6 +147,11 @@ SolveResult RegistrationEngine::solve(const IntraopTargets& targets, const Param
                                 " entries, expected 3 x " + std::to_string(n) + " nodes");
   }
   check_vertex_set(targets.deactivated_dura_vertices, surface_count, "deactivated dura vertex set");
+  if (targets.initial_positions_mm.rows() != 0 &&
+      (targets.initial_positions_mm.rows() != n || !targets.initial_positions_mm.allFinite())) {
+    throw std::invalid_argument("initial positions have " + std::to_string(targets.initial_positions_mm.rows()) +
+                                " rows (or non-finite values), expected " + std::to_string(n) + " finite nodes");
+  }
   if (!targets.footprint_mm.allFinite() || !targets.us_vessel_points_mm.allFinite()) {
     throw std::invalid_argument("intraop targets contain non-finite coordinates");
   }
@@ -165,7 +170,7 @@ SolveResult RegistrationEngine::solve(const IntraopTargets& targets, const Param
 
   SolveResult result;
   SolveReport& report = result.report;
-  Positions x = model_.mesh.rest_positions_mm;
+  Positions x = targets.initial_positions_mm.rows() ? targets.initial_positions_mm : model_.mesh.rest_positions_mm;
   std::vector<Eigen::Matrix3d> rotations;
   Eigen::VectorXd f_el;
   PgsResult pgs;

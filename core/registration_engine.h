@@ -65,6 +65,7 @@ struct IntraopTargets {
   Positions us_vessel_points_mm;               // US vessel skeleton points (Phi)
   std::vector<int> deactivated_dura_vertices;  // craniotomy: no Omega/Psi there (§5.2.4)
   Eigen::VectorXd external_forces_n;           // #3N, or empty for none (eq. 7: none)
+  Positions initial_positions_mm;              // #N x 3 start of the steps (a previous result), or empty: rest
 };
 
 enum class SolveStatus { kConverged, kMaxSteps, kDiverged };

@@ -58,7 +58,7 @@ RegistrationMethod registration_method_from_string(const std::string& text) {
 }
 
 IntraopResult register_intraop(const RegistrationEngine& engine, const UsData& data, const Parameters& parameters,
-                               RegistrationMethod method) {
+                               RegistrationMethod method, const Positions& initial_positions_mm) {
   parameters.validate();
   IntraopResult r;
   r.method = method;
@@ -104,6 +104,11 @@ IntraopResult register_intraop(const RegistrationEngine& engine, const UsData& d
 
   r.craniotomy = locate_craniotomy(aligned.footprint_dense_mm, engine.model().surface,
                                    parameters.intraop.craniotomy_margin_mm);
+  if (r.craniotomy.footprint_distance_mm > kMaxFootprintDistanceMm) {
+    throw std::invalid_argument("the probe footprint lies " + std::to_string(r.craniotomy.footprint_distance_mm) +
+                                " mm (mean) from the model's brain surface: the US volumes are outside the model "
+                                "(check the case and the tracking; intraop.rigid_prealign=1 corrects small offsets)");
+  }
   {
     std::ostringstream s;
     s << r.craniotomy.deactivated_dura_vertices.size() << " dura contacts off; footprint "
@@ -116,6 +121,7 @@ IntraopResult register_intraop(const RegistrationEngine& engine, const UsData& d
   targets.footprint_mm = aligned.footprint_mm;
   targets.us_vessel_points_mm = aligned.vessel_points_mm;
   targets.deactivated_dura_vertices = r.craniotomy.deactivated_dura_vertices;
+  if (initial_positions_mm.rows() != 0) targets.initial_positions_mm = r.prealignment.apply(initial_positions_mm);
   SolveResult solved = engine.solve(targets, parameters);
   r.solve = solved.report;
   const RigidTransform to_intraop = r.prealignment.inverse();

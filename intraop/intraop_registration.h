@@ -57,9 +57,17 @@ struct IntraopResult {
   std::vector<TimedStage> stages;
 };
 
-// Throws std::invalid_argument when the data cannot drive the method (no vessel point for
-// rigid, fewer than 3 footprint points for the craniotomy).
+// A footprint farther than this from the brain surface (mean, after any pre-alignment)
+// means the US volumes are not where the model is (wrong patient registration, wrong
+// case): the registration is refused rather than driven by data that cannot match.
+inline constexpr double kMaxFootprintDistanceMm = 25.0;
+
+// initial_positions_mm: deformed nodes (#N x 3, intraop frame) of a previous result of the
+// same case to start from (the console's "continue"), or empty to start from the preop
+// model. Throws std::invalid_argument when the data cannot drive the method (fewer than 3
+// vessel points for rigid, fewer than 3 footprint points for the craniotomy, a footprint
+// outside the model).
 IntraopResult register_intraop(const RegistrationEngine& engine, const UsData& data, const Parameters& parameters,
-                               RegistrationMethod method);
+                               RegistrationMethod method, const Positions& initial_positions_mm = Positions());
 
 }  // namespace brainshift
