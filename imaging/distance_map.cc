@@ -7,6 +7,7 @@
 #include <itkSignedMaurerDistanceMapImageFilter.h>
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 namespace brainshift {
@@ -47,7 +48,7 @@ ScalarVolume distance_from_boundary_mm(const Volume<std::uint8_t>& mask) {
   ScalarVolume dbf = make_volume<float>(mask.size, mask.X_ras_ijk);
   const float* distance = filter->GetOutput()->GetBufferPointer();
   for (std::size_t n = 0; n < dbf.voxels.size(); ++n)
-    dbf.voxels[n] = mask.voxels[n] != 0 ? std::max(distance[n], 0.f) : 0.f;
+    dbf.voxels[n] = mask.voxels[n] != 0 ? std::round(std::max(distance[n], 0.f) * 1e4f) * 1e-4f : 0.f;
   return dbf;
 }
 

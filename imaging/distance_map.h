@@ -7,6 +7,9 @@
 // the radius of the vessel ball centred on a voxel is about DBF - spacing / 2 (the surface
 // lies halfway between the last inside and the first outside voxel centre). Space beyond
 // the volume is not background: a vessel cut by the field of view keeps its depth there.
+// Values are rounded to 1e-4 mm: ITK's result for one voxel varies by ~4e-6 mm with the
+// size and placement of the image (measured: padding a mask moved 328 of its voxels), and
+// the skeleton's minimum-cost paths must not depend on where a volume was cut.
 #pragma once
 
 #include "core/volume.h"

@@ -8,6 +8,7 @@
 #include <functional>
 #include <limits>
 #include <numeric>
+#include <optional>
 #include <queue>
 #include <sstream>
 #include <stdexcept>
@@ -314,6 +315,51 @@ GraphTopology graph_topology(const SkeletonGraph& graph) {
   return t;
 }
 
+namespace {
+
+// The block of `mask` holding its vessel voxels plus one voxel of margin (clipped to the
+// volume), with its own geometry; empty when that block is the whole volume. The DBF is
+// unchanged by the crop: for a vessel voxel v and a background voxel b outside the block,
+// clamping b's index into the block gives a margin voxel, background too, no farther from v.
+// Scan order, hence every tie-break, is kept. Saves time on a large US volume whose
+// vessels fill part of it.
+std::optional<Volume<std::uint8_t>> vessel_block(const Volume<std::uint8_t>& mask) {
+  std::array<std::int64_t, 3> lo{mask.size}, hi{-1, -1, -1};
+  for (std::int64_t k = 0; k < mask.size[2]; ++k)
+    for (std::int64_t j = 0; j < mask.size[1]; ++j) {
+      const std::uint8_t* row = &mask.voxels[mask.linear_index(0, j, k)];
+      for (std::int64_t i = 0; i < mask.size[0]; ++i)
+        if (row[i] != 0) {
+          lo = {std::min(lo[0], i), std::min(lo[1], j), std::min(lo[2], k)};
+          hi = {std::max(hi[0], i), std::max(hi[1], j), std::max(hi[2], k)};
+        }
+    }
+  std::array<std::int64_t, 3> size{};
+  for (int d = 0; d < 3; ++d) {
+    lo[d] = std::max<std::int64_t>(0, lo[d] - 1);
+    hi[d] = std::min(mask.size[d] - 1, hi[d] + 1);
+    size[d] = hi[d] - lo[d] + 1;
+    if (size[d] < 2) return std::nullopt;
+  }
+  if (size == mask.size) return std::nullopt;
+  const auto origin = mask.ras_of_index(static_cast<double>(lo[0]), static_cast<double>(lo[1]), static_cast<double>(lo[2]));
+  auto X = mask.X_ras_ijk;
+  X[3] = origin[0];
+  X[7] = origin[1];
+  X[11] = origin[2];
+  Volume<std::uint8_t> block = make_volume<std::uint8_t>(size, X);
+  for (std::int64_t k = 0; k < size[2]; ++k)
+    for (std::int64_t j = 0; j < size[1]; ++j) {
+      const std::uint8_t* row = &mask.voxels[mask.linear_index(lo[0], lo[1] + j, lo[2] + k)];
+      std::copy(row, row + size[0], &block.voxels[block.linear_index(0, j, k)]);
+    }
+  return block;
+}
+
+SkeletonResult skeletonize_block(const Volume<std::uint8_t>& mask, const SkeletonParameters& parameters);
+
+}  // namespace
+
 SkeletonResult skeletonize(const Volume<std::uint8_t>& mask, const SkeletonParameters& parameters) {
   check_parameters(parameters);
   const VoxelGrid grid(mask, "vessel mask");
@@ -322,6 +368,14 @@ SkeletonResult skeletonize(const Volume<std::uint8_t>& mask, const SkeletonParam
     s << "vessel mask: empty (none of its " << mask.voxels.size() << " voxels is a vessel voxel)";
     throw std::invalid_argument(s.str());
   }
+  const std::optional<Volume<std::uint8_t>> block = vessel_block(mask);
+  return skeletonize_block(block ? *block : mask, parameters);
+}
+
+namespace {
+
+SkeletonResult skeletonize_block(const Volume<std::uint8_t>& mask, const SkeletonParameters& parameters) {
+  const VoxelGrid grid(mask, "vessel mask");
   const ScalarVolume dbf = distance_from_boundary_mm(mask);
   const VesselVoxels voxels = label_vessel_voxels(mask, grid, dbf);
 
@@ -354,6 +408,8 @@ SkeletonResult skeletonize(const Volume<std::uint8_t>& mask, const SkeletonParam
   result.ends = topology.ends;
   return result;
 }
+
+}  // namespace
 
 SkeletonResult skeletonize(const ScalarVolume& volume, float threshold, const SkeletonParameters& parameters) {
   VoxelGrid(volume, "vessel volume");

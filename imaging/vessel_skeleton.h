@@ -1,6 +1,8 @@
 // Vessel centrelines from a binary vessel mask (Morin et al. 2017 §5.1.5), shared by the
 // preoperative MRA (§5.1.4) and the intraoperative Doppler (§5.2.1) extraction.
 //
+// The work runs on the block of voxels around the vessels (one voxel of background
+// margin), which gives the same skeleton as the whole volume (tested) in less time.
 // Per 26-connected component of the mask (components under min_component_volume_mm3
 // dropped):
 //  1. DBF: distance from each vessel voxel to the nearest background voxel, mm

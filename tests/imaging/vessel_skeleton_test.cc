@@ -190,3 +190,23 @@ TEST_CASE("skeletonize refuses bad input with a message naming the value", "[ske
   p.min_component_volume_mm3 = 1e9;
   REQUIRE_THROWS_WITH(skeletonize(mask, p), Catch::Contains("min_component_volume_mm3 = 1e+09"));
 }
+
+TEST_CASE("the skeleton does not depend on how much background surrounds the vessels", "[skeleton]") {
+  // The same mask with 7 extra background voxels on every side (origin moved so that the
+  // voxels keep their RAS positions): skeletonize works on the vessels' block either way.
+  const TubeTree tree = reference_tree();
+  const std::array<std::int64_t, 3> size{44, 40, 48};
+  const auto X = grid_matrix(size, {0.9, 1.0, 0.85}, {0.5, -0.3, 0.2}, {-2, 1, 1}, 23.0);
+  const auto mask = render_mask(tree, size, X);
+  const std::int64_t pad = 7;
+  auto padded_X = X;
+  for (int r = 0; r < 3; ++r) padded_X[4 * r + 3] -= pad * (X[4 * r] + X[4 * r + 1] + X[4 * r + 2]);
+  auto padded = make_volume<std::uint8_t>({size[0] + 2 * pad, size[1] + 2 * pad, size[2] + 2 * pad}, padded_X);
+  for (std::int64_t k = 0; k < size[2]; ++k)
+    for (std::int64_t j = 0; j < size[1]; ++j)
+      for (std::int64_t i = 0; i < size[0]; ++i) padded.at(i + pad, j + pad, k + pad) = mask.at(i, j, k);
+  const SkeletonResult a = skeletonize(mask), b = skeletonize(padded);
+  REQUIRE(a.graph.points_ras_mm.size() == b.graph.points_ras_mm.size());
+  CHECK(a.graph.edges == b.graph.edges);
+  for (std::size_t p = 0; p < a.graph.points_ras_mm.size(); ++p) CHECK(distance_mm(a.graph.points_ras_mm[p], b.graph.points_ras_mm[p]) < 1e-9);
+}
