@@ -13,7 +13,10 @@
 //     threshold in all three MIPs AND its own intensity is >= the lowest of the three
 //     thresholds. The voxel test is our addition: the three back-projected cylinders also
 //     intersect where unrelated vessels only cross in projection ("ghost" voxels, which
-//     would bridge separate vessels); a voxel on a vessel is itself bright.
+//     would bridge separate vessels); a voxel on a vessel is itself bright. Measured on the
+//     test MRA (tests/imaging/mra_vessels_test.cc, 4 grids): without the voxel test
+//     16-33 branches and 57-75% of the points within 2 voxels of the true tree; with it
+//     5-7 branches (true: 5) and 100%.
 //  5. skeletonize (§5.1.5) with options.skeleton: 26-connected components under
 //     skeleton.min_component_volume_mm3 (noise) and round blobs (no branch survives the tip
 //     trimming) give no skeleton.
