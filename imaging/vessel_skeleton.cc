@@ -163,7 +163,7 @@ class ComponentTracer {
         const std::int32_t b = v_.id_of[static_cast<std::size_t>(grid_.linear(i + o.di, j + o.dj, k + o.dk))];
         if (b < 0) continue;
         const double mean_dbf = 0.5 * (dbf_a + v_.dbf_mm[static_cast<std::size_t>(b)]);
-        const double step = o.length_mm / std::pow(mean_dbf, p_.dbf_exponent);
+        const double step = o.length_mm / (p_.dbf_exponent == 2.0 ? mean_dbf * mean_dbf : std::pow(mean_dbf, p_.dbf_exponent));
         if (c + step < cost_[static_cast<std::size_t>(b)]) {
           cost_[static_cast<std::size_t>(b)] = c + step;
           parent_[static_cast<std::size_t>(b)] = a;
