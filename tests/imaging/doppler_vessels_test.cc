@@ -98,3 +98,20 @@ TEST_CASE("Doppler vessels: errors for an empty volume, nothing above threshold,
   bad.voxels[3] = INFINITY;
   REQUIRE_THROWS_WITH(extract_doppler_vessels(bad), Catch::Contains("voxel 3 is inf"));
 }
+
+TEST_CASE("Doppler vessels: noise on every voxel of the sweep", "[doppler]") {
+  const float fraction = GENERATE(0.3f, 1.0f);
+  CAPTURE(fraction);
+  const TubeTree tree = reference_tree({0, 0, 0});
+  const std::array<std::int64_t, 3> size{100, 96, 80};
+  const auto X = grid_matrix(size, {0.5, 0.5, 0.55}, {0, 0, 0}, {1, 1, 0}, 25.0);
+  const ScalarVolume doppler = render_doppler(tree, size, X, {0, 0, 20}, 4u, fraction);
+  DopplerExtractionReport report;
+  const SkeletonGraph g = extract_doppler_vessels(doppler, {}, &report);
+  CAPTURE(report.threshold, report.mask_voxels, report.nonzero_voxels);
+  int within = 0;
+  for (const auto& p : g.points_ras_mm) within += centreline_distance_mm(tree, p) <= 0.55 ? 1 : 0;
+  CHECK(within >= 0.9 * static_cast<double>(g.points_ras_mm.size()));
+  CHECK(report.junctions == 2);
+  CHECK(report.threshold > 40);
+}

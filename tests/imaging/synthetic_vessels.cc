@@ -145,7 +145,7 @@ ScalarVolume render_mra(const TubeTree& tree, const TubeTree& other, const MraSc
 }
 
 ScalarVolume render_doppler(const TubeTree& tree, const std::array<std::int64_t, 3>& size, const std::array<double, 16>& X,
-                            const std::array<double, 3>& probe_ras, unsigned seed) {
+                            const std::array<double, 3>& probe_ras, unsigned seed, float noise_fraction) {
   ScalarVolume v = make_volume<float>(size, X);
   const double voxel = min_spacing_mm(X);
   std::mt19937 random(seed);
@@ -162,7 +162,7 @@ ScalarVolume render_doppler(const TubeTree& tree, const std::array<std::int64_t,
         const double fraction = std::clamp(0.5 - tube_signed_distance_mm(tree, p) / voxel, 0.0, 1.0);
         float value = 0;
         if (fraction > 0) value = std::max(0.f, static_cast<float>(220 * fraction) + flow_noise(random));
-        else if (uniform(random) < 0.05f) value = 1 + 39 * uniform(random);
+        else if (uniform(random) < noise_fraction) value = 1 + 39 * uniform(random);
         v.at(i, j, k) = value;
       }
   return v;

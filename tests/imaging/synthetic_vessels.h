@@ -61,10 +61,11 @@ ScalarVolume render_mra(const TubeTree& tree, const TubeTree& other, const MraSc
                         const std::array<std::int64_t, 3>& size, const std::array<double, 16>& X_ras_ijk, unsigned seed);
 
 // Doppler: swept region a cone of half-angle 40 deg and depth 50 mm pointing from probe_ras
-// towards -S. Inside: flow 220 on the vessels (partial volume, noise sd 15) and, on 5% of
-// the other voxels, noise uniform in [1, 40]; elsewhere 0.
+// towards -S. Inside: flow 220 on the vessels (partial volume, noise sd 15) and, on a
+// fraction noise_fraction of the other voxels, noise uniform in [1, 40]; elsewhere 0.
 ScalarVolume render_doppler(const TubeTree& tree, const std::array<std::int64_t, 3>& size,
-                            const std::array<double, 16>& X_ras_ijk, const std::array<double, 3>& probe_ras, unsigned seed);
+                            const std::array<double, 16>& X_ras_ijk, const std::array<double, 3>& probe_ras, unsigned seed,
+                            float noise_fraction = 0.05f);
 
 // A linear probe's sweep: orthonormal frame, u and v along the face, w the beam direction.
 struct ProbeFrame {
