@@ -1,6 +1,7 @@
-# Image processing on ITK (I/O, distance maps) and plain C++ (skeletons, vessel and
-# footprint extraction). ITK include directories stay PRIVATE: ITK bundles its own Eigen
-# 3.3, which must never reach a translation unit that includes the system Eigen
+# Image processing: ITK translation units (image_io, distance_map, intensity_threshold)
+# and plain C++ ones (skeleton, MRA, Doppler); probe_footprint.cc uses Eigen and core's
+# k-d tree and includes no ITK. ITK include directories stay PRIVATE: ITK bundles its own
+# Eigen 3.3, which must never reach a translation unit that includes the system Eigen
 # (DESIGN.md section 3); the public headers include neither ITK nor Eigen.
 add_library(brainshift_imaging STATIC
   distance_map.cc

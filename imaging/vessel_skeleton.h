@@ -10,8 +10,9 @@
 //  2. Voxel graph: 26-neighbours, edge cost = length_mm / (mean DBF of its two voxels)^e,
 //     so that paths along the centre (large DBF) are cheap. The paper's "inverse DBF" is
 //     e = 1; we default to e = 2: with e = 1 minimum-cost paths cut the inner corner of a
-//     bifurcation and the junctions of the reference test tree (radii 1.2-2 mm) landed
-//     2.1-3.6 mm from the true ones; with e = 2 (or 4, 8) within 2 mm, most within 1 mm.
+//     bifurcation, and 3 of the 6 junctions of the reference test tree (radii 1.2-2 mm, on
+//     three grids) landed 2.1-3.6 mm from the true ones; with e = 2 all 6 lie 0.4-1.5 mm
+//     away (e = 4 or 8 passed the same test).
 //  3. Modified Dijkstra (Wan et al. 2002, "Automatic centerline extraction for virtual
 //     colonoscopy"): root = the voxel of largest DBF; one Dijkstra pass gives every voxel
 //     its minimum-cost path to the root and the length (mm) of that path. Repeatedly the
