@@ -101,10 +101,12 @@ class ComponentTracer {
 
   ComponentOutcome trace(int component) {
     const auto& members = v_.members[static_cast<std::size_t>(component)];
-    std::int32_t root = members.front();
+    std::int32_t centre = members.front();
     for (std::int32_t a : members)
-      if (v_.dbf_mm[static_cast<std::size_t>(a)] > v_.dbf_mm[static_cast<std::size_t>(root)]) root = a;
+      if (v_.dbf_mm[static_cast<std::size_t>(a)] > v_.dbf_mm[static_cast<std::size_t>(centre)]) centre = a;
+    const std::int32_t root = centre;
     dijkstra(root);
+    std::vector<std::int32_t> path;
     std::vector<std::int32_t> order = members;
     std::stable_sort(order.begin(), order.end(), [&](std::int32_t a, std::int32_t b) {
       return path_mm_[static_cast<std::size_t>(a)] > path_mm_[static_cast<std::size_t>(b)];
@@ -112,7 +114,6 @@ class ComponentTracer {
     tree_.in_tree[static_cast<std::size_t>(root)] = true;
     cover_around(root, component);
     ComponentOutcome outcome;
-    std::vector<std::int32_t> path;
     for (std::int32_t candidate : order) {
       if (covered_[static_cast<std::size_t>(candidate)]) continue;
       path.clear();
@@ -121,16 +122,13 @@ class ComponentTracer {
       path.push_back(path.empty() ? candidate : parent_[static_cast<std::size_t>(path.back())]);
       std::reverse(path.begin(), path.end());  // path[0] is on the tree, path.back() the candidate
       for (std::int32_t a : path) cover_around(a, component);
-      // Trim: the branch ends at the first voxel whose maximal ball holds the tip.
-      const auto tip = grid_.ras(v_.linear[static_cast<std::size_t>(candidate)]);
-      std::size_t end = 0;
-      while (distance_mm(grid_.ras(v_.linear[static_cast<std::size_t>(path[end])]), tip) >=
-             v_.dbf_mm[static_cast<std::size_t>(path[end])])
-        ++end;
+      const std::size_t end = trimmed_end(path, candidate);
       double length = 0;
       for (std::size_t q = 1; q <= end; ++q)
         length += distance_mm(grid_.ras(v_.linear[static_cast<std::size_t>(path[q - 1])]),
                               grid_.ras(v_.linear[static_cast<std::size_t>(path[q])]));
+      // Beyond the parent vessel's surface: the join voxel's DBF is the parent's radius.
+      if (path[0] != root) length -= v_.dbf_mm[static_cast<std::size_t>(path[0])];
       if (end == 0 || length < p_.min_branch_length_mm) {
         outcome.longest_rejected_mm = std::max(outcome.longest_rejected_mm, length);
         continue;
@@ -146,6 +144,17 @@ class ComponentTracer {
   }
 
  private:
+  // Tip trimming: index of the first voxel of path (path[0] on the tree side) whose maximal
+  // ball (radius DBF) holds the tip voxel; the tip itself qualifies, so the scan stops.
+  std::size_t trimmed_end(const std::vector<std::int32_t>& path, std::int32_t tip_voxel) const {
+    const auto tip = grid_.ras(v_.linear[static_cast<std::size_t>(tip_voxel)]);
+    std::size_t end = 0;
+    while (distance_mm(grid_.ras(v_.linear[static_cast<std::size_t>(path[end])]), tip) >=
+           v_.dbf_mm[static_cast<std::size_t>(path[end])])
+      ++end;
+    return end;
+  }
+
   // Minimum-cost paths to the root (edge cost length_mm / mean DBF^dbf_exponent) and their lengths.
   void dijkstra(std::int32_t root) {
     using Entry = std::pair<double, std::int32_t>;

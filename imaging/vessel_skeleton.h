@@ -21,8 +21,12 @@
 //     maximal ball (radius DBF) contains the tip voxel, so that a branch ends at the
 //     centre of its end cap and a surface bump gives a branch of length ~0. Voxels within
 //     coverage_scale * DBF of any voxel of the traced path become covered. The branch is
-//     added when its trimmed length is >= min_branch_length_mm; otherwise only the
-//     coverage is kept. Stops when every voxel is covered.
+//     added when it reaches >= min_branch_length_mm beyond the surface of the vessel it
+//     joins: trimmed length minus the DBF of its join voxel (the parent's radius; nothing
+//     subtracted for a branch leaving the root); otherwise only the coverage is kept.
+//     Stops when every voxel is covered. (Measuring from the join voxel instead kept a
+//     2.3 mm twig off a 1.2 mm-radius vessel at 0.9-1 mm voxels, and up to 2 extra
+//     branches on the 4 test MRAs.)
 //  4. The voxel tree is cut into branches (chains between points of degree != 2); each is
 //     smoothed by a cubic smoothing B-spline and resampled every resample_spacing_mm
 //     (core/smoothing_spline.h) with its two end points kept, so junctions stay shared
@@ -42,7 +46,7 @@ namespace brainshift {
 
 struct SkeletonParameters {
   double min_component_volume_mm3 = 2.0;  // smaller 26-connected components dropped; >= 0
-  double min_branch_length_mm = 2.0;      // shortest branch added (after tip trimming), mm; >= 0
+  double min_branch_length_mm = 2.0;      // shortest branch added, beyond its parent's surface, mm; >= 0
   double dbf_exponent = 2.0;              // e in the edge cost length / DBF^e; > 0 (paper: 1)
   double coverage_scale = 1.5;            // covered radius around a path voxel, in DBFs; >= 1
   double resample_spacing_mm = 1.0;       // output point spacing along each branch, mm; > 0

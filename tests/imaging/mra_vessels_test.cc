@@ -98,8 +98,8 @@ TEST_CASE("MRA vessels: the tree is recovered, blob, noise and vessels outside t
   CHECK(within >= 0.9 * static_cast<double>(g.points_ras_mm.size()));
   CHECK(on_blob == 0);
   // Bifurcations found where the tree has them.
-  CHECK(report.junctions >= 2);
-  CHECK(report.junctions <= 3);  // at most one spurious twig (seen on the 0.9 x 1.0 x 0.8 mm grid)
+  CHECK(report.junctions == 2);
+  CHECK(report.branches == 5);
   std::vector<int> degree(g.points_ras_mm.size(), 0);
   for (const auto& [a, b] : g.edges) {
     ++degree[static_cast<std::size_t>(a)];
