@@ -115,3 +115,58 @@ TEST_CASE("Doppler vessels: noise on every voxel of the sweep", "[doppler]") {
   CHECK(report.junctions == 2);
   CHECK(report.threshold > 40);
 }
+
+TEST_CASE("Doppler vessels: blur and flow dropouts split the tree but keep it on its centreline", "[doppler]") {
+  const Scene s = make_scene(25.0);
+  ScalarVolume blurred = s.doppler;
+  // 3 x 3 x 3 box blur inside the sweep (voxels > 0 stay the only nonzero ones).
+  const auto& n = s.doppler.size;
+  for (std::int64_t k = 1; k + 1 < n[2]; ++k)
+    for (std::int64_t j = 1; j + 1 < n[1]; ++j)
+      for (std::int64_t i = 1; i + 1 < n[0]; ++i) {
+        if (!(s.doppler.at(i, j, k) > 0)) continue;
+        float sum = 0;
+        for (int dk = -1; dk <= 1; ++dk)
+          for (int dj = -1; dj <= 1; ++dj)
+            for (int di = -1; di <= 1; ++di) sum += s.doppler.at(i + di, j + dj, k + dk);
+        blurred.at(i, j, k) = std::max(sum / 27.f, 1e-3f);
+      }
+  // Dropouts: no flow signal in balls of radius 2.5 mm around 3 centreline points.
+  const std::array<std::array<double, 3>, 3> gaps{{{-8, -1, -6}, {11, 3.5, 6.5}, {4.5, -7, -2.5}}};
+  for (std::int64_t k = 0; k < n[2]; ++k)
+    for (std::int64_t j = 0; j < n[1]; ++j)
+      for (std::int64_t i = 0; i < n[0]; ++i)
+        for (const auto& g : gaps)
+          if (blurred.at(i, j, k) > 0 && distance_mm(blurred.ras_of_index(i, j, k), g) < 2.5) blurred.at(i, j, k) = 1e-3f;
+  for (const auto& g : gaps) REQUIRE(centreline_distance_mm(s.tree, g) < 0.5);  // the gaps are on the tree
+
+  DopplerExtractionReport report;
+  const SkeletonGraph g = extract_doppler_vessels(blurred, {}, &report);
+  CAPTURE(report.threshold, report.components_found, report.components_kept, report.branches);
+  CHECK(report.components_kept >= 3);  // the dropouts cut the tree
+  // The cut ends are hollow (the dropout balls): their medial axis forks to the rim, so
+  // fewer points lie within 1 mm of the centreline than without dropouts, but every point
+  // stays inside the vessel (the 3-voxel blur widens it by about half a voxel).
+  int within = 0;
+  for (const auto& p : g.points_ras_mm) {
+    within += centreline_distance_mm(s.tree, p) <= 1.0 ? 1 : 0;
+    CHECK(tube_signed_distance_mm(s.tree, p) <= 0.25);
+  }
+  CHECK(within >= 0.7 * static_cast<double>(g.points_ras_mm.size()));
+  // Most of the centreline away from the gaps is still found (within 1 mm).
+  int samples = 0, found = 0;
+  for (const auto& seg : s.tree.segments)
+    for (double t = 0.05; t < 1; t += 0.05) {
+      std::array<double, 3> q{};
+      for (int d = 0; d < 3; ++d) q[d] = seg.a_ras_mm[d] + t * (seg.b_ras_mm[d] - seg.a_ras_mm[d]);
+      bool near_gap = false;
+      for (const auto& gap : gaps) near_gap = near_gap || distance_mm(q, gap) < 5;
+      if (near_gap) continue;
+      ++samples;
+      double best = 1e9;
+      for (const auto& p : g.points_ras_mm) best = std::min(best, distance_mm(p, q));
+      found += best <= 1.0 ? 1 : 0;
+    }
+  CAPTURE(samples, found);
+  CHECK(found >= 0.8 * samples);
+}
