@@ -101,12 +101,10 @@ class ComponentTracer {
 
   ComponentOutcome trace(int component) {
     const auto& members = v_.members[static_cast<std::size_t>(component)];
-    std::int32_t centre = members.front();
+    std::int32_t root = members.front();
     for (std::int32_t a : members)
-      if (v_.dbf_mm[static_cast<std::size_t>(a)] > v_.dbf_mm[static_cast<std::size_t>(centre)]) centre = a;
-    const std::int32_t root = centre;
+      if (v_.dbf_mm[static_cast<std::size_t>(a)] > v_.dbf_mm[static_cast<std::size_t>(root)]) root = a;
     dijkstra(root);
-    std::vector<std::int32_t> path;
     std::vector<std::int32_t> order = members;
     std::stable_sort(order.begin(), order.end(), [&](std::int32_t a, std::int32_t b) {
       return path_mm_[static_cast<std::size_t>(a)] > path_mm_[static_cast<std::size_t>(b)];
@@ -114,6 +112,7 @@ class ComponentTracer {
     tree_.in_tree[static_cast<std::size_t>(root)] = true;
     cover_around(root, component);
     ComponentOutcome outcome;
+    std::vector<std::int32_t> path;
     for (std::int32_t candidate : order) {
       if (covered_[static_cast<std::size_t>(candidate)]) continue;
       path.clear();
