@@ -8,6 +8,7 @@
 #include <functional>
 #include <limits>
 #include <numeric>
+#include <optional>
 #include <queue>
 #include <sstream>
 #include <stdexcept>
@@ -120,16 +121,13 @@ class ComponentTracer {
       path.push_back(path.empty() ? candidate : parent_[static_cast<std::size_t>(path.back())]);
       std::reverse(path.begin(), path.end());  // path[0] is on the tree, path.back() the candidate
       for (std::int32_t a : path) cover_around(a, component);
-      // Trim: the branch ends at the first voxel whose maximal ball holds the tip.
-      const auto tip = grid_.ras(v_.linear[static_cast<std::size_t>(candidate)]);
-      std::size_t end = 0;
-      while (distance_mm(grid_.ras(v_.linear[static_cast<std::size_t>(path[end])]), tip) >=
-             v_.dbf_mm[static_cast<std::size_t>(path[end])])
-        ++end;
+      const std::size_t end = trimmed_end(path, candidate);
       double length = 0;
       for (std::size_t q = 1; q <= end; ++q)
         length += distance_mm(grid_.ras(v_.linear[static_cast<std::size_t>(path[q - 1])]),
                               grid_.ras(v_.linear[static_cast<std::size_t>(path[q])]));
+      // Beyond the parent vessel's surface: the join voxel's DBF is the parent's radius.
+      if (path[0] != root) length -= v_.dbf_mm[static_cast<std::size_t>(path[0])];
       if (end == 0 || length < p_.min_branch_length_mm) {
         outcome.longest_rejected_mm = std::max(outcome.longest_rejected_mm, length);
         continue;
@@ -145,6 +143,17 @@ class ComponentTracer {
   }
 
  private:
+  // Tip trimming: index of the first voxel of path (path[0] on the tree side) whose maximal
+  // ball (radius DBF) holds the tip voxel; the tip itself qualifies, so the scan stops.
+  std::size_t trimmed_end(const std::vector<std::int32_t>& path, std::int32_t tip_voxel) const {
+    const auto tip = grid_.ras(v_.linear[static_cast<std::size_t>(tip_voxel)]);
+    std::size_t end = 0;
+    while (distance_mm(grid_.ras(v_.linear[static_cast<std::size_t>(path[end])]), tip) >=
+           v_.dbf_mm[static_cast<std::size_t>(path[end])])
+      ++end;
+    return end;
+  }
+
   // Minimum-cost paths to the root (edge cost length_mm / mean DBF^dbf_exponent) and their lengths.
   void dijkstra(std::int32_t root) {
     using Entry = std::pair<double, std::int32_t>;
@@ -162,7 +171,7 @@ class ComponentTracer {
         const std::int32_t b = v_.id_of[static_cast<std::size_t>(grid_.linear(i + o.di, j + o.dj, k + o.dk))];
         if (b < 0) continue;
         const double mean_dbf = 0.5 * (dbf_a + v_.dbf_mm[static_cast<std::size_t>(b)]);
-        const double step = o.length_mm / std::pow(mean_dbf, p_.dbf_exponent);
+        const double step = o.length_mm / (p_.dbf_exponent == 2.0 ? mean_dbf * mean_dbf : std::pow(mean_dbf, p_.dbf_exponent));
         if (c + step < cost_[static_cast<std::size_t>(b)]) {
           cost_[static_cast<std::size_t>(b)] = c + step;
           parent_[static_cast<std::size_t>(b)] = a;
@@ -314,6 +323,51 @@ GraphTopology graph_topology(const SkeletonGraph& graph) {
   return t;
 }
 
+namespace {
+
+// The block of `mask` holding its vessel voxels plus one voxel of margin (clipped to the
+// volume), with its own geometry; empty when that block is the whole volume. The DBF is
+// unchanged by the crop: for a vessel voxel v and a background voxel b outside the block,
+// clamping b's index into the block gives a margin voxel, background too, no farther from v.
+// Scan order, hence every tie-break, is kept. Saves time on a large US volume whose
+// vessels fill part of it.
+std::optional<Volume<std::uint8_t>> vessel_block(const Volume<std::uint8_t>& mask) {
+  std::array<std::int64_t, 3> lo{mask.size}, hi{-1, -1, -1};
+  for (std::int64_t k = 0; k < mask.size[2]; ++k)
+    for (std::int64_t j = 0; j < mask.size[1]; ++j) {
+      const std::uint8_t* row = &mask.voxels[mask.linear_index(0, j, k)];
+      for (std::int64_t i = 0; i < mask.size[0]; ++i)
+        if (row[i] != 0) {
+          lo = {std::min(lo[0], i), std::min(lo[1], j), std::min(lo[2], k)};
+          hi = {std::max(hi[0], i), std::max(hi[1], j), std::max(hi[2], k)};
+        }
+    }
+  std::array<std::int64_t, 3> size{};
+  for (int d = 0; d < 3; ++d) {
+    lo[d] = std::max<std::int64_t>(0, lo[d] - 1);
+    hi[d] = std::min(mask.size[d] - 1, hi[d] + 1);
+    size[d] = hi[d] - lo[d] + 1;
+    if (size[d] < 2) return std::nullopt;
+  }
+  if (size == mask.size) return std::nullopt;
+  const auto origin = mask.ras_of_index(static_cast<double>(lo[0]), static_cast<double>(lo[1]), static_cast<double>(lo[2]));
+  auto X = mask.X_ras_ijk;
+  X[3] = origin[0];
+  X[7] = origin[1];
+  X[11] = origin[2];
+  Volume<std::uint8_t> block = make_volume<std::uint8_t>(size, X);
+  for (std::int64_t k = 0; k < size[2]; ++k)
+    for (std::int64_t j = 0; j < size[1]; ++j) {
+      const std::uint8_t* row = &mask.voxels[mask.linear_index(lo[0], lo[1] + j, lo[2] + k)];
+      std::copy(row, row + size[0], &block.voxels[block.linear_index(0, j, k)]);
+    }
+  return block;
+}
+
+SkeletonResult skeletonize_block(const Volume<std::uint8_t>& mask, const SkeletonParameters& parameters);
+
+}  // namespace
+
 SkeletonResult skeletonize(const Volume<std::uint8_t>& mask, const SkeletonParameters& parameters) {
   check_parameters(parameters);
   const VoxelGrid grid(mask, "vessel mask");
@@ -322,6 +376,14 @@ SkeletonResult skeletonize(const Volume<std::uint8_t>& mask, const SkeletonParam
     s << "vessel mask: empty (none of its " << mask.voxels.size() << " voxels is a vessel voxel)";
     throw std::invalid_argument(s.str());
   }
+  const std::optional<Volume<std::uint8_t>> block = vessel_block(mask);
+  return skeletonize_block(block ? *block : mask, parameters);
+}
+
+namespace {
+
+SkeletonResult skeletonize_block(const Volume<std::uint8_t>& mask, const SkeletonParameters& parameters) {
+  const VoxelGrid grid(mask, "vessel mask");
   const ScalarVolume dbf = distance_from_boundary_mm(mask);
   const VesselVoxels voxels = label_vessel_voxels(mask, grid, dbf);
 
@@ -354,6 +416,8 @@ SkeletonResult skeletonize(const Volume<std::uint8_t>& mask, const SkeletonParam
   result.ends = topology.ends;
   return result;
 }
+
+}  // namespace
 
 SkeletonResult skeletonize(const ScalarVolume& volume, float threshold, const SkeletonParameters& parameters) {
   VoxelGrid(volume, "vessel volume");

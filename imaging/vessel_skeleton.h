@@ -1,6 +1,8 @@
 // Vessel centrelines from a binary vessel mask (Morin et al. 2017 §5.1.5), shared by the
 // preoperative MRA (§5.1.4) and the intraoperative Doppler (§5.2.1) extraction.
 //
+// The work runs on the block of voxels around the vessels (one voxel of background
+// margin), which gives the same skeleton as the whole volume (tested) in less time.
 // Per 26-connected component of the mask (components under min_component_volume_mm3
 // dropped):
 //  1. DBF: distance from each vessel voxel to the nearest background voxel, mm
@@ -8,8 +10,9 @@
 //  2. Voxel graph: 26-neighbours, edge cost = length_mm / (mean DBF of its two voxels)^e,
 //     so that paths along the centre (large DBF) are cheap. The paper's "inverse DBF" is
 //     e = 1; we default to e = 2: with e = 1 minimum-cost paths cut the inner corner of a
-//     bifurcation and the junctions of the reference test tree (radii 1.2-2 mm) landed
-//     2.1-3.6 mm from the true ones; with e = 2 (or 4, 8) within 2 mm, most within 1 mm.
+//     bifurcation, and 3 of the 6 junctions of the reference test tree (radii 1.2-2 mm, on
+//     three grids) landed 2.1-3.6 mm from the true ones; with e = 2 all 6 lie 0.4-1.5 mm
+//     away (e = 4 or 8 passed the same test).
 //  3. Modified Dijkstra (Wan et al. 2002, "Automatic centerline extraction for virtual
 //     colonoscopy"): root = the voxel of largest DBF; one Dijkstra pass gives every voxel
 //     its minimum-cost path to the root and the length (mm) of that path. Repeatedly the
@@ -18,8 +21,12 @@
 //     maximal ball (radius DBF) contains the tip voxel, so that a branch ends at the
 //     centre of its end cap and a surface bump gives a branch of length ~0. Voxels within
 //     coverage_scale * DBF of any voxel of the traced path become covered. The branch is
-//     added when its trimmed length is >= min_branch_length_mm; otherwise only the
-//     coverage is kept. Stops when every voxel is covered.
+//     added when it reaches >= min_branch_length_mm beyond the surface of the vessel it
+//     joins: trimmed length minus the DBF of its join voxel (the parent's radius; nothing
+//     subtracted for a branch leaving the root); otherwise only the coverage is kept.
+//     Stops when every voxel is covered. (Measuring from the join voxel instead kept a
+//     2.3 mm twig off a 1.2 mm-radius vessel at 0.9-1 mm voxels, and up to 2 extra
+//     branches on the 4 test MRAs.)
 //  4. The voxel tree is cut into branches (chains between points of degree != 2); each is
 //     smoothed by a cubic smoothing B-spline and resampled every resample_spacing_mm
 //     (core/smoothing_spline.h) with its two end points kept, so junctions stay shared
@@ -39,7 +46,7 @@ namespace brainshift {
 
 struct SkeletonParameters {
   double min_component_volume_mm3 = 2.0;  // smaller 26-connected components dropped; >= 0
-  double min_branch_length_mm = 2.0;      // shortest branch added (after tip trimming), mm; >= 0
+  double min_branch_length_mm = 2.0;      // shortest branch added, beyond its parent's surface, mm; >= 0
   double dbf_exponent = 2.0;              // e in the edge cost length / DBF^e; > 0 (paper: 1)
   double coverage_scale = 1.5;            // covered radius around a path voxel, in DBFs; >= 1
   double resample_spacing_mm = 1.0;       // output point spacing along each branch, mm; > 0
