@@ -78,6 +78,7 @@ void write_intraop_outputs(const std::string& folder, const ModelBundle& bundle,
                            const std::function<std::string(double write_seconds)>& provenance_json) {
   const auto start = std::chrono::steady_clock::now();
   const fs::path target(folder);
+  fs::create_directories(target);  // throws naming the folder before anything is written
   const fs::path staging = target.string() + ".partial-" + std::to_string(::getpid());
   fs::remove_all(staging);
   fs::create_directories(staging);
@@ -110,7 +111,6 @@ void write_intraop_outputs(const std::string& folder, const ModelBundle& bundle,
     fs::remove_all(staging);
     throw;
   }
-  fs::create_directories(target);
   for (const auto& entry : fs::directory_iterator(staging)) fs::rename(entry.path(), target / entry.path().filename());
   fs::remove_all(staging);
 }

@@ -2,6 +2,7 @@
 # image-update benchmark (prints figures, no pass/fail).
 add_executable(intraop_tests
   image_update_test.cc
+  intraop_registration_test.cc
   landmark_metrics_test.cc
   markups_io_test.cc
 )
