@@ -62,6 +62,7 @@ find_package(CGAL REQUIRED COMPONENTS ImageIO)
 enable_testing()  # find_package(CGAL) turned BUILD_TESTING off
 
 add_subdirectory(core)
+add_subdirectory(preop/phantom)
 if(BRAINSHIFT_WITH_PROTOCOL)
   add_subdirectory(protocol)
 endif()

@@ -1,0 +1,11 @@
+# The phantom generator (GitHub issue 4; paper §7.2; DESIGN.md section 6). Plain C++ and
+# Eigen on core/volume.h volumes; no ITK in this target (file I/O is brainshift_imaging's).
+add_library(brainshift_phantom STATIC
+  anatomy.cc
+  colin27_anatomy.cc
+  ellipsoid_anatomy.cc
+  tumor.cc
+  vascular_tree.cc
+)
+target_include_directories(brainshift_phantom PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(brainshift_phantom PUBLIC brainshift_core)

@@ -1,0 +1,8 @@
+# Unit tests of the phantom generator (Catch2 2.13, one executable, discovered by ctest).
+add_executable(phantom_tests
+  anatomy_test.cc
+  tumor_test.cc
+  vascular_tree_test.cc
+)
+target_link_libraries(phantom_tests PRIVATE brainshift_phantom Catch2::Catch2WithMain)
+catch_discover_tests(phantom_tests)
