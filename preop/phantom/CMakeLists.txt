@@ -4,8 +4,11 @@ add_library(brainshift_phantom STATIC
   anatomy.cc
   colin27_anatomy.cc
   ellipsoid_anatomy.cc
+  ground_truth_simulation.cc
+  landmarks.cc
   tumor.cc
   vascular_tree.cc
+  voxel_tet_mesh.cc
 )
 target_include_directories(brainshift_phantom PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(brainshift_phantom PUBLIC brainshift_core)

@@ -1,6 +1,7 @@
 # Unit tests of the phantom generator (Catch2 2.13, one executable, discovered by ctest).
 add_executable(phantom_tests
   anatomy_test.cc
+  ground_truth_test.cc
   tumor_test.cc
   vascular_tree_test.cc
 )
