@@ -6,6 +6,7 @@ add_library(brainshift_phantom STATIC
   ellipsoid_anatomy.cc
   ground_truth_simulation.cc
   landmarks.cc
+  skeleton_noise.cc
   tumor.cc
   vascular_tree.cc
   voxel_tet_mesh.cc
