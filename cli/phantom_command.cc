@@ -1,0 +1,86 @@
+#include "cli/phantom_command.h"
+
+#include "preop/phantom/phantom_case.h"
+
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
+
+namespace brainshift::cli {
+
+const char* const kPhantomHelp = R"(brainshift phantom - generate a phantom case with ground truth (paper §7.2)
+
+Usage:
+  brainshift phantom colin27|ellipsoid --seed S [--site SITE] --out DIR [options]
+
+colin27 derives the labels from Debian's mricron-data Colin27 template and AAL atlas;
+ellipsoid is a small procedural brain of the same structure (seconds, for tests). Both
+insert a tumor at SITE, grow a vascular tree around it, render an MRA, simulate the brain
+shift with a model of their own (finer voxel mesh, buoyancy loss at the craniotomy, skull
+and dura elsewhere, perturbed stiffness), and simulate one tracked US acquisition of the
+deformed brain (Doppler and B-mode on an oblique probe grid). DIR receives the volumes
+(NIfTI), the true forward displacement field, landmarks and vessel tree before/after
+(JSON), and case.json, the manifest `build-model --case` and `register` read. The same
+arguments give the same files.
+
+Options:
+  --seed S          seed of every random choice (default 1)
+  --site SITE       frontal | temporal | parietal (default frontal)
+  --out DIR         case folder to write (required)
+  --mesh MM         ground-truth mesh spacing (default 3.5 for colin27, 4 for ellipsoid)
+  --us-voxel MM     US voxel size, 0.3-0.5 mm like a reconstructed sweep (default 0.4)
+  --t1 FILE, --aal FILE   Colin27 template and AAL atlas (default: mricron-data's)
+  --json            print the summary (manifest keys and timings) as JSON on stdout
+)";
+
+int run_phantom(const Arguments& args) {
+  args.check_known({"seed", "site", "out", "mesh", "us-voxel", "t1", "aal", "json", "config", "set"});
+  if (args.positional().size() != 1) {
+    throw std::invalid_argument("phantom needs exactly one kind (colin27 or ellipsoid), got " +
+                                std::to_string(args.positional().size()) + " positional arguments");
+  }
+  if (!args.has("out")) throw std::invalid_argument("phantom needs --out DIR");
+  PhantomCaseOptions options;
+  options.kind = parse_phantom_kind(args.positional()[0]);
+  const int seed = args.get_int("seed", 1);
+  if (seed < 0) throw std::invalid_argument("--seed " + std::to_string(seed) + " must be >= 0");
+  options.seed = static_cast<std::uint64_t>(seed);
+  options.site = parse_tumor_site(args.get("site", "frontal"));
+  options.ground_truth.mesh_spacing_mm = args.get_double("mesh", 0);
+  options.ultrasound.voxel_mm = args.get_double("us-voxel", 0.4);
+  options.colin27_t1_path = args.get("t1", "");
+  options.colin27_aal_path = args.get("aal", "");
+
+  const auto start = std::chrono::steady_clock::now();
+  const PhantomCase phantom = generate_phantom_case(options);
+  const auto generated = std::chrono::steady_clock::now();
+  const std::string manifest = write_phantom_case(phantom, args.get("out", ""));
+  const auto written = std::chrono::steady_clock::now();
+  const double generate_s = std::chrono::duration<double>(generated - start).count();
+  const double write_s = std::chrono::duration<double>(written - generated).count();
+  const auto& f = phantom.floor;
+  spdlog::info("{}: vessels {:.2f} mm, tumor {:.2f} mm initial; best rigid {:.2f} / {:.2f} mm; max shift {:.2f} mm",
+               phantom.case_id, f.initial_vessel_mm, f.initial_tumor_mm, f.best_rigid_vessel_mm, f.best_rigid_tumor_mm,
+               phantom.truth->report().max_displacement_mm);
+  spdlog::info("generated in {:.1f} s, written in {:.1f} s: {}", generate_s, write_s, manifest);
+  if (args.has("json")) {
+    const nlohmann::json summary = {{"case_id", phantom.case_id},
+                                    {"manifest", manifest},
+                                    {"initial_vessel_mm", f.initial_vessel_mm},
+                                    {"initial_tumor_mm", f.initial_tumor_mm},
+                                    {"best_rigid_vessel_mm", f.best_rigid_vessel_mm},
+                                    {"best_rigid_tumor_mm", f.best_rigid_tumor_mm},
+                                    {"joint_rigid_tumor_mm", f.joint_rigid_tumor_mm},
+                                    {"max_shift_mm", phantom.truth->report().max_displacement_mm},
+                                    {"generate_s", generate_s},
+                                    {"write_s", write_s}};
+    std::printf("%s\n", summary.dump(1).c_str());
+  }
+  return 0;
+}
+
+}  // namespace brainshift::cli

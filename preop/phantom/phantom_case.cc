@@ -1,0 +1,149 @@
+#include "preop/phantom/phantom_case.h"
+
+#include "imaging/image_io.h"
+#include "preop/phantom/colin27_anatomy.h"
+#include "preop/phantom/ellipsoid_anatomy.h"
+#include "preop/phantom/seeding.h"
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+namespace brainshift {
+namespace {
+
+// Default ground-truth mesh per kind: finer than the registration's 5 mm CGAL mesh
+// (config model.cell_size_mm), coarse enough to keep a Colin27 case near 10 s.
+constexpr double kColin27MeshMm = 3.5;
+constexpr double kEllipsoidMeshMm = 4.0;
+
+nlohmann::json points_json(const PointList& points) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const auto& p : points) a.push_back({p[0], p[1], p[2]});
+  return a;
+}
+
+// indent < 0: compact (the large point lists), else pretty.
+void write_json(const std::filesystem::path& path, const nlohmann::json& j, int indent = -1) {
+  std::ofstream out(path);
+  out << j.dump(indent) << '\n';
+  if (!out) throw std::runtime_error("cannot write '" + path.string() + "'");
+}
+
+PointList forward_all(const GroundTruth& truth, const PointList& points) {
+  PointList out;
+  out.reserve(points.size());
+  for (const auto& p : points) out.push_back(truth.forward(p));
+  return out;
+}
+
+}  // namespace
+
+PhantomKind parse_phantom_kind(const std::string& text) {
+  if (text == "colin27") return PhantomKind::kColin27;
+  if (text == "ellipsoid") return PhantomKind::kEllipsoid;
+  throw std::invalid_argument("unknown phantom '" + text + "' (known: colin27, ellipsoid)");
+}
+
+std::string to_string(PhantomKind kind) { return kind == PhantomKind::kColin27 ? "colin27" : "ellipsoid"; }
+
+PhantomCase generate_phantom_case(const PhantomCaseOptions& options) {
+  PhantomCase c;
+  c.options = options;
+  const std::uint64_t seed = options.seed;
+  c.case_id = to_string(options.kind) + "-s" + std::to_string(seed);
+  if (options.site != TumorSite::kFrontal) c.case_id += "-" + to_string(options.site);
+  if (options.kind == PhantomKind::kColin27) {
+    const ScalarVolume t1 = read_scalar_volume(options.colin27_t1_path.empty() ? kColin27T1Path : options.colin27_t1_path);
+    const LabelVolume aal = read_label_volume(options.colin27_aal_path.empty() ? kColin27AalPath : options.colin27_aal_path);
+    c.anatomy = make_colin27_anatomy(t1, aal);
+  } else {
+    c.anatomy = make_ellipsoid_anatomy({}, seed);
+  }
+  c.tumor = insert_tumor(c.anatomy, options.site, options.tumor, seed);
+  c.tree = grow_vascular_tree(c.anatomy, c.tumor, options.tree, seed);
+  GroundTruthOptions gt = options.ground_truth;
+  if (!(gt.mesh_spacing_mm > 0)) gt.mesh_spacing_mm = options.kind == PhantomKind::kColin27 ? kColin27MeshMm : kEllipsoidMeshMm;
+  c.options.ground_truth = gt;
+  c.truth = std::make_unique<GroundTruth>(simulate_brain_shift(c.anatomy, c.tumor, gt, seed));
+  c.before = pick_landmarks(c.anatomy, c.tumor, c.tree, c.truth->craniotomy().centre_ras_mm, options.landmarks);
+  c.after = {forward_all(*c.truth, c.before.vessel), forward_all(*c.truth, c.before.tumor),
+             forward_all(*c.truth, c.before.structure)};
+  c.floor = rigid_floor(c.before.vessel, c.after.vessel, c.before.tumor, c.after.tumor);
+  c.mra = render_mra(c.anatomy, c.tumor, c.tree, options.mra, seed);
+  c.true_displacement = c.truth->displacement_field(c.anatomy.t1.size, c.anatomy.t1.X_ras_ijk);
+  c.ultrasound = simulate_ultrasound(c.anatomy, *c.truth, c.tree, options.ultrasound, seed);
+  return c;
+}
+
+std::string write_phantom_case(const PhantomCase& c, const std::string& folder) {
+  namespace fs = std::filesystem;
+  const fs::path dir(folder);
+  std::error_code error;
+  fs::create_directories(dir, error);
+  if (error) throw std::runtime_error("cannot create case folder '" + folder + "': " + error.message());
+
+  nlohmann::json files = nlohmann::json::array();
+  auto add = [&](const std::string& role, const std::string& name, const std::string& units) {
+    files.push_back({{"role", role}, {"path", name}, {"frame", "RAS"}, {"units", units}});
+    return (dir / name).string();
+  };
+  write_volume(add("mri", "mri_t1.nii.gz", "a.u."), c.anatomy.t1);
+  write_volume(add("labels", "labels.nii.gz", "label"), c.anatomy.labels);
+  write_volume(add("mra", "mra.nii.gz", "a.u."), c.mra);
+  write_volume(add("doppler", "us_doppler.nii.gz", "a.u."), c.ultrasound.doppler);
+  write_volume(add("bmode", "us_bmode.nii.gz", "a.u."), c.ultrasound.bmode);
+  write_volume(add("true_displacement", "true_displacement.nii.gz", "mm"), c.true_displacement);
+
+  const nlohmann::json landmarks = {
+      {"frame", "RAS"},
+      {"units", "mm"},
+      {"vessel", {{"before", points_json(c.before.vessel)}, {"after", points_json(c.after.vessel)}}},
+      {"tumor", {{"before", points_json(c.before.tumor)}, {"after", points_json(c.after.tumor)}}},
+      {"structure", {{"before", points_json(c.before.structure)}, {"after", points_json(c.after.structure)}}}};
+  write_json(add("landmarks", "landmarks.json", "mm"), landmarks);
+
+  nlohmann::json edges = nlohmann::json::array();
+  for (const auto& e : c.tree.edges) edges.push_back({e[0], e[1]});
+  const nlohmann::json tree = {{"frame", "RAS"},
+                               {"units", "mm"},
+                               {"points_before", points_json(c.tree.points_ras_mm)},
+                               {"points_after", points_json(forward_all(*c.truth, c.tree.points_ras_mm))},
+                               {"edges", edges},
+                               {"radii_mm", c.tree.radii_mm}};
+  write_json(add("vessel_tree", "vessel_tree.json", "mm"), tree);
+
+  const auto& cr = c.truth->craniotomy();
+  const nlohmann::json craniotomy = {{"frame", "RAS"},
+                                     {"units", "mm"},
+                                     {"centre", cr.centre_ras_mm},
+                                     {"normal", cr.outward_normal},
+                                     {"radius_mm", cr.radius_mm},
+                                     {"probe_axis", c.ultrasound.probe_axis},
+                                     {"footprint_after", points_json(c.ultrasound.footprint_ras_mm)}};
+  write_json(add("craniotomy", "craniotomy.json", "mm"), craniotomy);
+
+  const auto& report = c.truth->report();
+  const nlohmann::json manifest = {{"case_id", c.case_id},
+                                   {"files", files},
+                                   {"initial_vessel_mm", c.floor.initial_vessel_mm},
+                                   {"initial_tumor_mm", c.floor.initial_tumor_mm},
+                                   {"best_rigid_vessel_mm", c.floor.best_rigid_vessel_mm},
+                                   {"best_rigid_tumor_mm", c.floor.best_rigid_tumor_mm},
+                                   {"joint_rigid_tumor_mm", c.floor.joint_rigid_tumor_mm},
+                                   {"max_shift_mm", report.max_displacement_mm},
+                                   {"seed", c.options.seed},
+                                   {"vessel_landmarks", c.before.vessel.size()},
+                                   {"tumor_landmarks", c.before.tumor.size()},
+                                   {"structure_points", c.before.structure.size()},
+                                   {"ground_truth_mesh_mm", c.options.ground_truth.mesh_spacing_mm},
+                                   {"ground_truth_nodes", report.nodes},
+                                   {"us_voxel_mm", c.options.ultrasound.voxel_mm}};
+  const fs::path manifest_path = dir / "case.json";
+  write_json(manifest_path, manifest, 1);
+  return manifest_path.string();
+}
+
+}  // namespace brainshift

@@ -1,0 +1,79 @@
+// One phantom case, generated in memory and written as a case folder (issue 4; paper
+// §7.2; DESIGN.md §6): anatomy and labels, tumor, vascular tree, MRA, ground-truth brain
+// shift, true forward displacement field on the MRI grid, landmarks before and after,
+// rigid floor, and one simulated US acquisition (Doppler + B-mode, oblique grid).
+//
+// Every random choice derives from the one seed (seeding.h), so the same kind, seed and
+// site give the same files bit for bit on the same machine.
+//
+// Folder layout and manifest (case.json, read by preop/case_manifest.h): every file with
+// its role, frame ("RAS": volumes carry X_ras_ijk in RAS, LPS on disk per image_io.h;
+// points are RAS) and units ("mm"; intensities have "a.u."):
+//   mri_t1.nii.gz (mri), labels.nii.gz (labels: brain 1, tumor 2, falx 3, tentorium 4,
+//   cerebellum 5, brainstem 6), mra.nii.gz (mra), us_doppler.nii.gz (doppler),
+//   us_bmode.nii.gz (bmode), true_displacement.nii.gz (true_displacement: forward field u
+//   on the MRI grid, mm; LPS components on disk like every ITK displacement field),
+//   landmarks.json (landmarks), vessel_tree.json (vessel_tree), craniotomy.json
+//   (craniotomy);
+// and the numeric keys initial_vessel_mm, initial_tumor_mm, best_rigid_vessel_mm,
+// best_rigid_tumor_mm (landmarks.h), joint_rigid_tumor_mm, max_shift_mm (largest node
+// displacement of the ground truth), seed, and the counts of landmarks.
+#pragma once
+
+#include "core/skeleton_graph.h"
+#include "preop/phantom/anatomy.h"
+#include "preop/phantom/ground_truth_simulation.h"
+#include "preop/phantom/landmarks.h"
+#include "preop/phantom/mra_rendering.h"
+#include "preop/phantom/tumor.h"
+#include "preop/phantom/ultrasound_simulation.h"
+#include "preop/phantom/vascular_tree.h"
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+namespace brainshift {
+
+enum class PhantomKind { kColin27, kEllipsoid };
+
+// "colin27" | "ellipsoid"; throws std::invalid_argument naming the text.
+PhantomKind parse_phantom_kind(const std::string& text);
+std::string to_string(PhantomKind kind);
+
+struct PhantomCaseOptions {
+  PhantomKind kind = PhantomKind::kEllipsoid;
+  std::uint64_t seed = 1;
+  TumorSite site = TumorSite::kFrontal;
+  std::string colin27_t1_path;   // empty: the Debian mricron-data template
+  std::string colin27_aal_path;  // empty: the AAL atlas beside it
+  TumorOptions tumor;
+  VascularTreeOptions tree;
+  GroundTruthOptions ground_truth;  // mesh_spacing_mm: the kind's default when <= 0
+  LandmarkOptions landmarks;
+  MraOptions mra;
+  UltrasoundOptions ultrasound;
+};
+
+struct PhantomCase {
+  std::string case_id;  // "<kind>-s<seed>" (plus "-<site>" when not frontal)
+  PhantomCaseOptions options;
+  Anatomy anatomy;      // with the tumor inserted
+  Tumor tumor;
+  SkeletonGraph tree;   // rest positions
+  std::unique_ptr<GroundTruth> truth;
+  Landmarks before, after;
+  RigidFloor floor;
+  ScalarVolume mra;
+  VectorVolume true_displacement;
+  UltrasoundAcquisition ultrasound;
+};
+
+// Throws what the steps throw (bad options, unreadable template, no brain under the probe).
+PhantomCase generate_phantom_case(const PhantomCaseOptions& options);
+
+// Writes the folder (created if missing) and its case.json; returns the manifest path.
+// Throws std::runtime_error naming the file that cannot be written.
+std::string write_phantom_case(const PhantomCase& phantom, const std::string& folder);
+
+}  // namespace brainshift
