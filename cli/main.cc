@@ -4,6 +4,7 @@
 #include "cli/build_model_command.h"
 #include "cli/command_line.h"
 #include "cli/evaluate_command.h"
+#include "cli/phantom_command.h"
 #include "cli/register_command.h"
 
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -21,6 +22,7 @@ const char* const kHelp = R"(brainshift - brain-shift compensation from tracked 
 Usage: brainshift <command> [options]    (brainshift <command> --help for details)
 
 Commands:
+  phantom         generate a phantom case (colin27 or ellipsoid) with ground truth
   build-model     build a patient model bundle from MRI, labels and MRA (preop)
   register        correct the brain shift from one tracked US acquisition (intraop)
   evaluate        score displacement fields against ground truth (phantom or landmarks)
@@ -62,6 +64,7 @@ int main(int argc, char** argv) {
       }
       return command(rest);
     };
+    if (args[0] == "phantom") return run(brainshift::cli::kPhantomHelp, brainshift::cli::run_phantom);
     if (args[0] == "build-model") return run(brainshift::cli::kBuildModelHelp, brainshift::cli::run_build_model);
     if (args[0] == "register") return run(brainshift::cli::kRegisterHelp, brainshift::cli::run_register);
     if (args[0] == "evaluate") return run(brainshift::cli::kEvaluateHelp, brainshift::cli::run_evaluate);
