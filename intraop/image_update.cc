@@ -37,11 +37,9 @@ void for_each_voxel(const VoxelGrid& grid, int thread_count, Body&& voxel) {
 }
 
 void check_map_grid(const VoxelGrid& grid, const BackwardMap& map, const char* what) {
-  if (!grid.matches(map.source_offset_mm) || !grid.matches(map.status) ||
-      static_cast<std::int64_t>(map.source_offset_mm.voxels.size()) != grid.voxel_count() ||
-      static_cast<std::int64_t>(map.status.voxels.size()) != grid.voxel_count()) {
+  if (!grid.matches(map.source_tet) || static_cast<std::int64_t>(map.source_tet.voxels.size()) != grid.voxel_count()) {
     const auto& a = grid.size();
-    const auto& b = map.source_offset_mm.size;
+    const auto& b = map.source_tet.size;
     throw std::invalid_argument(std::string(what) + ": the backward map's grid (" + std::to_string(b[0]) + " x " +
                                 std::to_string(b[1]) + " x " + std::to_string(b[2]) +
                                 ") is not the volume's own grid (" + std::to_string(a[0]) + " x " +
@@ -60,24 +58,14 @@ Volume<T> warp(const Volume<T>& preop, const BackwardMap& map, T background, con
   check_voxel_count(preop, what);
   const VoxelGrid grid(preop);
   check_map_grid(grid, map, what);
-  const Eigen::Matrix3d index_per_mm = grid.X_ijk_ras().topLeftCorner<3, 3>();
   Volume<T> out = make_volume_huge_pages<T>(preop.size, preop.X_ras_ijk, background);
   for_each_voxel(grid, options.thread_count, [&](std::int64_t i, std::int64_t j, std::int64_t k, std::int64_t v) {
-    switch (static_cast<BackwardStatus>(map.status.voxels[v])) {
-      case BackwardStatus::kOutsideModel:
-        out.voxels[v] = preop.voxels[v];
-        break;
-      case BackwardStatus::kVacated:
-        break;  // background
-      case BackwardStatus::kMapped: {
-        const auto& o = map.source_offset_mm.voxels[v];
-        const Eigen::Vector3d q =
-            Eigen::Vector3d(static_cast<double>(i), static_cast<double>(j), static_cast<double>(k)) +
-            index_per_mm * Eigen::Vector3d(o[0], o[1], o[2]);
-        if (const auto value = sample(preop, q)) out.voxels[v] = *value;
-        break;
-      }
-    }
+    const std::int32_t t = map.source_tet.voxels[v];
+    if (t == BackwardMap::kOutside) {
+      out.voxels[v] = preop.voxels[v];
+    } else if (t >= 0) {
+      if (const auto value = sample(preop, map.source_index(i, j, k))) out.voxels[v] = *value;
+    }  // vacated: background
   });
   return out;
 }
@@ -110,37 +98,47 @@ ForwardDisplacementField forward_displacement_field(const TetMesh& mesh, const P
 BackwardMap backward_map(const TetMesh& mesh, const Positions& deformed_positions_mm, const VoxelGrid& grid,
                          const ImageUpdateOptions& options) {
   check_inputs(mesh, deformed_positions_mm, options);
-  constexpr auto kOutside = static_cast<std::uint8_t>(BackwardStatus::kOutsideModel);
-  constexpr auto kMapped = static_cast<std::uint8_t>(BackwardStatus::kMapped);
-  constexpr auto kVacated = static_cast<std::uint8_t>(BackwardStatus::kVacated);
   BackwardMap map;
-  map.source_offset_mm =
-      make_volume_huge_pages<std::array<float, 3>>(grid.size(), grid.X_ras_ijk_row_major(), {0, 0, 0});
-  map.status = make_volume_huge_pages<std::uint8_t>(grid.size(), grid.X_ras_ijk_row_major(), kOutside);
+  map.source_tet = make_volume_huge_pages<std::int32_t>(grid.size(), grid.X_ras_ijk_row_major(), BackwardMap::kOutside);
   const TetRasterPlan deformed(mesh.tets, deformed_positions_mm, grid);
+  // S_t = X_ijk_ras [X0_t (B_t q + c_t); 1]: rest positions weighted by the deformed
+  // barycentric weights, as a continuous index of the same grid.
+  const Eigen::Matrix<double, 3, 4> X_ijk_ras = grid.X_ijk_ras().topRows<3>();
+  map.source_index_of_index.resize(mesh.tet_count());
+  for (int t = 0; t < mesh.tet_count(); ++t) {
+    Eigen::Matrix<double, 4, 4> x0_t = Eigen::Matrix4d::Zero();  // rest vertices as columns, last row 1
+    for (int m = 0; m < 4; ++m) x0_t.col(m) << mesh.rest_positions_mm.row(mesh.tets(t, m)).transpose(), 1.0;
+    const Eigen::Matrix4d X_ras_of_index = x0_t * deformed.barycentric_of_index(t);  // rows: X(q), sum of weights
+    map.source_index_of_index[t] = X_ijk_ras * X_ras_of_index;
+  }
   deformed.rasterize(options.thread_count, [&](const RasterHit& hit) {
-    std::uint8_t& status = map.status.voxels[hit.voxel];
-    if (status == kMapped) return;  // a lower-index tet already holds this voxel
-    status = kMapped;
-    const Eigen::Vector4d w = hit.weights();
-    Eigen::Vector3d x0 = Eigen::Vector3d::Zero();
-    for (int m = 0; m < 4; ++m) x0 += w[m] * mesh.rest_positions_mm.row(mesh.tets(hit.tet, m)).transpose();
-    const Eigen::Vector3d y = grid.ras_of_index(
-        Eigen::Vector3d(static_cast<double>(hit.i), static_cast<double>(hit.j), static_cast<double>(hit.k)));
-    const Eigen::Vector3d offset = x0 - y;
-    map.source_offset_mm.voxels[hit.voxel] = {static_cast<float>(offset[0]), static_cast<float>(offset[1]),
-                                              static_cast<float>(offset[2])};
+    std::int32_t& owner = map.source_tet.voxels[hit.voxel];
+    if (owner < 0) owner = hit.tet;  // else a lower-index tet already holds this voxel
   });
   const TetRasterPlan rest(mesh.tets, mesh.rest_positions_mm, grid);
   rest.rasterize(options.thread_count, [&](const RasterHit& hit) {
-    std::uint8_t& status = map.status.voxels[hit.voxel];
-    if (status == kOutside) status = kVacated;
+    std::int32_t& owner = map.source_tet.voxels[hit.voxel];
+    if (owner == BackwardMap::kOutside) owner = BackwardMap::kVacated;
   });
-  for (const std::uint8_t s : map.status.voxels) {
-    map.mapped_count += s == kMapped;
-    map.vacated_count += s == kVacated;
+  for (const std::int32_t t : map.source_tet.voxels) {
+    map.mapped_count += t >= 0;
+    map.vacated_count += t == BackwardMap::kVacated;
   }
   return map;
+}
+
+VectorVolume backward_displacement_field(const BackwardMap& map, const ImageUpdateOptions& options) {
+  check_voxel_count(map.source_tet, "backward map");
+  const VoxelGrid grid(map.source_tet);
+  VectorVolume field = make_volume_huge_pages<std::array<float, 3>>(grid.size(), grid.X_ras_ijk_row_major(), {0, 0, 0});
+  const Eigen::Matrix3d mm_per_index = grid.X_ras_ijk().topLeftCorner<3, 3>();
+  for_each_voxel(grid, options.thread_count, [&](std::int64_t i, std::int64_t j, std::int64_t k, std::int64_t v) {
+    if (map.source_tet.voxels[v] < 0) return;
+    const Eigen::Vector3d q(static_cast<double>(i), static_cast<double>(j), static_cast<double>(k));
+    const Eigen::Vector3d offset = mm_per_index * (map.source_index(i, j, k) - q);  // X(y) - y
+    field.voxels[v] = {static_cast<float>(offset[0]), static_cast<float>(offset[1]), static_cast<float>(offset[2])};
+  });
+  return field;
 }
 
 ScalarVolume warp_scalar(const ScalarVolume& preop, const BackwardMap& map, float background_value,

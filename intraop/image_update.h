@@ -38,7 +38,10 @@
 #include "core/volume.h"
 #include "intraop/voxel_grid.h"
 
+#include <Eigen/Core>
+
 #include <cstdint>
+#include <vector>
 
 namespace brainshift {
 
@@ -52,15 +55,35 @@ struct ForwardDisplacementField {
   std::int64_t inside_count = 0;  // voxels with inside == 1
 };
 
-enum class BackwardStatus : std::uint8_t { kOutsideModel = 0, kMapped = 1, kVacated = 2 };
+enum class BackwardStatus : std::uint8_t { kOutsideModel, kMapped, kVacated };
 
+// The backward map on a grid, compactly: per output voxel the deformed tet that holds it,
+// and per tet the affine map that its barycentric weights make of X, composed with
+// the grid's RAS-to-index matrix, so that the source of a mapped voxel (i, j, k) in tet t
+// is the continuous index
+//     q_src = S_t (i, j, k, 1)^T,   X(y) = X_ras_ijk q_src        (S_t: 3 x 4).
+// 4 bytes per voxel instead of the 13 of a stored float vector field and status: first
+// touching memory is the dominant cost here (volume_allocation.h).
+// backward_displacement_field() gives the field itself when it must be exported.
 struct BackwardMap {
-  // X(y) - y, RAS components, mm (0 where status != kMapped). Stored as an offset so
-  // that float keeps sub-micrometre precision far from the RAS origin.
-  VectorVolume source_offset_mm;
-  Volume<std::uint8_t> status;  // BackwardStatus per voxel
+  static constexpr std::int32_t kOutside = -1;  // source_tet of a voxel outside both meshes
+  static constexpr std::int32_t kVacated = -2;  // source_tet of a voxel the brain has left
+
+  Volume<std::int32_t> source_tet;                                 // >= 0: the containing deformed tet
+  std::vector<Eigen::Matrix<double, 3, 4>> source_index_of_index;  // S_t per tet
   std::int64_t mapped_count = 0;
   std::int64_t vacated_count = 0;
+
+  BackwardStatus status(std::int64_t voxel) const {
+    const std::int32_t t = source_tet.voxels[voxel];
+    return t >= 0 ? BackwardStatus::kMapped : t == kVacated ? BackwardStatus::kVacated : BackwardStatus::kOutsideModel;
+  }
+  // q_src of a mapped voxel (its source_tet >= 0).
+  Eigen::Vector3d source_index(std::int64_t i, std::int64_t j, std::int64_t k) const {
+    const Eigen::Matrix<double, 3, 4>& S = source_index_of_index[source_tet.at(i, j, k)];
+    return S.leftCols<3>() * Eigen::Vector3d(static_cast<double>(i), static_cast<double>(j), static_cast<double>(k)) +
+           S.col(3);
+  }
 };
 
 // u on `grid`. deformed_positions_mm: #N x 3 (mesh.node_count() rows). Throws
@@ -71,6 +94,11 @@ ForwardDisplacementField forward_displacement_field(const TetMesh& mesh, const P
 // X on `grid` (see the header comment). Same preconditions.
 BackwardMap backward_map(const TetMesh& mesh, const Positions& deformed_positions_mm, const VoxelGrid& grid,
                          const ImageUpdateOptions& options = {});
+
+// The backward displacement field X(y) - y (RAS components, mm; 0 where not mapped) on the
+// map's grid: the field an ITK/Slicer resampling transform takes (output point to
+// input point), in RAS (convert to LPS at the file boundary, DESIGN.md section 4).
+VectorVolume backward_displacement_field(const BackwardMap& map, const ImageUpdateOptions& options = {});
 
 // The preop volume resampled through `map`, which must be on the volume's own grid
 // (throws std::invalid_argument otherwise, naming both sizes). Vacated voxels and

@@ -62,6 +62,10 @@ class TetRasterPlan {
   template <typename Visit>
   void rasterize(int thread_count, Visit&& visit) const;
 
+  int tet_count() const { return static_cast<int>(boxes_.size()); }
+  // [B_t | c_t] of tet t (zero for a skipped tet, which is never visited).
+  const Eigen::Matrix4d& barycentric_of_index(int t) const { return barycentric_of_index_[t]; }
+
  private:
   struct Box {
     bool skip = true;

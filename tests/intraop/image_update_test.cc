@@ -74,6 +74,12 @@ Volume<T> sampled(const VoxelGrid& grid, F f) {
   return v;
 }
 
+// X(y) of mapped voxel v, RAS mm, from the map's per-tet affine maps.
+Eigen::Vector3d source_ras(const BackwardMap& map, const VoxelGrid& grid, std::int64_t v) {
+  const auto& n = grid.size();
+  return grid.ras_of_index(map.source_index(v % n[0], (v / n[0]) % n[1], v / (n[0] * n[1])));
+}
+
 // Margin (mm) within which a voxel centre counts as on a mesh boundary and is not checked.
 constexpr double kBoundaryMargin = 1e-6;
 
@@ -153,8 +159,9 @@ TEST_CASE("warped image of an affine deformation matches the analytically warped
   const float background = -7.0f;
   const BackwardMap map = backward_map(mesh, deform(mesh, affine), grid);
   const ScalarVolume warped = warp_scalar(preop, map, background);
+  const VectorVolume backward = backward_displacement_field(map);
   std::int64_t mapped = 0, vacated = 0, unchanged = 0;
-  double max_position_error_mm = 0, max_intensity_error = 0;
+  double max_position_error_mm = 0, max_offset_error_mm = 0, max_intensity_error = 0;
   for (std::int64_t v = 0; v < grid.voxel_count(); ++v) {
     const Eigen::Vector3d ijk(v % grid.size()[0], (v / grid.size()[0]) % grid.size()[1],
                               v / (grid.size()[0] * grid.size()[1]));
@@ -162,12 +169,13 @@ TEST_CASE("warped image of an affine deformation matches the analytically warped
     const Eigen::Vector3d x_true = affine.inverse(y);  // the preop point now at y
     const double depth_deformed = depth_in_box(x_true);
     const double depth_rest = depth_in_box(y);
-    const auto status = static_cast<BackwardStatus>(map.status.voxels[v]);
+    const auto status = map.status(v);
     if (depth_deformed > kBoundaryMargin) {
       ++mapped;
       REQUIRE(status == BackwardStatus::kMapped);
-      const auto& o = map.source_offset_mm.voxels[v];
-      max_position_error_mm = std::max(max_position_error_mm, (y + Eigen::Vector3d(o[0], o[1], o[2]) - x_true).norm());
+      max_position_error_mm = std::max(max_position_error_mm, (source_ras(map, grid, v) - x_true).norm());
+      const auto& o = backward.voxels[v];
+      max_offset_error_mm = std::max(max_offset_error_mm, (y + Eigen::Vector3d(o[0], o[1], o[2]) - x_true).norm());
       max_intensity_error =
           std::max(max_intensity_error, std::abs(double(warped.voxels[v]) - linear_intensity(x_true)));
     } else if (depth_deformed < -kBoundaryMargin && depth_rest > kBoundaryMargin) {
@@ -178,15 +186,18 @@ TEST_CASE("warped image of an affine deformation matches the analytically warped
       ++unchanged;
       REQUIRE(status == BackwardStatus::kOutsideModel);
       REQUIRE(warped.voxels[v] == preop.voxels[v]);
+      REQUIRE(backward.voxels[v] == std::array<float, 3>{0, 0, 0});
     }
   }
   REQUIRE(mapped > 1000);
   REQUIRE(vacated > 100);
   REQUIRE(unchanged > 1000);
   CHECK(map.vacated_count >= vacated);
-  // Positions: float offsets of ~10 mm (1e-6 relative). Intensities ~100 in float
-  // (1e-5 relative) interpolated from float samples: 1e-3 absolute.
-  CHECK(max_position_error_mm < 1e-4);
+  // Positions: round-off of double affine maps (1e-12 mm); the exported field is float,
+  // offsets of ~10 mm (1e-6 relative). Intensities ~100 in float (1e-5 relative)
+  // interpolated from float samples: 1e-3 absolute.
+  CHECK(max_position_error_mm < 1e-9);
+  CHECK(max_offset_error_mm < 1e-4);
   CHECK(max_intensity_error < 1e-3);
 }
 
@@ -233,12 +244,11 @@ TEST_CASE("the backward map inverts the sampled forward field within a voxel", "
   double max_error_mm = 0;
   std::int64_t checked = 0;
   for (std::int64_t v = 0; v < grid.voxel_count(); ++v) {
-    if (static_cast<BackwardStatus>(map.status.voxels[v]) != BackwardStatus::kMapped) continue;
+    if (map.status(v) != BackwardStatus::kMapped) continue;
     const Eigen::Vector3d ijk(v % grid.size()[0], (v / grid.size()[0]) % grid.size()[1],
                               v / (grid.size()[0] * grid.size()[1]));
     const Eigen::Vector3d y = grid.ras_of_index(ijk);
-    const auto& o = map.source_offset_mm.voxels[v];
-    const Eigen::Vector3d x = y + Eigen::Vector3d(o[0], o[1], o[2]);
+    const Eigen::Vector3d x = source_ras(map, grid, v);
     if (depth_in_box(x) < 3.0) continue;  // all 8 voxels around x inside the mesh
     const auto u = sample_trilinear(field.displacement_mm, grid, x);
     REQUIRE(u);
@@ -287,7 +297,7 @@ TEST_CASE("warped labels are never interpolated: each is the nearest preop voxel
   for (std::int64_t v = 0; v < grid.voxel_count(); ++v) {
     const std::uint16_t w = warped.voxels[v];
     REQUIRE((w == background || values.count(w) == 1));
-    if (static_cast<BackwardStatus>(map.status.voxels[v]) != BackwardStatus::kMapped) continue;
+    if (map.status(v) != BackwardStatus::kMapped) continue;
     const Eigen::Vector3d ijk(v % grid.size()[0], (v / grid.size()[0]) % grid.size()[1],
                               v / (grid.size()[0] * grid.size()[1]));
     const Eigen::Vector3d q = grid.index_of_ras(affine.inverse(grid.ras_of_index(ijk)));
@@ -309,8 +319,10 @@ TEST_CASE("image update results do not depend on the thread count", "[image_upda
   });
   const BackwardMap one = backward_map(mesh, deformed, grid, {.thread_count = 1});
   const BackwardMap three = backward_map(mesh, deformed, grid, {.thread_count = 3});
-  CHECK(one.source_offset_mm.voxels == three.source_offset_mm.voxels);
-  CHECK(one.status.voxels == three.status.voxels);
+  CHECK(one.source_tet.voxels == three.source_tet.voxels);
+  CHECK(one.source_index_of_index == three.source_index_of_index);
+  CHECK(backward_displacement_field(one, {.thread_count = 1}).voxels ==
+        backward_displacement_field(one, {.thread_count = 3}).voxels);
   CHECK(warp_scalar(preop, one, 0.0f, {.thread_count = 1}).voxels ==
         warp_scalar(preop, one, 0.0f, {.thread_count = 3}).voxels);
   CHECK(forward_displacement_field(mesh, deformed, grid, {.thread_count = 1}).displacement_mm.voxels ==
