@@ -310,6 +310,55 @@ TEST_CASE("warped labels are never interpolated: each is the nearest preop voxel
   REQUIRE(checked > 1000);
 }
 
+TEST_CASE("overlapping inverted deformed tets: each voxel takes the lowest-index tet that contains it",
+          "[image_update]") {
+  // A 2 x 2 x 2-cell box whose centre node is pushed through a face: tets around it invert
+  // and overlap others. Reference: a brute-force loop over all tets per voxel.
+  TetMesh mesh = make_box_mesh(Eigen::Vector3d::Zero(), Eigen::Vector3d(20, 20, 20), 2, 2, 2);
+  Positions deformed = mesh.rest_positions_mm;
+  int centre = -1;
+  for (int n = 0; n < mesh.node_count(); ++n) {
+    if ((mesh.rest_positions_mm.row(n) - Eigen::RowVector3d(10, 10, 10)).norm() < 1e-9) centre = n;
+  }
+  REQUIRE(centre >= 0);
+  deformed.row(centre) << 13, 8, 27;  // beyond the top face z = 20
+  int inverted = 0;
+  for (int t = 0; t < mesh.tet_count(); ++t) inverted += mesh.signed_volume(t, deformed) < 0;
+  REQUIRE(inverted > 0);
+  // 0.73 mm voxels offset by an irrational-looking amount: no centre lies on a face.
+  const VoxelGrid grid({40, 40, 45}, {0.73, 0, 0, -2.113, 0, 0.73, 0, -2.071, 0, 0, 0.73, -2.037, 0, 0, 0, 1});
+  const BackwardMap map = backward_map(mesh, deformed, grid);
+  std::int64_t overlapped = 0, checked = 0;
+  for (std::int64_t v = 0; v < grid.voxel_count(); ++v) {
+    const auto& n = grid.size();
+    const Eigen::Vector3d y = grid.ras_of_index(Eigen::Vector3d(v % n[0], (v / n[0]) % n[1], v / (n[0] * n[1])));
+    int first = -1, containing = 0;
+    bool ambiguous = false;
+    for (int t = 0; t < mesh.tet_count(); ++t) {
+      Eigen::Matrix3d e;
+      const Eigen::Vector3d a = deformed.row(mesh.tets(t, 0)).transpose();
+      for (int m = 1; m < 4; ++m) e.col(m - 1) = deformed.row(mesh.tets(t, m)).transpose() - a;
+      const Eigen::Vector3d b123 = e.inverse() * (y - a);
+      const double min_w = std::min(1.0 - b123.sum(), b123.minCoeff());
+      ambiguous = ambiguous || std::abs(min_w) < 1e-6;
+      if (min_w >= 0) {
+        ++containing;
+        if (first < 0) first = t;
+      }
+    }
+    if (ambiguous) continue;
+    ++checked;
+    overlapped += containing > 1;
+    if (first >= 0) {
+      REQUIRE(map.source_tet.voxels[v] == first);
+    } else {
+      REQUIRE(map.source_tet.voxels[v] < 0);
+    }
+  }
+  REQUIRE(checked > 50000);
+  CHECK(overlapped > 100);  // the overlap rule was exercised
+}
+
 TEST_CASE("image update results do not depend on the thread count", "[image_update]") {
   const TetMesh mesh = box_mesh();
   const VoxelGrid grid = oblique_grid();
