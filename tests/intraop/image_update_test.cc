@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <set>
@@ -92,20 +93,21 @@ TEST_CASE("voxel centres on shared faces, edges and vertices are found, lowest t
   const TetMesh mesh = make_box_mesh(Eigen::Vector3d::Zero(), Eigen::Vector3d(10, 10, 10), 5, 5, 5);
   std::array<double, 16> X{1, 0, 0, -3, 0, 1, 0, -3, 0, 0, 1, -3, 0, 0, 0, 1};
   const VoxelGrid grid({17, 17, 17}, X);
+  // Per-voxel records: each voxel is visited by one thread only, so no locking.
   std::vector<int> visits(grid.voxel_count(), 0), last_tet(grid.voxel_count(), -1);
-  bool increasing = true, weights_ok = true;
+  std::vector<char> out_of_order(grid.voxel_count(), 0), bad_weights(grid.voxel_count(), 0);
   TetRasterPlan(mesh.tets, mesh.rest_positions_mm, grid).rasterize(2, [&](const RasterHit& hit) {
     ++visits[hit.voxel];
-    increasing = increasing && hit.tet > last_tet[hit.voxel];
+    out_of_order[hit.voxel] |= hit.tet <= last_tet[hit.voxel];
     last_tet[hit.voxel] = hit.tet;
     const Eigen::Vector4d w = hit.weights();
     Eigen::Vector3d p = Eigen::Vector3d::Zero();
     for (int m = 0; m < 4; ++m) p += w[m] * mesh.rest_positions_mm.row(mesh.tets(hit.tet, m)).transpose();
-    weights_ok = weights_ok && w.minCoeff() >= -1e-9 && std::abs(w.sum() - 1) < 1e-12 &&
-                 (p - grid.ras_of_index(Eigen::Vector3d(hit.i, hit.j, hit.k))).norm() < 1e-12;
+    bad_weights[hit.voxel] |= w.minCoeff() < -1e-9 || std::abs(w.sum() - 1) > 1e-12 ||
+                              (p - grid.ras_of_index(Eigen::Vector3d(hit.i, hit.j, hit.k))).norm() > 1e-12;
   });
-  CHECK(increasing);
-  CHECK(weights_ok);
+  CHECK(std::count(out_of_order.begin(), out_of_order.end(), 1) == 0);
+  CHECK(std::count(bad_weights.begin(), bad_weights.end(), 1) == 0);
   std::int64_t shared = 0;
   for (std::int64_t v = 0; v < grid.voxel_count(); ++v) {
     const std::int64_t i = v % 17, j = (v / 17) % 17, k = v / 289;
