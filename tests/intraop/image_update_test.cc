@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <set>
@@ -74,6 +75,12 @@ Volume<T> sampled(const VoxelGrid& grid, F f) {
   return v;
 }
 
+// X(y) of mapped voxel v, RAS mm, from the map's per-tet affine maps.
+Eigen::Vector3d source_ras(const BackwardMap& map, const VoxelGrid& grid, std::int64_t v) {
+  const auto& n = grid.size();
+  return grid.ras_of_index(map.source_index(v % n[0], (v / n[0]) % n[1], v / (n[0] * n[1])));
+}
+
 // Margin (mm) within which a voxel centre counts as on a mesh boundary and is not checked.
 constexpr double kBoundaryMargin = 1e-6;
 
@@ -86,20 +93,21 @@ TEST_CASE("voxel centres on shared faces, edges and vertices are found, lowest t
   const TetMesh mesh = make_box_mesh(Eigen::Vector3d::Zero(), Eigen::Vector3d(10, 10, 10), 5, 5, 5);
   std::array<double, 16> X{1, 0, 0, -3, 0, 1, 0, -3, 0, 0, 1, -3, 0, 0, 0, 1};
   const VoxelGrid grid({17, 17, 17}, X);
+  // Per-voxel records: each voxel is visited by one thread only, so no locking.
   std::vector<int> visits(grid.voxel_count(), 0), last_tet(grid.voxel_count(), -1);
-  bool increasing = true, weights_ok = true;
+  std::vector<char> out_of_order(grid.voxel_count(), 0), bad_weights(grid.voxel_count(), 0);
   TetRasterPlan(mesh.tets, mesh.rest_positions_mm, grid).rasterize(2, [&](const RasterHit& hit) {
     ++visits[hit.voxel];
-    increasing = increasing && hit.tet > last_tet[hit.voxel];
+    out_of_order[hit.voxel] |= hit.tet <= last_tet[hit.voxel];
     last_tet[hit.voxel] = hit.tet;
     const Eigen::Vector4d w = hit.weights();
     Eigen::Vector3d p = Eigen::Vector3d::Zero();
     for (int m = 0; m < 4; ++m) p += w[m] * mesh.rest_positions_mm.row(mesh.tets(hit.tet, m)).transpose();
-    weights_ok = weights_ok && w.minCoeff() >= -1e-9 && std::abs(w.sum() - 1) < 1e-12 &&
-                 (p - grid.ras_of_index(Eigen::Vector3d(hit.i, hit.j, hit.k))).norm() < 1e-12;
+    bad_weights[hit.voxel] |= w.minCoeff() < -1e-9 || std::abs(w.sum() - 1) > 1e-12 ||
+                              (p - grid.ras_of_index(Eigen::Vector3d(hit.i, hit.j, hit.k))).norm() > 1e-12;
   });
-  CHECK(increasing);
-  CHECK(weights_ok);
+  CHECK(std::count(out_of_order.begin(), out_of_order.end(), 1) == 0);
+  CHECK(std::count(bad_weights.begin(), bad_weights.end(), 1) == 0);
   std::int64_t shared = 0;
   for (std::int64_t v = 0; v < grid.voxel_count(); ++v) {
     const std::int64_t i = v % 17, j = (v / 17) % 17, k = v / 289;
@@ -153,8 +161,9 @@ TEST_CASE("warped image of an affine deformation matches the analytically warped
   const float background = -7.0f;
   const BackwardMap map = backward_map(mesh, deform(mesh, affine), grid);
   const ScalarVolume warped = warp_scalar(preop, map, background);
+  const VectorVolume backward = backward_displacement_field(map);
   std::int64_t mapped = 0, vacated = 0, unchanged = 0;
-  double max_position_error_mm = 0, max_intensity_error = 0;
+  double max_position_error_mm = 0, max_offset_error_mm = 0, max_intensity_error = 0;
   for (std::int64_t v = 0; v < grid.voxel_count(); ++v) {
     const Eigen::Vector3d ijk(v % grid.size()[0], (v / grid.size()[0]) % grid.size()[1],
                               v / (grid.size()[0] * grid.size()[1]));
@@ -162,12 +171,13 @@ TEST_CASE("warped image of an affine deformation matches the analytically warped
     const Eigen::Vector3d x_true = affine.inverse(y);  // the preop point now at y
     const double depth_deformed = depth_in_box(x_true);
     const double depth_rest = depth_in_box(y);
-    const auto status = static_cast<BackwardStatus>(map.status.voxels[v]);
+    const auto status = map.status(v);
     if (depth_deformed > kBoundaryMargin) {
       ++mapped;
       REQUIRE(status == BackwardStatus::kMapped);
-      const auto& o = map.source_offset_mm.voxels[v];
-      max_position_error_mm = std::max(max_position_error_mm, (y + Eigen::Vector3d(o[0], o[1], o[2]) - x_true).norm());
+      max_position_error_mm = std::max(max_position_error_mm, (source_ras(map, grid, v) - x_true).norm());
+      const auto& o = backward.voxels[v];
+      max_offset_error_mm = std::max(max_offset_error_mm, (y + Eigen::Vector3d(o[0], o[1], o[2]) - x_true).norm());
       max_intensity_error =
           std::max(max_intensity_error, std::abs(double(warped.voxels[v]) - linear_intensity(x_true)));
     } else if (depth_deformed < -kBoundaryMargin && depth_rest > kBoundaryMargin) {
@@ -178,15 +188,18 @@ TEST_CASE("warped image of an affine deformation matches the analytically warped
       ++unchanged;
       REQUIRE(status == BackwardStatus::kOutsideModel);
       REQUIRE(warped.voxels[v] == preop.voxels[v]);
+      REQUIRE(backward.voxels[v] == std::array<float, 3>{0, 0, 0});
     }
   }
   REQUIRE(mapped > 1000);
   REQUIRE(vacated > 100);
   REQUIRE(unchanged > 1000);
   CHECK(map.vacated_count >= vacated);
-  // Positions: float offsets of ~10 mm (1e-6 relative). Intensities ~100 in float
-  // (1e-5 relative) interpolated from float samples: 1e-3 absolute.
-  CHECK(max_position_error_mm < 1e-4);
+  // Positions: round-off of double affine maps (1e-12 mm); the exported field is float,
+  // offsets of ~10 mm (1e-6 relative). Intensities ~100 in float (1e-5 relative)
+  // interpolated from float samples: 1e-3 absolute.
+  CHECK(max_position_error_mm < 1e-9);
+  CHECK(max_offset_error_mm < 1e-4);
   CHECK(max_intensity_error < 1e-3);
 }
 
@@ -233,12 +246,11 @@ TEST_CASE("the backward map inverts the sampled forward field within a voxel", "
   double max_error_mm = 0;
   std::int64_t checked = 0;
   for (std::int64_t v = 0; v < grid.voxel_count(); ++v) {
-    if (static_cast<BackwardStatus>(map.status.voxels[v]) != BackwardStatus::kMapped) continue;
+    if (map.status(v) != BackwardStatus::kMapped) continue;
     const Eigen::Vector3d ijk(v % grid.size()[0], (v / grid.size()[0]) % grid.size()[1],
                               v / (grid.size()[0] * grid.size()[1]));
     const Eigen::Vector3d y = grid.ras_of_index(ijk);
-    const auto& o = map.source_offset_mm.voxels[v];
-    const Eigen::Vector3d x = y + Eigen::Vector3d(o[0], o[1], o[2]);
+    const Eigen::Vector3d x = source_ras(map, grid, v);
     if (depth_in_box(x) < 3.0) continue;  // all 8 voxels around x inside the mesh
     const auto u = sample_trilinear(field.displacement_mm, grid, x);
     REQUIRE(u);
@@ -287,7 +299,7 @@ TEST_CASE("warped labels are never interpolated: each is the nearest preop voxel
   for (std::int64_t v = 0; v < grid.voxel_count(); ++v) {
     const std::uint16_t w = warped.voxels[v];
     REQUIRE((w == background || values.count(w) == 1));
-    if (static_cast<BackwardStatus>(map.status.voxels[v]) != BackwardStatus::kMapped) continue;
+    if (map.status(v) != BackwardStatus::kMapped) continue;
     const Eigen::Vector3d ijk(v % grid.size()[0], (v / grid.size()[0]) % grid.size()[1],
                               v / (grid.size()[0] * grid.size()[1]));
     const Eigen::Vector3d q = grid.index_of_ras(affine.inverse(grid.ras_of_index(ijk)));
@@ -300,6 +312,55 @@ TEST_CASE("warped labels are never interpolated: each is the nearest preop voxel
   REQUIRE(checked > 1000);
 }
 
+TEST_CASE("overlapping inverted deformed tets: each voxel takes the lowest-index tet that contains it",
+          "[image_update]") {
+  // A 2 x 2 x 2-cell box whose centre node is pushed through a face: tets around it invert
+  // and overlap others. Reference: a brute-force loop over all tets per voxel.
+  TetMesh mesh = make_box_mesh(Eigen::Vector3d::Zero(), Eigen::Vector3d(20, 20, 20), 2, 2, 2);
+  Positions deformed = mesh.rest_positions_mm;
+  int centre = -1;
+  for (int n = 0; n < mesh.node_count(); ++n) {
+    if ((mesh.rest_positions_mm.row(n) - Eigen::RowVector3d(10, 10, 10)).norm() < 1e-9) centre = n;
+  }
+  REQUIRE(centre >= 0);
+  deformed.row(centre) << 13, 8, 27;  // beyond the top face z = 20
+  int inverted = 0;
+  for (int t = 0; t < mesh.tet_count(); ++t) inverted += mesh.signed_volume(t, deformed) < 0;
+  REQUIRE(inverted > 0);
+  // 0.73 mm voxels offset by an irrational-looking amount: no centre lies on a face.
+  const VoxelGrid grid({40, 40, 45}, {0.73, 0, 0, -2.113, 0, 0.73, 0, -2.071, 0, 0, 0.73, -2.037, 0, 0, 0, 1});
+  const BackwardMap map = backward_map(mesh, deformed, grid);
+  std::int64_t overlapped = 0, checked = 0;
+  for (std::int64_t v = 0; v < grid.voxel_count(); ++v) {
+    const auto& n = grid.size();
+    const Eigen::Vector3d y = grid.ras_of_index(Eigen::Vector3d(v % n[0], (v / n[0]) % n[1], v / (n[0] * n[1])));
+    int first = -1, containing = 0;
+    bool ambiguous = false;
+    for (int t = 0; t < mesh.tet_count(); ++t) {
+      Eigen::Matrix3d e;
+      const Eigen::Vector3d a = deformed.row(mesh.tets(t, 0)).transpose();
+      for (int m = 1; m < 4; ++m) e.col(m - 1) = deformed.row(mesh.tets(t, m)).transpose() - a;
+      const Eigen::Vector3d b123 = e.inverse() * (y - a);
+      const double min_w = std::min(1.0 - b123.sum(), b123.minCoeff());
+      ambiguous = ambiguous || std::abs(min_w) < 1e-6;
+      if (min_w >= 0) {
+        ++containing;
+        if (first < 0) first = t;
+      }
+    }
+    if (ambiguous) continue;
+    ++checked;
+    overlapped += containing > 1;
+    if (first >= 0) {
+      REQUIRE(map.source_tet.voxels[v] == first);
+    } else {
+      REQUIRE(map.source_tet.voxels[v] < 0);
+    }
+  }
+  REQUIRE(checked > 50000);
+  CHECK(overlapped > 100);  // the overlap rule was exercised
+}
+
 TEST_CASE("image update results do not depend on the thread count", "[image_update]") {
   const TetMesh mesh = box_mesh();
   const VoxelGrid grid = oblique_grid();
@@ -309,8 +370,10 @@ TEST_CASE("image update results do not depend on the thread count", "[image_upda
   });
   const BackwardMap one = backward_map(mesh, deformed, grid, {.thread_count = 1});
   const BackwardMap three = backward_map(mesh, deformed, grid, {.thread_count = 3});
-  CHECK(one.source_offset_mm.voxels == three.source_offset_mm.voxels);
-  CHECK(one.status.voxels == three.status.voxels);
+  CHECK(one.source_tet.voxels == three.source_tet.voxels);
+  CHECK(one.source_index_of_index == three.source_index_of_index);
+  CHECK(backward_displacement_field(one, {.thread_count = 1}).voxels ==
+        backward_displacement_field(one, {.thread_count = 3}).voxels);
   CHECK(warp_scalar(preop, one, 0.0f, {.thread_count = 1}).voxels ==
         warp_scalar(preop, one, 0.0f, {.thread_count = 3}).voxels);
   CHECK(forward_displacement_field(mesh, deformed, grid, {.thread_count = 1}).displacement_mm.voxels ==
