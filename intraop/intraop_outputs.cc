@@ -56,7 +56,7 @@ IntraopOutputs compute_intraop_outputs(const ModelBundle& bundle, const IntraopR
   const VoxelGrid grid(bundle.mri);
   o.forward_displacement_mm = forward_displacement_field(mesh, x, grid).displacement_mm;
   const BackwardMap map = backward_map(mesh, x, grid);
-  o.grid_transform_offset_mm = map.source_offset_mm;
+  o.grid_transform_offset_mm = backward_displacement_field(map);
   o.vacated_voxels = map.vacated_count;
   o.stages.push_back({"field", lap(),
                       std::to_string(map.mapped_count) + " voxels mapped, " + std::to_string(map.vacated_count) +
