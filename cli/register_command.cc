@@ -125,7 +125,7 @@ int run_register(const Arguments& args) {
   const IntraopResult result = register_intraop(engine, extraction.data, parameters, method);
   for (const TimedStage& s : result.stages) spdlog::info("{:<11} {:6.3f} s  {}", s.name, s.seconds, s.summary);
   for (const std::string& w : result.warnings) spdlog::warn("{}", w);
-  const IntraopOutputs outputs = compute_intraop_outputs(bundle, result, parameters, extra);
+  const IntraopOutputs outputs = compute_intraop_outputs(bundle, extraction, result, parameters, extra);
   for (const TimedStage& s : outputs.stages) spdlog::info("{:<11} {:6.3f} s  {}", s.name, s.seconds, s.summary);
   const auto write_start = Clock::now();
   write_intraop_outputs(out, bundle, outputs, [&](double write_s) {

@@ -38,4 +38,5 @@ intraop:                         # extraction and registration; settable during 
   craniotomy_margin_mm: 5.0      # dura contacts this close to the aligned footprint are off
   rigid_prealign: 0              # 1: rigidly pre-align the US data to the model (localization errors)
   background_value: 0            # warped-image value where the brain has left
+  probe_face: 1                  # 1: transducer on the k = 0 side of the B-mode grid; 0: unknown
   min_vessel_points: 8           # fewer US vessel points after decimation: flagged too sparse

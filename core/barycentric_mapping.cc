@@ -58,19 +58,15 @@ BarycentricMapping::BarycentricMapping(const TetMesh& mesh, const Positions& poi
       }
     }
     if (best.tet < 0 || !best.inside) {
-      // Outside the mesh: the nearest tet among the nearest centroids, judged by the
-      // distance to the clamped barycentric point.
-      double best_distance = std::numeric_limits<double>::infinity();
-      for (int t : index.k_nearest(p, 16)) {
-        auto w = barycentric_in_tet(mesh, t, p);
-        std::array<double, 4> clamped;
-        double sum = 0;
-        for (int k = 0; k < 4; ++k) sum += clamped[k] = std::max(0.0, w[k]);
-        Eigen::Vector3d q = Eigen::Vector3d::Zero();
-        for (int k = 0; k < 4; ++k) q += clamped[k] / sum * mesh.rest_positions_mm.row(mesh.tets(t, k)).transpose();
-        const double d = (q - p).norm();
-        if (d < best_distance) {
-          best_distance = d;
+      // Outside the mesh: among the nearest tets, the one that needs the least
+      // extrapolation (smallest most-negative weight). A thin boundary tet next to the
+      // point would give weights of large magnitude, which turn a millimetre of collision
+      // motion into centimetres at its nodes.
+      for (int t : index.k_nearest(p, 32)) {
+        const auto w = barycentric_in_tet(mesh, t, p);
+        const double o = outside_measure(w);
+        if (o < best_outside) {
+          best_outside = o;
           best = {t, w, false};  // keeps the unclamped weights: linear fields stay exact
         }
       }

@@ -1,8 +1,8 @@
 // Barycentric mapping J from the FE mesh to collision-model vertices (§4.2, eq. 4-6).
 //
 // Each collision vertex is attached once, at rest, to the tet that contains it (or,
-// outside the mesh, to the nearest tet, with its barycentric coordinates extrapolated
-// so that linear fields stay exact). Then
+// outside the mesh, to the nearby tet that needs the least extrapolation, with its
+// barycentric coordinates extrapolated so that linear fields stay exact). Then
 //     u_col = J u_FE                                                      (eq. 5)
 //     lambda_FE = J^T lambda_col                                          (eq. 6)
 // J is #3P x #3N, sparse, 12 entries per collision vertex. Containing tets are found

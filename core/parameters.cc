@@ -81,6 +81,8 @@ const std::vector<Entry>& entries() {
        [](Parameters& p) -> int& { return p.intraop.rigid_prealign; }},
       {"intraop.background_value", "warped-image value where the brain has left, image units",
        [](Parameters& p) -> double& { return p.intraop.background_value; }, {}},
+      {"intraop.probe_face", "1: transducer on the k = 0 side of the B-mode grid; 0: unknown", {},
+       [](Parameters& p) -> int& { return p.intraop.probe_face; }},
       {"intraop.min_vessel_points", "fewer US vessel points: result flagged too sparse, count", {},
        [](Parameters& p) -> int& { return p.intraop.min_vessel_points; }},
   };
@@ -176,6 +178,7 @@ void Parameters::validate() const {
   require(in(i.craniotomy_margin_mm, 0, 50), "intraop.craniotomy_margin_mm", i.craniotomy_margin_mm, "in [0, 50]");
   require(i.rigid_prealign == 0 || i.rigid_prealign == 1, "intraop.rigid_prealign", i.rigid_prealign, "0 or 1");
   require(std::isfinite(i.background_value), "intraop.background_value", i.background_value, "finite");
+  require(i.probe_face == 0 || i.probe_face == 1, "intraop.probe_face", i.probe_face, "0 or 1");
   require(i.min_vessel_points >= 0, "intraop.min_vessel_points", i.min_vessel_points, ">= 0");
 }
 

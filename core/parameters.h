@@ -69,6 +69,9 @@ struct IntraopParameters {
   double craniotomy_margin_mm = 5.0;    // dura contacts this close to the aligned footprint are off (§5.2.4); [0, 50]
   int rigid_prealign = 0;               // 1: rigid pre-alignment of the US data to the model first (§8.1.1); 0 or 1
   double background_value = 0;          // warped-image value where the brain has left, image units
+  int probe_face = 1;                   // 1: the transducer is on the k = 0 side of the B-mode grid (a
+                                        // probe-aligned reconstruction); 0: unknown, the brightest large
+                                        // boundary patch is the footprint (§5.2.2); 0 or 1
   int min_vessel_points = 8;            // fewer decimated US vessel points: result flagged as too sparse; >= 0
 };
 

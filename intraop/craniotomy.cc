@@ -1,5 +1,6 @@
 #include "intraop/craniotomy.h"
 
+#include "core/point_decimation.h"
 #include "core/spatial_search.h"
 
 #include <algorithm>
@@ -7,6 +8,11 @@
 #include <string>
 
 namespace brainshift {
+namespace {
+
+constexpr double kIcpSpacingMm = 3.0;
+
+}  // namespace
 
 Craniotomy locate_craniotomy(const Positions& footprint_mm, const SurfaceMesh& surface, double margin_mm) {
   if (footprint_mm.rows() < 3) {
@@ -21,11 +27,28 @@ Craniotomy locate_craniotomy(const Positions& footprint_mm, const SurfaceMesh& s
     c.footprint_distance_mm += (closest(q) - q).norm();
   }
   c.footprint_distance_mm /= static_cast<double>(footprint_mm.rows());
-  c.footprint_to_surface = trimmed_icp(footprint_mm, closest);
+  // ICP on the footprint thinned to kIcpSpacingMm: the dense samples (1 mm) add time, not
+  // information, to a rigid fit of a surface patch.
+  std::vector<std::array<double, 3>> dense;
+  for (int p = 0; p < footprint_mm.rows(); ++p) dense.push_back({footprint_mm(p, 0), footprint_mm(p, 1), footprint_mm(p, 2)});
+  const std::vector<int> kept = decimate_points(dense, kIcpSpacingMm);
+  Positions thinned(static_cast<Eigen::Index>(kept.size()), 3);
+  for (std::size_t r = 0; r < kept.size(); ++r) thinned.row(static_cast<Eigen::Index>(r)) = footprint_mm.row(kept[r]);
+  c.footprint_to_surface = trimmed_icp(thinned.rows() >= 3 ? thinned : footprint_mm, closest);
+  // Contacts off around the footprint where ICP lays it on the preop surface, and around
+  // the footprint as measured (the beta rows act there: a dura row left under a probe row
+  // would make the two contradict each other).
   const Positions aligned = c.footprint_to_surface.transform.apply(footprint_mm);
   const PointCloudIndex vertices(surface.vertices_mm);
-  for (int p = 0; p < aligned.rows(); ++p) {
-    for (int v : vertices.within(aligned.row(p).transpose(), margin_mm)) c.deactivated_dura_vertices.push_back(v);
+  const TriangleSetIndex triangles(surface.vertices_mm, surface.triangles);
+  for (const Positions* points : {&aligned, &footprint_mm}) {
+    for (int p = 0; p < points->rows(); ++p) {
+      const Eigen::Vector3d q = points->row(p).transpose();
+      for (int v : vertices.within(q, margin_mm)) c.deactivated_dura_vertices.push_back(v);
+      // The triangle a probe row will push (§6.2.3) never keeps a dura row.
+      const TriangleHit hit = triangles.closest(q);
+      for (int k = 0; k < 3; ++k) c.deactivated_dura_vertices.push_back(surface.triangles(hit.triangle, k));
+    }
   }
   std::sort(c.deactivated_dura_vertices.begin(), c.deactivated_dura_vertices.end());
   c.deactivated_dura_vertices.erase(std::unique(c.deactivated_dura_vertices.begin(), c.deactivated_dura_vertices.end()),

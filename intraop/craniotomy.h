@@ -1,8 +1,8 @@
 // Craniotomy localization (Morin et al. 2017 §5.2.4). The probe footprint marks where the
 // dura is open: a trimmed rigid ICP (core/rigid_icp.h) lays the footprint points on the
-// preop brain surface, and every surface vertex within margin_mm of an aligned footprint
-// point loses its dura contact (no Omega or Psi row), so the brain may move freely under
-// the craniotomy while the probe contact (beta) holds it there.
+// preop brain surface, and every surface vertex within margin_mm of a footprint point,
+// aligned or as measured, loses its dura contact (no Omega or Psi row), so the brain may
+// move freely under the craniotomy while the probe contact (beta) holds it there.
 // Positions in patient RAS mm, in the model's frame.
 #pragma once
 

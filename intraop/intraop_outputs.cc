@@ -39,8 +39,8 @@ void tumor_surface(const TetMesh& mesh, const Positions& positions, Positions* v
     for (int c = 0; c < 3; ++c) (*triangles)(f, c) = local.at(faces(f, c));
 }
 
-IntraopOutputs compute_intraop_outputs(const ModelBundle& bundle, const IntraopResult& result,
-                                       const Parameters& parameters,
+IntraopOutputs compute_intraop_outputs(const ModelBundle& bundle, const UsExtraction& extraction,
+                                       const IntraopResult& result, const Parameters& parameters,
                                        const std::vector<std::pair<std::string, ScalarVolume>>& extra) {
   using Clock = std::chrono::steady_clock;
   auto start = Clock::now();
@@ -69,6 +69,8 @@ IntraopOutputs compute_intraop_outputs(const ModelBundle& bundle, const IntraopR
   o.surface_vertices_mm = result.collision_positions_mm.topRows(surface_count);
   o.vessel_points_mm = result.collision_positions_mm.bottomRows(result.collision_positions_mm.rows() - surface_count);
   o.node_positions_mm = x;
+  o.us_vessels = extraction.vessels;
+  o.us_footprint_mm = extraction.data.footprint_dense_mm;
   tumor_surface(mesh, x, &o.tumor_vertices_mm, &o.tumor_triangles);
   o.stages.push_back({"warp", lap(), "MRI, labels and " + std::to_string(extra.size()) + " other volumes warped"});
   return o;
@@ -103,6 +105,9 @@ void write_intraop_outputs(const std::string& folder, const ModelBundle& bundle,
     write_vtp_surface(at("deformed_surface.vtp"), outputs.surface_vertices_mm, m.surface.triangles);
     write_vtp_lines(at("deformed_vessels.vtp"), outputs.vessel_points_mm, m.vessels.edges);
     write_vtp_surface(at("deformed_tumor.vtp"), outputs.tumor_vertices_mm, outputs.tumor_triangles);
+    const VesselSkeleton us = to_vessel_skeleton(outputs.us_vessels);
+    write_vtp_lines(at("us_vessels.vtp"), us.points_mm, us.edges);
+    write_vtp_lines(at("us_footprint.vtp"), outputs.us_footprint_mm, Edges(0, 2));
     const double write_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::ofstream provenance(at("provenance.json"));
     provenance << provenance_json(write_seconds) << "\n";

@@ -15,6 +15,7 @@
 //   grid_transform.nii       backward offsets, LPS components: load in Slicer as a transform
 //   warped_mri.nii, warped_labels.nii, warped_<name>.nii
 //   deformed_mesh.vtu, deformed_surface.vtp, deformed_vessels.vtp, deformed_tumor.vtp
+//   us_vessels.vtp (the US skeleton used), us_footprint.vtp (footprint samples, points)
 // Uncompressed NIfTI: writing the 7 M-voxel fields compressed takes seconds, raw takes
 // tenths (intraop time is the target). Positions in patient RAS mm.
 #pragma once
@@ -23,6 +24,7 @@
 #include "core/geometry.h"
 #include "core/volume.h"
 #include "intraop/intraop_registration.h"
+#include "intraop/us_extraction.h"
 #include "preop/model_bundle.h"
 
 #include <functional>
@@ -43,6 +45,8 @@ struct IntraopOutputs {
   Positions vessel_points_mm;     // deformed MRA skeleton (edges: the bundle's)
   Positions tumor_vertices_mm;    // deformed tumor surface
   Triangles tumor_triangles;
+  SkeletonGraph us_vessels;         // the US data the registration used (intraop frame)
+  Positions us_footprint_mm;
   std::int64_t vacated_voxels = 0;  // MRI voxels the brain has left
   std::vector<TimedStage> stages;   // "field", "warp"
 };
@@ -52,8 +56,8 @@ struct IntraopOutputs {
 void tumor_surface(const TetMesh& mesh, const Positions& positions, Positions* vertices_mm, Triangles* triangles);
 
 // extra: other preop volumes to warp (each on its own grid), named for the output files.
-IntraopOutputs compute_intraop_outputs(const ModelBundle& bundle, const IntraopResult& result,
-                                       const Parameters& parameters,
+IntraopOutputs compute_intraop_outputs(const ModelBundle& bundle, const UsExtraction& extraction,
+                                       const IntraopResult& result, const Parameters& parameters,
                                        const std::vector<std::pair<std::string, ScalarVolume>>& extra = {});
 
 // Writes the files above into `folder` (created if needed; files of the same names are

@@ -52,6 +52,11 @@ void add_footprint_and_decimate(UsExtraction& x, const ScalarVolume& bmode, cons
   FootprintOptions footprint_options;
   if (ip.bmode_threshold > 0) footprint_options.threshold = static_cast<float>(ip.bmode_threshold);
   footprint_options.probe_origin_ras_mm = probe_origin_ras_mm;
+  if (!probe_origin_ras_mm && ip.probe_face == 1 && bmode.voxel_count() > 0) {
+    // One voxel above the centre of the k = 0 face: the probe side of a probe-aligned grid.
+    footprint_options.probe_origin_ras_mm = bmode.ras_of_index(0.5 * static_cast<double>(bmode.size[0] - 1),
+                                                               0.5 * static_cast<double>(bmode.size[1] - 1), -1.0);
+  }
   const FootprintResult footprint = prefixed("B-mode volume", [&] { return extract_probe_footprint(bmode, footprint_options); });
   x.bmode_threshold = footprint.threshold;
   x.bmode_automatic = footprint.automatic;

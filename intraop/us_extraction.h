@@ -29,7 +29,9 @@ struct UsExtraction {
 };
 
 // probe_origin_ras_mm: any point on the probe side of the B-mode volume, if known (it
-// picks the transducer face; without it the brightest large boundary patch is taken).
+// picks the transducer face). Without it, intraop.probe_face = 1 takes the point one voxel
+// above the centre of the grid's k = 0 face (the transducer side of a probe-aligned
+// reconstruction); 0 leaves the choice to the brightest large boundary patch.
 // Errors are those of the extraction functions, prefixed with the volume's role.
 UsExtraction extract_us_data(const ScalarVolume& doppler, const ScalarVolume& bmode, const Parameters& parameters,
                              const std::optional<std::array<double, 3>>& probe_origin_ras_mm = std::nullopt);

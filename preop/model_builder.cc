@@ -9,6 +9,7 @@
 
 #include <Eigen/LU>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -18,6 +19,9 @@ namespace brainshift {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+// Vessels on the cortex lie partly outside the segmented brain: the MRA mask keeps them.
+constexpr double kMraMaskMarginMm = 3.0;
 
 template <typename A, typename B>
 void require_same_grid(const Volume<A>& a, const std::string& a_name, const Volume<B>& b, const std::string& b_name) {
@@ -62,6 +66,49 @@ SkeletonGraph inside_model(const SkeletonGraph& graph, const Volume<std::uint8_t
     if (new_index[e[0]] >= 0 && new_index[e[1]] >= 0) kept.edges.push_back({new_index[e[0]], new_index[e[1]]});
   }
   return kept;
+}
+
+// The MRA with every voxel outside the model (dilated by margin_mm) set to the MRA's
+// minimum: scalp, sinuses and the other hemisphere are bright too, and would otherwise
+// set the MIP thresholds of §5.1.4 and fill the MIPs.
+ScalarVolume mask_to_model(const ScalarVolume& mra, const Volume<std::uint8_t>& domain, double margin_mm) {
+  // Dilate the domain by margin_mm (in its own voxels, one separable max pass per axis).
+  Volume<std::uint8_t> grown = domain;
+  for (int axis = 0; axis < 3; ++axis) {
+    const double spacing = std::sqrt(domain.X_ras_ijk[axis] * domain.X_ras_ijk[axis] +
+                                     domain.X_ras_ijk[4 + axis] * domain.X_ras_ijk[4 + axis] +
+                                     domain.X_ras_ijk[8 + axis] * domain.X_ras_ijk[8 + axis]);
+    const int reach = static_cast<int>(std::ceil(margin_mm / spacing));
+    const Volume<std::uint8_t> source = grown;
+    for (std::int64_t k = 0; k < domain.size[2]; ++k)
+      for (std::int64_t j = 0; j < domain.size[1]; ++j)
+        for (std::int64_t i = 0; i < domain.size[0]; ++i) {
+          if (source.at(i, j, k) == 0) continue;
+          std::array<std::int64_t, 3> v{i, j, k};
+          const std::int64_t centre = v[axis];
+          for (std::int64_t d = std::max<std::int64_t>(0, centre - reach);
+               d <= std::min<std::int64_t>(domain.size[axis] - 1, centre + reach); ++d) {
+            v[axis] = d;
+            grown.at(v[0], v[1], v[2]) = 1;
+          }
+        }
+  }
+  const Eigen::Matrix4d domain_ijk_from_mra_ijk = matrix_of(domain.X_ras_ijk).inverse() * matrix_of(mra.X_ras_ijk);
+  float lowest = mra.voxels.empty() ? 0.0f : *std::min_element(mra.voxels.begin(), mra.voxels.end());
+  ScalarVolume masked = mra;
+  for (std::int64_t k = 0; k < mra.size[2]; ++k)
+    for (std::int64_t j = 0; j < mra.size[1]; ++j)
+      for (std::int64_t i = 0; i < mra.size[0]; ++i) {
+        const Eigen::Vector4d q = domain_ijk_from_mra_ijk * Eigen::Vector4d(double(i), double(j), double(k), 1.0);
+        bool in = true;
+        std::array<std::int64_t, 3> v{};
+        for (int c = 0; c < 3; ++c) {
+          v[c] = std::llround(q(c));
+          in = in && v[c] >= 0 && v[c] < domain.size[c];
+        }
+        if (!in || grown.at(v[0], v[1], v[2]) == 0) masked.at(i, j, k) = lowest;
+      }
+  return masked;
 }
 
 class StageTimer {
@@ -159,7 +206,8 @@ ModelBundle build_model(const PreopImages& images, const Parameters& parameters,
   mra.crop_half_extent_mm = {half.x(), half.y(), half.z()};
   mra.skeleton.resample_spacing_mm = mp.skeleton_spacing_mm;
   MraExtractionReport mra_report;
-  const SkeletonGraph skeleton = inside_model(extract_mra_vessels(images.mra, mra, &mra_report), domain.subdomains);
+  const ScalarVolume mra_in_model = mask_to_model(images.mra, domain.subdomains, kMraMaskMarginMm);
+  const SkeletonGraph skeleton = inside_model(extract_mra_vessels(mra_in_model, mra, &mra_report), domain.subdomains);
   if (skeleton.points_ras_mm.empty()) {
     throw std::invalid_argument("no MRA vessel found inside the model around the tumor (crop margin " +
                                 std::to_string(mp.mra_crop_margin_mm) + " mm)");

@@ -6,8 +6,9 @@
 //   3. mesh         CGAL Mesh_3, finer in the tumor (preop/label_mesher.h), materials
 //   4. surface      boundary of the mesh, decimated: collision and dura mesh
 //   5. conditions   Omega / Psi / fixed (preop/boundary_conditions.h)
-//   6. vessels      MRA crop around the tumor, MIP x3 threshold, back-projection,
-//                   skeleton (§5.1.4-5.1.5); points outside the model dropped
+//   6. vessels      MRA masked to the model (grown by 3 mm), crop around the tumor, MIP x3
+//                   threshold, back-projection, skeleton (§5.1.4-5.1.5); points outside
+//                   the model dropped
 //   7. compliance   K0 factorization and C = J K0^-1 J^T (core/registration_engine.h)
 // Each stage reports its time and a one-line summary through `progress` as it ends.
 // Positions in patient RAS mm; times in s.
