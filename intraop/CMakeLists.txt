@@ -4,6 +4,7 @@
 # ITK stays behind imaging/'s plain interfaces (DESIGN.md §3).
 add_library(brainshift_intraop STATIC
   craniotomy.cc
+  elastix_reference.cc
   ground_truth.cc
   image_update.cc
   intraop_outputs.cc

@@ -1,6 +1,7 @@
 # Unit tests of the intraop outputs (image update, landmark metrics, markups) and the
 # image-update benchmark (prints figures, no pass/fail).
 add_executable(intraop_tests
+  elastix_reference_test.cc
   image_update_test.cc
   landmark_metrics_test.cc
   markups_io_test.cc
