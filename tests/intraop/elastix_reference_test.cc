@@ -11,6 +11,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <random>
+#include <vector>
 #include <string>
 
 using namespace brainshift;
@@ -25,15 +27,26 @@ std::array<double, 16> centred_grid(std::int64_t n, double spacing_mm, const Eig
           0, 0, spacing_mm, centre_ras[2] - half, 0, 0, 0, 1};
 }
 
-// Preop anatomy: four Gaussian blobs of different sizes and contrasts, asymmetric so that
-// a rigid transform is determined, on a background of 10.
+// Preop anatomy: 40 Gaussian blobs (sigma 3-5 mm, seeded) on a background of 10, so that
+// every B-spline cell sees image structure (a flat region leaves an unregularized
+// B-spline free to bend).
+struct Blob {
+  Eigen::Vector3d centre_ras;
+  double sigma_mm, amplitude;
+};
+std::vector<Blob> make_blobs() {
+  std::mt19937 rng(20170);
+  std::uniform_real_distribution<double> position(-26.0, 26.0), sigma(3.0, 5.0), amplitude(40.0, 120.0);
+  std::vector<Blob> blobs;
+  for (int b = 0; b < 40; ++b) {
+    const Eigen::Vector3d c(position(rng), position(rng), position(rng));
+    const double s = sigma(rng);
+    blobs.push_back({c, s, amplitude(rng)});
+  }
+  return blobs;
+}
 float anatomy(const Eigen::Vector3d& p_ras) {
-  struct Blob {
-    Eigen::Vector3d centre_ras;
-    double sigma_mm, amplitude;
-  };
-  static const Blob blobs[] = {{{-8, 5, 2}, 5.0, 80.0}, {{9, -4, -6}, 4.0, 120.0},
-                               {{2, 10, -9}, 3.5, 60.0}, {{-3, -9, 8}, 6.0, 100.0}};
+  static const std::vector<Blob> blobs = make_blobs();
   double f = 10.0;
   for (const Blob& b : blobs) f += b.amplitude * std::exp(-(p_ras - b.centre_ras).squaredNorm() / (2 * b.sigma_mm * b.sigma_mm));
   return static_cast<float>(f);
@@ -162,9 +175,10 @@ TEST_CASE("elastix recovers a known translation with the right sign in the forwa
   REQUIRE(result.forward_displacement_mm.X_ras_ijk == mri.X_ras_ijk);
   REQUIRE(result.seconds >= result.elastix_seconds + result.transformix_seconds);
 
-  // Where the blobs are (inside the sweep, away from its rim by more than |t|), the forward
-  // field must be t: within 1 mm (a sixth of a blob's width; the B-spline stage may bend
-  // a little where the image is flat).
+  // Inside the sweep, away from its rim by more than |t|, the forward field must be t.
+  // Tolerance 1 mm (max), 0.5 mm (mean): the rigid stage alone finds t within 0.03 mm
+  // here, the unregularized MI B-spline stage then bends by up to ~0.8 mm (measured
+  // 0.36 mm mean, 0.81 mm max); a sign error on any axis would give >= 3 mm.
   const VoxelGrid grid(mri);
   double error_sum_mm = 0, error_max_mm = 0;
   std::int64_t checked = 0, outside = 0;
