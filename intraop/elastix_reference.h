@@ -11,6 +11,9 @@
 // iteration with a fixed RandomSeed: a rigid (Euler, centre of rotation = fixed image
 // centre, identity start: the tracked US is already in the MRI's RAS frame), then a cubic
 // B-spline with final control-point spacing grid_spacing_mm (spacing schedule 2^(R-1-r)).
+// Recursive pyramids with elastix's default schedule (factor 2^(R-1-r) in voxels, per
+// image). No regularization term: on a translated blob phantom the rigid stage is exact
+// to 0.03 mm and the B-spline stage then bends by up to ~0.8 mm where structure is thin.
 //
 // Frames and the inversion. elastix's result maps FIXED points to MOVING points:
 //   T(y) = y + d(y),  y intraop (B-mode grid)  ->  T(y) preop (MRI),
