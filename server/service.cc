@@ -1,0 +1,817 @@
+#include "server/service.h"
+
+#include <algorithm>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <shared_mutex>
+#include <spdlog/spdlog.h>
+
+#include "protocol/image_codec.h"
+#include "protocol/polydata_codec.h"
+#include "protocol/query_codec.h"
+#include "protocol/string_codec.h"
+#include "protocol/transform_codec.h"
+#include "server/case_id.h"
+#include "server/parameter_entries.h"
+#include "server/wire_volumes.h"
+
+namespace brainshift::server {
+namespace {
+
+using protocol::ErrorKind;
+using json = nlohmann::json;
+namespace fs = std::filesystem;
+
+// Device names of the wire interface (server/README.md).
+constexpr const char* kMri = "MRI";
+constexpr const char* kLabels = "LABELS";
+constexpr const char* kMra = "MRA";
+constexpr const char* kBrainMesh = "BRAIN_MESH";
+constexpr const char* kTumorMesh = "TUMOR_MESH";
+constexpr const char* kMraVessels = "MRA_VESSELS";
+constexpr const char* kDoppler = "US_DOPPLER";
+constexpr const char* kBmode = "US_BMODE";
+constexpr const char* kJobDevice = "JOB";
+constexpr const char* kDaemonDevice = "BRAINSHIFT";
+constexpr const char* kDisplacement = "DISPLACEMENT";
+constexpr const char* kWarpedMri = "WARPED_MRI";
+constexpr const char* kSurface = "SURFACE";
+constexpr const char* kVessels = "VESSELS";
+constexpr const char* kTumor = "TUMOR";
+constexpr const char* kProvenance = "PROVENANCE";
+
+constexpr std::size_t kMaxStringBytes = 65535;
+
+bool is_preop_image(const std::string& r) { return r == kMri || r == kLabels || r == kMra; }
+bool is_preop_mesh(const std::string& r) { return r == kBrainMesh || r == kTumorMesh || r == kMraVessels; }
+bool is_us(const std::string& r) { return r == kDoppler || r == kBmode; }
+
+std::int64_t now_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+std::uint64_t now_stamp() { return protocol::timestamp_from_ns(now_ns()); }
+
+// A device name usable in an answer: the request's, or the daemon's if it is not valid.
+std::string answer_device(const std::string& device) {
+  try {
+    protocol::check_device_name(device);
+    return device;
+  } catch (const protocol::ProtocolError&) {
+    return kDaemonDevice;
+  }
+}
+
+bool same_grid(const protocol::ImageVolume& a, const protocol::ImageVolume& b) {
+  if (a.dims_ijk != b.dims_ijk) return false;
+  for (int i = 0; i < 16; ++i) {
+    if (std::abs(a.X_ras_ijk[i] - b.X_ras_ijk[i]) > 1e-4 * (1 + std::abs(a.X_ras_ijk[i]))) return false;
+  }
+  return true;
+}
+
+std::string dims_text(const std::array<std::int64_t, 3>& d) {
+  return std::to_string(d[0]) + "x" + std::to_string(d[1]) + "x" + std::to_string(d[2]);
+}
+
+std::string join(const std::vector<std::string>& items, const char* sep) {
+  std::string out;
+  for (std::size_t i = 0; i < items.size(); ++i) out += (i ? sep : "") + items[i];
+  return out;
+}
+
+const std::vector<std::string>& known_commands() {
+  static const std::vector<std::string> names = {
+      "ListCases", "SelectCase", "BuildModel", "StartRegistration", "Cancel", "ContinueFromLast",
+      "ResetToPreop", "GetStatus", "GetParameters", "SetParameters", "SetDeviceRole"};
+  return names;
+}
+
+const std::vector<std::string>& accepted_types() {
+  static const std::vector<std::string> types = {"GET_CAPABIL", "GET_STATUS", "IMAGE", "POLYDATA", "TRANSFORM",
+                                                 "STRING", "COMMAND", "STATUS"};
+  return types;
+}
+
+json case_json(const CaseSummary& s) {
+  return json{{"id", s.id}, {"has_model", s.has_model}, {"model_bytes", s.model_bytes}, {"preop", s.preop}};
+}
+
+}  // namespace
+
+MemoryUse memory_use() {
+  MemoryUse m;
+  std::ifstream in("/proc/self/status");
+  std::string key;
+  while (in >> key) {
+    if (key == "VmRSS:") in >> m.rss_kib;
+    else if (key == "VmHWM:") in >> m.peak_rss_kib;
+    else in.ignore(1 << 12, '\n');
+  }
+  return m;
+}
+
+Service::Service(ServiceOptions options, Pipeline& pipeline, Parameters defaults)
+    : options_(std::move(options)),
+      pipeline_(pipeline),
+      defaults_(std::move(defaults)),
+      store_(options_.store_dir),
+      started_(std::chrono::steady_clock::now()) {
+  if (store_.temporaries_removed_at_start() > 0) {
+    spdlog::warn("case store {}: removed {} temporary file(s) left by an interrupted write",
+                 store_.root().string(), store_.temporaries_removed_at_start());
+  }
+  spdlog::info("case store {}: {} case(s)", store_.root().string(), store_.list().size());
+  if (options_.record_path) {
+    recording_ = std::make_unique<protocol::RecordingWriter>(*options_.record_path);
+    spdlog::info("recording received messages to {}", options_.record_path->string());
+  }
+  jobs_ = std::make_unique<JobQueue>([this](const JobEvent& e) { on_job_event(e); });
+}
+
+Service::~Service() { shutdown(); }
+
+void Service::shutdown() {
+  {
+    std::lock_guard lock(mutex_);
+    if (shut_down_) return;
+    shut_down_ = true;
+  }
+  jobs_->shutdown("daemon shutting down");
+  std::lock_guard lock(record_mutex_);
+  if (recording_) {
+    spdlog::info("recording closed after {} message(s)", recording_->records_written());
+    recording_.reset();
+  }
+}
+
+SessionId Service::open_session(std::shared_ptr<Outbox> outbox, const std::string& peer) {
+  std::lock_guard lock(mutex_);
+  const SessionId id = next_session_++;
+  sessions_[id] = SessionState{std::move(outbox), peer, protocol::HeaderVersion::kV1, std::nullopt};
+  spdlog::info("session {} opened ({})", id, peer);
+  return id;
+}
+
+void Service::close_session(SessionId id) {
+  std::lock_guard lock(mutex_);
+  if (sessions_.erase(id) > 0) spdlog::info("session {} closed", id);
+}
+
+std::size_t Service::session_count() const {
+  std::lock_guard lock(mutex_);
+  return sessions_.size();
+}
+
+protocol::HeaderVersion Service::version_of(SessionId id) const {
+  std::lock_guard lock(mutex_);
+  const auto it = sessions_.find(id);
+  return it == sessions_.end() ? protocol::HeaderVersion::kV1 : it->second.version;
+}
+
+void Service::post(SessionId id, OutgoingMessage message) {
+  std::shared_ptr<Outbox> outbox;
+  {
+    std::lock_guard lock(mutex_);
+    const auto it = sessions_.find(id);
+    if (it == sessions_.end()) return;
+    outbox = it->second.outbox;
+  }
+  outbox->post(std::move(message));
+}
+
+void Service::send_status(SessionId id, const std::string& device, const protocol::Status& status) {
+  const protocol::Envelope env{version_of(id), answer_device(device), now_stamp(), 0, {}};
+  post(id, OutgoingMessage{protocol::encode_status(status, env), nullptr});
+}
+
+void Service::send_error(SessionId id, const std::string& device, ErrorKind kind, const std::string& what) {
+  spdlog::warn("session {}: {} ({})", id, what, protocol::error_kind_name(kind));
+  send_status(id, device, protocol::status_for(kind, what));
+}
+
+void Service::report_framing_error(SessionId id, ErrorKind kind, const std::string& what) {
+  send_error(id, kDaemonDevice, kind, "closing the connection: " + what);
+}
+
+void Service::handle(SessionId id, const protocol::Frame& frame) {
+  {
+    std::lock_guard lock(record_mutex_);
+    if (recording_) {
+      try {
+        recording_->append(protocol::Direction::kReceived, now_ns(), frame);
+      } catch (const std::exception& e) {
+        spdlog::error("recording failed, recording stopped: {}", e.what());
+        recording_.reset();
+      }
+    }
+  }
+  {
+    std::lock_guard lock(mutex_);
+    const auto it = sessions_.find(id);
+    if (it != sessions_.end()) it->second.version = protocol::answer_version(frame);
+  }
+  try {
+    dispatch(id, frame);
+  } catch (const protocol::ProtocolError& e) {
+    send_error(id, frame.header.device_name, ErrorKind::kInvalidInput,
+               frame.header.type + " '" + frame.header.device_name + "': " + e.what());
+  } catch (const std::invalid_argument& e) {
+    send_error(id, frame.header.device_name, ErrorKind::kInvalidInput, e.what());
+  } catch (const JobError& e) {
+    send_error(id, frame.header.device_name, e.kind, e.what());
+  } catch (const std::exception& e) {
+    send_error(id, frame.header.device_name, ErrorKind::kInternal, e.what());
+  }
+}
+
+void Service::dispatch(SessionId id, const protocol::Frame& frame) {
+  const std::string& type = frame.header.type;
+  if (type == "GET_STATUS") {
+    protocol::decode_query(frame, type);
+    send_status(id, frame.header.device_name, protocol::status_for(ErrorKind::kOk, status_json()));
+  } else if (type == "GET_CAPABIL") {
+    protocol::decode_query(frame, type);
+    const protocol::Envelope env{version_of(id), answer_device(frame.header.device_name), now_stamp(), 0, {}};
+    post(id, OutgoingMessage{protocol::encode_capability(accepted_types(), env), nullptr});
+  } else if (type == "COMMAND" || type == "STRING") {
+    if (auto request = protocol::as_command_request(frame)) {
+      on_command(id, *request);
+    } else {
+      const protocol::Text text = protocol::decode_string(frame);
+      throw std::invalid_argument("STRING '" + frame.header.device_name +
+                                  "' is not a command (commands are STRING CMD_<id> or COMMAND); " +
+                                  std::to_string(text.text.size()) + " bytes ignored");
+    }
+  } else if (type == "IMAGE") {
+    on_image(id, frame);
+  } else if (type == "POLYDATA") {
+    on_polydata(id, frame);
+  } else if (type == "TRANSFORM") {
+    on_transform(frame);
+  } else if (type == "STATUS") {
+    const protocol::Status s = protocol::decode_status(frame);
+    spdlog::debug("session {}: STATUS '{}' code {} from the peer: {}", id, frame.header.device_name, s.code, s.message);
+  } else {
+    send_error(id, frame.header.device_name, ErrorKind::kUnknownCommand,
+               "message type '" + type + "' is not accepted (accepted: " + join(accepted_types(), ", ") + ")");
+  }
+}
+
+Service::DeviceRole Service::role_of_locked(const std::string& device) const {
+  const auto alias = aliases_.find(device);
+  if (alias != aliases_.end()) return alias->second;
+  const auto colon = device.find(':');
+  if (colon == std::string::npos) return DeviceRole{device, ""};
+  return DeviceRole{device.substr(0, colon), device.substr(colon + 1)};
+}
+
+std::optional<std::string> Service::case_of_locked(SessionId id) const {
+  const auto it = sessions_.find(id);
+  if (it != sessions_.end() && it->second.selected_case) return it->second.selected_case;
+  return active_case_;
+}
+
+void Service::select_locked(SessionId id, const std::string& case_id) {
+  const auto it = sessions_.find(id);
+  if (it != sessions_.end()) it->second.selected_case = case_id;
+  active_case_ = case_id;
+}
+
+Service::CaseState& Service::case_state_locked(const std::string& case_id) {
+  auto it = cases_.find(case_id);
+  if (it == cases_.end()) {
+    CaseState s;
+    s.parameters = store_.load_parameters(case_id).value_or(defaults_);
+    it = cases_.emplace(case_id, std::move(s)).first;
+  }
+  return it->second;
+}
+
+void Service::on_transform(const protocol::Frame& frame) {
+  const protocol::Pose pose = protocol::decode_transform(frame);
+  std::lock_guard lock(mutex_);
+  poses_[frame.header.device_name] = pose;
+  ++transforms_received_;
+}
+
+void Service::on_image(SessionId id, const protocol::Frame& frame) {
+  const std::string& device = frame.header.device_name;
+  protocol::ImageVolume image = protocol::decode_image(frame);
+  DeviceRole role;
+  std::optional<protocol::Pose> pose;
+  std::optional<std::string> case_id;
+  {
+    std::lock_guard lock(mutex_);
+    role = role_of_locked(device);
+    case_id = case_of_locked(id);
+    if (!role.pose_device.empty()) {
+      const auto it = poses_.find(role.pose_device);
+      if (it != poses_.end()) pose = it->second;
+    }
+  }
+  if (!is_preop_image(role.role) && !is_us(role.role)) {
+    throw std::invalid_argument("IMAGE device '" + device + "' is not one of MRI, LABELS, MRA, US_DOPPLER, US_BMODE "
+                                "(optionally US_DOPPLER:<pose device>), nor an alias set by SetDeviceRole");
+  }
+  if (!case_id) throw JobError(ErrorKind::kNotReady, "IMAGE '" + device + "': no case selected (send SelectCase first)");
+  if (!role.pose_device.empty()) {
+    if (!pose) {
+      throw JobError(ErrorKind::kNotFound, "IMAGE '" + device + "' refers to TRANSFORM '" + role.pose_device +
+                                               "', which has not been received");
+    }
+    if (!is_us(role.role)) throw std::invalid_argument("IMAGE '" + device + "': only US volumes may refer to a pose");
+    image.X_ras_ijk = compose(pose->X_ras_device, image.X_ras_ijk);
+  }
+  if (is_us(role.role)) {
+    on_us_image(id, *case_id, role.role, frame, to_scalar_volume(image, device, options_.max_voxels));
+    return;
+  }
+  if (role.role == kLabels) {
+    to_label_volume(image, device, options_.max_voxels);
+  } else {
+    to_scalar_volume(image, device, options_.max_voxels);
+  }
+  const char* counterpart = role.role == kLabels ? kMri : role.role == kMri ? kLabels : nullptr;
+  if (counterpart) {
+    if (const auto other = store_.load_preop(*case_id, counterpart)) {
+      const protocol::ImageVolume o = protocol::decode_image(*other);
+      if (!same_grid(image, o)) {
+        throw std::invalid_argument("IMAGE '" + device + "' (" + dims_text(image.dims_ijk) + ") is not on the grid of the " +
+                                    counterpart + " of case " + *case_id + " (" + dims_text(o.dims_ijk) +
+                                    "): LABELS must share the MRI's size and matrix");
+      }
+    }
+  }
+  if (device != role.role) {
+    // Stored under its role, so the store holds the message exactly but under our name.
+    protocol::Frame renamed = frame;
+    renamed.header.device_name = role.role;
+    renamed.raw_header = protocol::encode_header(renamed.header);
+    store_.save_preop(*case_id, role.role, renamed);
+  } else {
+    store_.save_preop(*case_id, role.role, frame);
+  }
+  spdlog::info("case {}: stored {} {} from session {}", *case_id, role.role, dims_text(image.dims_ijk), id);
+  send_status(id, device, protocol::status_for(ErrorKind::kOk, "stored " + role.role + " " + dims_text(image.dims_ijk) +
+                                                                   " for case " + *case_id));
+}
+
+void Service::on_polydata(SessionId id, const protocol::Frame& frame) {
+  const std::string& device = frame.header.device_name;
+  const protocol::PolyMesh mesh = protocol::decode_polydata(frame);
+  std::optional<std::string> case_id;
+  std::string role;
+  {
+    std::lock_guard lock(mutex_);
+    case_id = case_of_locked(id);
+    role = role_of_locked(device).role;
+  }
+  if (!is_preop_mesh(role)) {
+    throw std::invalid_argument("POLYDATA device '" + device + "' is not one of BRAIN_MESH, TUMOR_MESH, MRA_VESSELS");
+  }
+  if (!case_id) throw JobError(ErrorKind::kNotReady, "POLYDATA '" + device + "': no case selected (send SelectCase first)");
+  if (role == kMraVessels) {
+    mesh_to_skeleton(mesh, device);
+  } else if (mesh.triangles.empty()) {
+    throw std::invalid_argument("POLYDATA '" + device + "' has no triangles (a surface mesh is expected)");
+  }
+  protocol::Frame stored = frame;
+  if (device != role) {
+    stored.header.device_name = role;
+    stored.raw_header = protocol::encode_header(stored.header);
+  }
+  store_.save_preop(*case_id, role, stored);
+  spdlog::info("case {}: stored {} ({} points) from session {}", *case_id, role, mesh.p_ras.size(), id);
+  send_status(id, device, protocol::status_for(ErrorKind::kOk, "stored " + role + " (" + std::to_string(mesh.p_ras.size()) +
+                                                                   " points) for case " + *case_id));
+}
+
+void Service::on_us_image(SessionId id, const std::string& case_id, const std::string& role,
+                          const protocol::Frame& frame, ScalarVolume volume) {
+  if (!store_.has_model(case_id)) {
+    throw JobError(ErrorKind::kNotReady, "IMAGE '" + frame.header.device_name + "': case " + case_id +
+                                             " has no model yet (upload the preop images and send BuildModel)");
+  }
+  std::shared_ptr<Acquisition> acquisition;
+  {
+    std::lock_guard lock(mutex_);
+    CaseState& cs = case_state_locked(case_id);
+    PendingImage pending{std::move(volume), protocol::timestamp_to_ns(frame.header.timestamp)};
+    if (role == kDoppler) {
+      if (cs.doppler) spdlog::info("case {}: a newer US_DOPPLER replaces the unpaired one", case_id);
+      cs.doppler = std::move(pending);
+    } else {
+      if (cs.bmode) spdlog::info("case {}: a newer US_BMODE replaces the unpaired one", case_id);
+      cs.bmode = std::move(pending);
+    }
+    if (cs.doppler && cs.bmode) {
+      acquisition = std::make_shared<Acquisition>();
+      acquisition->timestamp_ns = std::max(cs.doppler->timestamp_ns, cs.bmode->timestamp_ns);
+      acquisition->doppler = std::move(cs.doppler->volume);
+      acquisition->bmode = std::move(cs.bmode->volume);
+      cs.doppler.reset();
+      cs.bmode.reset();
+      cs.last_acquisition = acquisition;
+    }
+  }
+  if (acquisition) {
+    submit_registration(id, case_id, acquisition);
+  } else {
+    const std::string other = role == kDoppler ? kBmode : kDoppler;
+    send_status(id, frame.header.device_name,
+                protocol::status_for(ErrorKind::kOk, role + " received for case " + case_id + "; waiting for " + other));
+  }
+}
+
+std::uint64_t Service::submit_registration(SessionId id, const std::string& case_id,
+                                           std::shared_ptr<const Acquisition> acquisition) {
+  Parameters parameters;
+  {
+    std::lock_guard lock(mutex_);
+    parameters = case_state_locked(case_id).parameters;
+  }
+  JobSpec spec;
+  spec.kind = JobKind::kRegister;
+  spec.case_id = case_id;
+  spec.origin_session = id;
+  spec.timeout = options_.register_timeout;
+  spec.work = [this, id, case_id, acquisition, parameters](const ProgressCallback& progress, const CancelToken& cancel) {
+    register_work(id, case_id, acquisition, parameters, progress, cancel);
+  };
+  return jobs_->submit(std::move(spec));
+}
+
+std::uint64_t Service::submit_build(SessionId id, const std::string& case_id) {
+  Parameters parameters;
+  {
+    std::lock_guard lock(mutex_);
+    parameters = case_state_locked(case_id).parameters;
+  }
+  JobSpec spec;
+  spec.kind = JobKind::kBuild;
+  spec.case_id = case_id;
+  spec.origin_session = id;
+  spec.timeout = options_.build_timeout;
+  spec.work = [this, case_id, parameters](const ProgressCallback& progress, const CancelToken& cancel) {
+    build_work(case_id, parameters, progress, cancel);
+  };
+  return jobs_->submit(std::move(spec));
+}
+
+void Service::build_work(const std::string& case_id, const Parameters& parameters, const ProgressCallback& progress,
+                         const CancelToken& cancel) {
+  progress("load_inputs", 0.0, "reading the uploaded preop messages");
+  auto load = [&](const char* name) { return store_.load_preop(case_id, name); };
+  const auto mri_frame = load(kMri);
+  const auto labels_frame = load(kLabels);
+  if (!mri_frame || !labels_frame) {
+    throw JobError(ErrorKind::kNotReady, "case " + case_id + " needs MRI and LABELS uploaded before BuildModel");
+  }
+  PreopInputs inputs;
+  const protocol::ImageVolume mri = protocol::decode_image(*mri_frame);
+  const protocol::ImageVolume labels = protocol::decode_image(*labels_frame);
+  if (!same_grid(mri, labels)) {
+    throw std::invalid_argument("case " + case_id + ": LABELS (" + dims_text(labels.dims_ijk) +
+                                ") are not on the MRI grid (" + dims_text(mri.dims_ijk) + ")");
+  }
+  inputs.mri = to_scalar_volume(mri, kMri, options_.max_voxels);
+  inputs.labels = to_label_volume(labels, kLabels, options_.max_voxels);
+  if (const auto f = load(kMra)) inputs.mra = to_scalar_volume(protocol::decode_image(*f), kMra, options_.max_voxels);
+  if (const auto f = load(kMraVessels)) inputs.mra_vessels = mesh_to_skeleton(protocol::decode_polydata(*f), kMraVessels);
+  if (const auto f = load(kBrainMesh)) inputs.brain_mesh = protocol::decode_polydata(*f);
+  if (const auto f = load(kTumorMesh)) inputs.tumor_mesh = protocol::decode_polydata(*f);
+  if (inputs.mra.voxels.empty() && !inputs.mra_vessels) {
+    throw JobError(ErrorKind::kNotReady, "case " + case_id + " needs MRA or MRA_VESSELS uploaded before BuildModel");
+  }
+  cancel.throw_if_stopped();
+  const fs::path temporary = store_.new_bundle_path(case_id);
+  try {
+    pipeline_.build_model(case_id, inputs, parameters, temporary, progress, cancel);
+    cancel.throw_if_stopped();  // a superseded build never replaces the model
+    progress("store_model", 1.0, "fsync and rename of the bundle");
+    store_.commit_bundle(case_id, temporary);
+  } catch (...) {
+    std::error_code ec;
+    fs::remove(temporary, ec);
+    throw;
+  }
+  store_.save_parameters(case_id, parameters);
+  std::lock_guard lock(mutex_);
+  CaseState& cs = case_state_locked(case_id);
+  cs.last_result.reset();  // a result of the previous model cannot be continued from
+}
+
+void Service::register_work(SessionId origin, const std::string& case_id, std::shared_ptr<const Acquisition> acquisition,
+                            const Parameters& parameters, const ProgressCallback& progress, const CancelToken& cancel) {
+  std::shared_ptr<const RegistrationOutputs> previous;
+  {
+    std::lock_guard lock(mutex_);
+    CaseState& cs = case_state_locked(case_id);
+    if (cs.continue_from_last) previous = cs.last_result;
+  }
+  std::shared_lock model_lock(store_.model_lock(case_id));
+  if (!store_.has_model(case_id)) throw JobError(ErrorKind::kNotReady, "case " + case_id + " has no model");
+  auto outputs = std::make_shared<RegistrationOutputs>(pipeline_.register_acquisition(
+      store_.model_path(case_id), *acquisition, parameters, previous.get(), progress, cancel));
+  model_lock.unlock();
+  const auto& u = outputs->forward_displacement_ras_mm;
+  const auto& w = outputs->warped_mri;
+  if (u.voxels.size() != static_cast<std::size_t>(u.voxel_count()) || u.voxels.empty() ||
+      w.voxels.size() != static_cast<std::size_t>(w.voxel_count())) {
+    throw JobError(ErrorKind::kInternal, "the pipeline returned a displacement field or warped MRI whose voxel count "
+                                         "does not match its size");
+  }
+  cancel.throw_if_stopped();  // a superseded registration sends no stale result
+  {
+    std::lock_guard lock(mutex_);
+    case_state_locked(case_id).last_result = outputs;
+  }
+  send_results(origin, case_id, outputs, acquisition->timestamp_ns);
+}
+
+std::vector<std::pair<std::shared_ptr<Outbox>, protocol::HeaderVersion>> Service::targets_locked(
+    SessionId origin, const std::string& case_id) const {
+  std::vector<std::pair<std::shared_ptr<Outbox>, protocol::HeaderVersion>> out;
+  for (const auto& [sid, s] : sessions_) {
+    const auto c = s.selected_case ? s.selected_case : active_case_;
+    if (sid == origin || (c && *c == case_id)) out.emplace_back(s.outbox, s.version);
+  }
+  return out;
+}
+
+void Service::send_results(SessionId origin, const std::string& case_id,
+                           std::shared_ptr<const RegistrationOutputs> outputs, std::int64_t timestamp_ns) {
+  auto displacement = std::make_shared<protocol::ImageVolume>(from_vector_volume(outputs->forward_displacement_ras_mm));
+  auto warped = std::make_shared<protocol::ImageVolume>(from_scalar_volume(outputs->warped_mri));
+  std::string provenance = outputs->provenance_json;
+  if (provenance.size() > kMaxStringBytes) {
+    spdlog::warn("case {}: provenance of {} bytes cut to the STRING limit of {} bytes", case_id, provenance.size(),
+                 kMaxStringBytes);
+    provenance.resize(kMaxStringBytes);
+  }
+  std::vector<std::pair<std::shared_ptr<Outbox>, protocol::HeaderVersion>> targets;
+  {
+    std::lock_guard lock(mutex_);
+    targets = targets_locked(origin, case_id);
+  }
+  const std::uint64_t stamp = protocol::timestamp_from_ns(timestamp_ns);
+  for (const auto& [outbox, version] : targets) {
+    auto env = [&](const char* device) { return protocol::Envelope{version, device, stamp, 0, {}}; };
+    outbox->post({protocol::encode_image(*displacement, env(kDisplacement)), displacement});
+    outbox->post({protocol::encode_image(*warped, env(kWarpedMri)), warped});
+    outbox->post({protocol::encode_polydata(outputs->surface, env(kSurface)), outputs});
+    outbox->post({protocol::encode_polydata(outputs->vessels, env(kVessels)), outputs});
+    outbox->post({protocol::encode_polydata(outputs->tumor, env(kTumor)), outputs});
+    outbox->post({protocol::encode_string(protocol::Text{3, provenance}, env(kProvenance)), nullptr});
+  }
+}
+
+void Service::on_job_event(const JobEvent& e) {
+  json j{{"job", e.job_id},     {"kind", job_kind_name(e.kind)}, {"case", e.case_id},
+         {"state", job_state_name(e.state)}, {"queued_s", e.queued_s}, {"elapsed_s", e.elapsed_s}};
+  if (e.state == JobState::kRunning && !e.stage.empty()) {
+    j["stage"] = e.stage;
+    j["fraction"] = e.fraction;
+  }
+  if (!e.message.empty()) j["message"] = e.message;
+  if (is_terminal(e.state)) {
+    json stages = json::array();
+    for (const auto& s : e.stages) stages.push_back({{"name", s.name}, {"seconds", s.seconds}});
+    j["stages"] = stages;
+    if (e.error_kind != ErrorKind::kOk) j["error_kind"] = std::string(protocol::error_kind_name(e.error_kind));
+  }
+  protocol::Status status;
+  switch (e.state) {
+    case JobState::kQueued:
+    case JobState::kRunning:
+    case JobState::kDone: status = protocol::status_for(ErrorKind::kOk, ""); break;
+    case JobState::kFailed: status = protocol::status_for(e.error_kind, ""); break;
+    case JobState::kTimedOut: status = protocol::status_for(ErrorKind::kTimeout, ""); break;
+    case JobState::kCancelled:
+      status = protocol::status_for(e.error_kind == ErrorKind::kShuttingDown ? ErrorKind::kShuttingDown
+                                                                             : ErrorKind::kInternal, "");
+      break;
+  }
+  status.subcode = static_cast<std::int64_t>(e.job_id);
+  status.error_name = job_state_name(e.state);
+  status.message = j.dump();
+  std::vector<std::pair<std::shared_ptr<Outbox>, protocol::HeaderVersion>> targets;
+  {
+    std::lock_guard lock(mutex_);
+    targets = targets_locked(e.origin_session, e.case_id);
+  }
+  for (const auto& [outbox, version] : targets) {
+    const protocol::Envelope env{version, kJobDevice, now_stamp(), 0, {}};
+    outbox->post({protocol::encode_status(status, env), nullptr});
+  }
+}
+
+std::string Service::require_case(SessionId id, const protocol::XmlElement& command) {
+  if (const auto c = command.attribute("Case")) {
+    check_case_id(*c);
+    return *c;
+  }
+  std::lock_guard lock(mutex_);
+  const auto c = case_of_locked(id);
+  if (!c) throw JobError(ErrorKind::kNotReady, "no case selected (send SelectCase or give Case=\"...\")");
+  return *c;
+}
+
+void Service::on_command(SessionId id, const protocol::CommandRequest& request) {
+  protocol::CommandReply reply;
+  try {
+    reply = run_command(id, request);
+  } catch (const std::exception& e) {
+    reply = protocol::CommandReply{false, e.what(), {}};
+  }
+  if (!reply.success) spdlog::warn("session {}: command {} failed: {}", id, request.name, reply.message);
+  post(id, OutgoingMessage{protocol::encode_command_reply(request, reply, now_stamp()), nullptr});
+}
+
+protocol::CommandReply Service::run_command(SessionId id, const protocol::CommandRequest& request) {
+  const protocol::XmlElement& x = request.xml;
+  const std::string& name = request.name;
+  spdlog::info("session {}: command {}", id, name);
+  if (name == "ListCases") {
+    std::vector<std::string> ids;
+    json list = json::array();
+    for (const auto& s : store_.list()) {
+      ids.push_back(s.id);
+      list.push_back(case_json(s));
+    }
+    return {true, list.dump(), {{"Cases", join(ids, ",")}}};
+  }
+  if (name == "SelectCase") {
+    const auto c = x.attribute("Case");
+    if (!c) throw std::invalid_argument("SelectCase needs Case=\"...\"");
+    check_case_id(*c);
+    const bool stored = store_.find(*c).has_value();
+    const bool has_model = store_.has_model(*c);
+    {
+      std::lock_guard lock(mutex_);
+      select_locked(id, *c);
+      case_state_locked(*c);
+    }
+    return {true, (stored ? "selected case " : "selected new case ") + *c,
+            {{"Case", *c}, {"HasModel", has_model ? "true" : "false"}}};
+  }
+  if (name == "BuildModel") {
+    const std::string c = require_case(id, x);
+    const auto summary = store_.find(c);
+    const auto has = [&](const char* n) {
+      return summary && std::find(summary->preop.begin(), summary->preop.end(), n) != summary->preop.end();
+    };
+    if (!has(kMri) || !has(kLabels) || (!has(kMra) && !has(kMraVessels))) {
+      throw JobError(ErrorKind::kNotReady, "case " + c + " needs MRI, LABELS and MRA (or MRA_VESSELS) uploaded; has: " +
+                                               (summary ? join(summary->preop, ", ") : std::string("nothing")));
+    }
+    {
+      std::lock_guard lock(mutex_);
+      select_locked(id, c);
+    }
+    const std::uint64_t job = submit_build(id, c);
+    return {true, "building the model of case " + c, {{"Case", c}, {"JobId", std::to_string(job)}}};
+  }
+  if (name == "StartRegistration") {
+    const std::string c = require_case(id, x);
+    std::shared_ptr<const Acquisition> acquisition;
+    {
+      std::lock_guard lock(mutex_);
+      acquisition = case_state_locked(c).last_acquisition;
+    }
+    if (!acquisition) throw JobError(ErrorKind::kNotReady, "case " + c + " has no acquisition yet (send US_DOPPLER and US_BMODE)");
+    if (!store_.has_model(c)) throw JobError(ErrorKind::kNotReady, "case " + c + " has no model");
+    const std::uint64_t job = submit_registration(id, c, acquisition);
+    return {true, "registering the last acquisition of case " + c, {{"Case", c}, {"JobId", std::to_string(job)}}};
+  }
+  if (name == "Cancel") {
+    std::size_t n = 0;
+    const std::string reason = "cancelled by session " + std::to_string(id);
+    if (const auto job = x.attribute("JobId")) {
+      std::uint64_t jid = 0;
+      try {
+        jid = std::stoull(*job);
+      } catch (const std::exception&) {
+        throw std::invalid_argument("JobId '" + *job + "' is not a job number");
+      }
+      n = jobs_->cancel(jid, reason) ? 1 : 0;
+    } else {
+      const std::string c = require_case(id, x);
+      n = jobs_->cancel_case(c, reason);
+      std::lock_guard lock(mutex_);
+      CaseState& cs = case_state_locked(c);
+      cs.doppler.reset();
+      cs.bmode.reset();
+    }
+    return {true, std::to_string(n) + " job(s) cancelled", {{"Cancelled", std::to_string(n)}}};
+  }
+  if (name == "ContinueFromLast" || name == "ResetToPreop") {
+    const std::string c = require_case(id, x);
+    std::lock_guard lock(mutex_);
+    CaseState& cs = case_state_locked(c);
+    if (name == "ContinueFromLast") {
+      cs.continue_from_last = true;
+      return {true, cs.last_result ? "the next acquisition continues from the last result"
+                                   : "no result yet: the next acquisition starts from the preop model, later ones continue",
+              {{"HasResult", cs.last_result ? "true" : "false"}}};
+    }
+    cs.continue_from_last = false;
+    cs.last_result.reset();
+    cs.doppler.reset();
+    cs.bmode.reset();
+    return {true, "case " + c + " returned to the preop model", {}};
+  }
+  if (name == "GetStatus") return {true, status_json(), {}};
+  if (name == "GetParameters") {
+    Parameters p = defaults_;
+    std::string whose = "daemon defaults";
+    {
+      std::lock_guard lock(mutex_);
+      std::optional<std::string> c = case_of_locked(id);
+      if (const auto a = x.attribute("Case")) {
+        check_case_id(*a);
+        c = *a;
+      }
+      if (c) {
+        p = case_state_locked(*c).parameters;
+        whose = "case " + *c;
+      }
+    }
+    const ParameterEntries entries = parameter_entries(p);
+    return {true, std::to_string(entries.size()) + " parameters of " + whose, entries};
+  }
+  if (name == "SetParameters") {
+    const std::string c = require_case(id, x);
+    ParameterEntries changes;
+    for (const auto& [key, value] : x.attributes) {
+      if (key != "Name" && key != "Case" && key != "Rebuild") changes.emplace_back(key, value);
+    }
+    if (changes.empty()) throw std::invalid_argument("SetParameters names no parameter (give section.key=\"value\")");
+    const bool rebuild = x.attribute("Rebuild").value_or("false") == "true";
+    // Without a model there is nothing to rebuild: every key is taken for the next build.
+    const bool has_model = store_.has_model(c);
+    ParameterChangeOutcome outcome;
+    {
+      std::lock_guard lock(mutex_);
+      CaseState& cs = case_state_locked(c);
+      outcome = apply_parameter_changes(cs.parameters, changes, rebuild || !has_model);
+      cs.parameters = outcome.parameters;
+    }
+    store_.save_parameters(c, outcome.parameters);
+    std::vector<std::string> keys;
+    for (const auto& [k, v] : changes) keys.push_back(k + "=" + v);
+    if (has_model && !outcome.rebuild_keys.empty()) {
+      const std::uint64_t job = submit_build(id, c);
+      return {true, "case " + c + ": set " + join(keys, ", ") + "; rebuilding the model",
+              {{"JobId", std::to_string(job)}}};
+    }
+    return {true, "case " + c + ": set " + join(keys, ", "), {}};
+  }
+  if (name == "SetDeviceRole") {
+    const auto device = x.attribute("Device");
+    if (!device) throw std::invalid_argument("SetDeviceRole needs Device=\"...\"");
+    protocol::check_device_name(*device);
+    const std::string role = x.attribute("Role").value_or("");
+    const std::string pose = x.attribute("Pose").value_or("");
+    std::lock_guard lock(mutex_);
+    if (role.empty()) {
+      aliases_.erase(*device);
+      return {true, "device " + *device + " has no role any more", {}};
+    }
+    if (!is_preop_image(role) && !is_preop_mesh(role) && !is_us(role)) {
+      throw std::invalid_argument("role '" + role + "' is not one of MRI, LABELS, MRA, BRAIN_MESH, TUMOR_MESH, "
+                                  "MRA_VESSELS, US_DOPPLER, US_BMODE");
+    }
+    aliases_[*device] = DeviceRole{role, pose};
+    return {true, "device " + *device + " is " + role + (pose.empty() ? "" : " posed by TRANSFORM " + pose), {}};
+  }
+  throw JobError(ErrorKind::kUnknownCommand,
+                 "unknown command '" + name + "' (known: " + join(known_commands(), ", ") + ")");
+}
+
+std::string Service::status_json() const {
+  const auto snapshot = jobs_->snapshot();
+  const MemoryUse memory = memory_use();
+  json jobs = json::array();
+  for (const auto& j : snapshot) {
+    jobs.push_back({{"job", j.id}, {"kind", job_kind_name(j.kind)}, {"case", j.case_id},
+                    {"state", job_state_name(j.state)}, {"stage", j.stage}, {"fraction", j.fraction}});
+  }
+  json cases = json::array();
+  for (const auto& s : store_.list()) cases.push_back(case_json(s));
+  std::lock_guard lock(mutex_);
+  return json{{"daemon", "brainshift"},
+              {"pipeline", pipeline_.name()},
+              {"uptime_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count()},
+              {"sessions", sessions_.size()},
+              {"active_case", active_case_.value_or("")},
+              {"cases", cases},
+              {"jobs", jobs},
+              {"transforms_received", transforms_received_},
+              {"rss_kib", memory.rss_kib},
+              {"peak_rss_kib", memory.peak_rss_kib}}
+      .dump();
+}
+
+}  // namespace brainshift::server

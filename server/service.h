@@ -1,0 +1,161 @@
+// Service: the daemon's behaviour, independent of how peers are connected.
+//
+// It owns the case store, the job lanes (job_queue.h), the per-case intraop state (pending
+// US halves, last acquisition, last result, continue mode, parameters), the daemon-wide
+// tables of latest poses (TRANSFORM by device name) and device-role aliases, and the
+// optional session recording. A transport opens a session with an Outbox, hands it every
+// received Frame through handle() in arrival order, and closes it; handle() decodes, answers
+// and queues jobs without ever waiting on a computation (the only blocking work on the
+// caller's thread is storing an uploaded preop message). Network sessions (connection.h)
+// and the in-process transport of offline replay (local_transport.h) both drive this same
+// code. The wire interface (device names, commands, replies, pairing and job policies) is
+// documented in server/README.md, the one place that lists it. Thread-safe.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+
+#include "core/parameters.h"
+#include "protocol/command_codec.h"
+#include "protocol/frame.h"
+#include "protocol/pose.h"
+#include "protocol/recording_writer.h"
+#include "protocol/status_codec.h"
+#include "server/case_store.h"
+#include "server/job_queue.h"
+#include "server/outbox.h"
+#include "server/pipeline.h"
+
+namespace brainshift::server {
+
+struct ServiceOptions {
+  std::filesystem::path store_dir = "brainshift-store";
+  std::optional<std::filesystem::path> record_path;  // records every received message
+  std::chrono::milliseconds build_timeout{3600 * 1000};
+  std::chrono::milliseconds register_timeout{120 * 1000};
+  std::uint64_t max_voxels = 1ull << 28;  // per IMAGE
+};
+
+using SessionId = std::uint64_t;
+
+class Service {
+ public:
+  // Opens the store (scanning it: cases survive restarts) and starts the job lanes.
+  Service(ServiceOptions options, Pipeline& pipeline, Parameters defaults);
+  ~Service();
+  Service(const Service&) = delete;
+  Service& operator=(const Service&) = delete;
+
+  SessionId open_session(std::shared_ptr<Outbox> outbox, const std::string& peer);
+  void close_session(SessionId id);
+  // One received message, in arrival order per session. Never throws for bad input: every
+  // problem is answered (STATUS or a FAIL reply) and logged.
+  void handle(SessionId id, const protocol::Frame& frame);
+  // A framing error on a session (malformed header, CRC, size limit, stall, cut-off body):
+  // answered with a STATUS error; the transport then closes the connection.
+  void report_framing_error(SessionId id, protocol::ErrorKind kind, const std::string& what);
+
+  // Cancels every job (they end as Cancelled, code 19), waits for the lanes, closes the
+  // recording. handle() refuses new jobs afterwards. Idempotent.
+  void shutdown();
+
+  std::string status_json() const;
+  std::size_t session_count() const;
+  bool wait_idle(std::chrono::milliseconds timeout) const { return jobs_->wait_idle(timeout); }
+  CaseStore& store() { return store_; }
+
+ private:
+  struct PendingImage {
+    ScalarVolume volume;
+    std::int64_t timestamp_ns = 0;
+  };
+  struct CaseState {
+    Parameters parameters;
+    std::optional<PendingImage> doppler;
+    std::optional<PendingImage> bmode;
+    std::shared_ptr<const Acquisition> last_acquisition;
+    std::shared_ptr<const RegistrationOutputs> last_result;
+    bool continue_from_last = false;
+  };
+  struct SessionState {
+    std::shared_ptr<Outbox> outbox;
+    std::string peer;
+    protocol::HeaderVersion version = protocol::HeaderVersion::kV1;
+    std::optional<std::string> selected_case;
+  };
+  struct DeviceRole {
+    std::string role;         // MRI, LABELS, MRA, US_DOPPLER, US_BMODE, ...
+    std::string pose_device;  // TRANSFORM device the IMAGE matrix is relative to, or ""
+  };
+
+  void dispatch(SessionId id, const protocol::Frame& frame);
+  void on_image(SessionId id, const protocol::Frame& frame);
+  void on_polydata(SessionId id, const protocol::Frame& frame);
+  void on_transform(const protocol::Frame& frame);
+  void on_command(SessionId id, const protocol::CommandRequest& request);
+  protocol::CommandReply run_command(SessionId id, const protocol::CommandRequest& request);
+  void on_us_image(SessionId id, const std::string& case_id, const std::string& role,
+                   const protocol::Frame& frame, ScalarVolume volume);
+
+  std::uint64_t submit_build(SessionId id, const std::string& case_id);
+  std::uint64_t submit_registration(SessionId id, const std::string& case_id,
+                                    std::shared_ptr<const Acquisition> acquisition);
+  void build_work(const std::string& case_id, const Parameters& parameters, const ProgressCallback& progress,
+                  const CancelToken& cancel);
+  void register_work(SessionId origin, const std::string& case_id, std::shared_ptr<const Acquisition> acquisition,
+                     const Parameters& parameters, const ProgressCallback& progress, const CancelToken& cancel);
+  void on_job_event(const JobEvent& event);
+  void send_results(SessionId origin, const std::string& case_id, std::shared_ptr<const RegistrationOutputs> outputs,
+                    std::int64_t timestamp_ns);
+
+  // Effective case of a session: its selected case, else the daemon's active case.
+  std::optional<std::string> case_of_locked(SessionId id) const;
+  std::string require_case(SessionId id, const protocol::XmlElement& command);
+  CaseState& case_state_locked(const std::string& case_id);
+  // Makes `case_id` the session's case and the daemon's active case.
+  void select_locked(SessionId id, const std::string& case_id);
+  std::vector<std::pair<std::shared_ptr<Outbox>, protocol::HeaderVersion>> targets_locked(
+      SessionId origin, const std::string& case_id) const;
+  DeviceRole role_of_locked(const std::string& device_name) const;
+
+  void post(SessionId id, OutgoingMessage message);
+  void send_status(SessionId id, const std::string& device, const protocol::Status& status);
+  void send_error(SessionId id, const std::string& device, protocol::ErrorKind kind, const std::string& what);
+  protocol::HeaderVersion version_of(SessionId id) const;
+
+  ServiceOptions options_;
+  Pipeline& pipeline_;
+  Parameters defaults_;
+  CaseStore store_;
+  const std::chrono::steady_clock::time_point started_;
+
+  mutable std::mutex mutex_;  // everything below, and the states in cases_
+  std::map<SessionId, SessionState> sessions_;
+  SessionId next_session_ = 1;
+  std::optional<std::string> active_case_;
+  std::map<std::string, CaseState> cases_;
+  std::map<std::string, protocol::Pose> poses_;
+  std::map<std::string, DeviceRole> aliases_;
+  std::uint64_t transforms_received_ = 0;
+  bool shut_down_ = false;
+
+  std::mutex record_mutex_;
+  std::unique_ptr<protocol::RecordingWriter> recording_;
+
+  std::unique_ptr<JobQueue> jobs_;  // last: its workers call back into the members above
+};
+
+// Where the daemon stands: resident and peak memory of this process in KiB (/proc/self/status).
+struct MemoryUse {
+  std::uint64_t rss_kib = 0;
+  std::uint64_t peak_rss_kib = 0;
+};
+MemoryUse memory_use();
+
+}  // namespace brainshift::server
