@@ -8,7 +8,7 @@ void CancelToken::throw_if_stopped() const {
 }
 
 bool needs_model_rebuild(std::string_view key) {
-  return key.starts_with("material.") || key.starts_with("mesh.");
+  return key.starts_with("labels.") || key.starts_with("model.") || key.starts_with("material.");
 }
 
 }  // namespace brainshift::server

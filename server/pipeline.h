@@ -25,6 +25,7 @@
 #include <chrono>
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -130,11 +131,16 @@ class Pipeline {
                                                    const CancelToken& cancel) = 0;
 };
 
+// How a command (serve, replay --offline) gets its Pipeline: the daemon's default parameters
+// are passed in (the lead's real pipeline plugs in here, at cli/main.cc).
+using PipelineFactory = std::function<std::unique_ptr<Pipeline>(const Parameters& defaults)>;
+
 // Whether changing parameter `key` ("section.name") invalidates a built model. Sections
-// `material` (stiffness, Poisson ratio: the compliance is precomputed from them) and `mesh`
-// (mesh size) need a rebuild; every other key (constraints: d_t, f_max, decimation steps;
-// solver iterations and tolerances; extraction thresholds) is intraop-safe and can change
-// during surgery without new precomputation.
+// `labels` (which label is which structure), `model` (meshing, boundary conditions, MRA
+// extraction) and `material` (stiffness, Poisson ratio: the compliance is precomputed from
+// them, §4.4.3) need a rebuild; every other key (constraints: d_t, f_max, decimation steps;
+// solver iterations and tolerances) is intraop-safe and can change during surgery without
+// new precomputation.
 bool needs_model_rebuild(std::string_view key);
 
 }  // namespace brainshift::server

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "protocol/frame.h"
+#include "protocol/frame_reader.h"
 #include "protocol/tcp_socket.h"
 #include "server/result_writer.h"
 

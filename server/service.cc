@@ -6,6 +6,8 @@
 #include <shared_mutex>
 #include <spdlog/spdlog.h>
 
+#include "protocol/error.h"
+#include "protocol/header.h"
 #include "protocol/image_codec.h"
 #include "protocol/polydata_codec.h"
 #include "protocol/query_codec.h"
