@@ -60,12 +60,17 @@ JobQueue::JobQueue(JobObserver observer) : observer_(std::move(observer)) {
 
 JobQueue::~JobQueue() { shutdown("daemon shutting down"); }
 
+std::uint64_t JobQueue::reserve_id() {
+  std::lock_guard lock(mutex_);
+  return next_id_++;
+}
+
 std::uint64_t JobQueue::submit(JobSpec spec) {
   auto job = std::make_shared<Job>();
   {
     std::lock_guard lock(mutex_);
     if (stopping_) throw std::runtime_error("the job queue is shutting down");
-    job->id = next_id_++;
+    job->id = spec.id != 0 ? spec.id : next_id_++;
   }
   job->spec = std::move(spec);
   job->submitted = Clock::now();
@@ -170,6 +175,7 @@ std::vector<JobSnapshot> JobQueue::snapshot() const {
   std::vector<JobSnapshot> out;
   for (const Lane* lane : {&build_, &register_}) {
     auto add = [&](const Job& j) {
+      if (is_terminal(j.state)) return;
       out.push_back(JobSnapshot{j.id, j.spec.kind, j.spec.case_id, j.state, j.stage, j.fraction});
     };
     if (lane->running) add(*lane->running);

@@ -76,6 +76,7 @@ struct JobSpec {
   std::uint64_t origin_session = 0;
   std::chrono::milliseconds timeout{60000};
   JobWork work;
+  std::uint64_t id = 0;  // from reserve_id(), or 0: submit() assigns one
 };
 
 struct JobSnapshot {
@@ -94,6 +95,9 @@ class JobQueue {
   JobQueue(const JobQueue&) = delete;
   JobQueue& operator=(const JobQueue&) = delete;
 
+  // An id for a job submitted later (so a command can be answered with the id before the
+  // job's first event is sent).
+  std::uint64_t reserve_id();
   // Queues the job (latest-wins, see above) and returns its id (ids start at 1).
   // Throws std::runtime_error after shutdown().
   std::uint64_t submit(JobSpec spec);
@@ -104,6 +108,7 @@ class JobQueue {
   // Cancels everything, waits for the running jobs to return, stops the workers.
   void shutdown(const std::string& reason);
 
+  // The queued and running jobs (a job that has ended is not listed).
   std::vector<JobSnapshot> snapshot() const;
   // Waits until no job is queued or running (tests, replay); false on timeout.
   bool wait_idle(std::chrono::milliseconds timeout) const;

@@ -334,17 +334,6 @@ void Service::on_image(SessionId id, const protocol::Frame& frame) {
   } else {
     to_scalar_volume(image, device, options_.max_voxels);
   }
-  const char* counterpart = role.role == kLabels ? kMri : role.role == kMri ? kLabels : nullptr;
-  if (counterpart) {
-    if (const auto other = store_.load_preop(*case_id, counterpart)) {
-      const protocol::ImageVolume o = protocol::decode_image(*other);
-      if (!same_grid(image, o)) {
-        throw std::invalid_argument("IMAGE '" + device + "' (" + dims_text(image.dims_ijk) + ") is not on the grid of the " +
-                                    counterpart + " of case " + *case_id + " (" + dims_text(o.dims_ijk) +
-                                    "): LABELS must share the MRI's size and matrix");
-      }
-    }
-  }
   if (device != role.role) {
     // Stored under its role, so the store holds the message exactly but under our name.
     protocol::Frame renamed = frame;
@@ -395,11 +384,11 @@ void Service::on_us_image(SessionId id, const std::string& case_id, const std::s
     throw JobError(ErrorKind::kNotReady, "IMAGE '" + frame.header.device_name + "': case " + case_id +
                                              " has no model yet (upload the preop images and send BuildModel)");
   }
-  std::shared_ptr<Acquisition> acquisition;
+  std::optional<StampedAcquisition> ready;
   {
     std::lock_guard lock(mutex_);
     CaseState& cs = case_state_locked(case_id);
-    PendingImage pending{std::move(volume), protocol::timestamp_to_ns(frame.header.timestamp)};
+    PendingImage pending{std::move(volume), frame.header.timestamp};
     if (role == kDoppler) {
       if (cs.doppler) spdlog::info("case {}: a newer US_DOPPLER replaces the unpaired one", case_id);
       cs.doppler = std::move(pending);
@@ -408,17 +397,19 @@ void Service::on_us_image(SessionId id, const std::string& case_id, const std::s
       cs.bmode = std::move(pending);
     }
     if (cs.doppler && cs.bmode) {
-      acquisition = std::make_shared<Acquisition>();
-      acquisition->timestamp_ns = std::max(cs.doppler->timestamp_ns, cs.bmode->timestamp_ns);
+      auto acquisition = std::make_shared<Acquisition>();
+      const std::uint64_t stamp = std::max(cs.doppler->stamp, cs.bmode->stamp);
+      acquisition->timestamp_ns = protocol::timestamp_to_ns(stamp);
       acquisition->doppler = std::move(cs.doppler->volume);
       acquisition->bmode = std::move(cs.bmode->volume);
       cs.doppler.reset();
       cs.bmode.reset();
-      cs.last_acquisition = acquisition;
+      cs.last_acquisition = StampedAcquisition{acquisition, stamp};
+      ready = cs.last_acquisition;
     }
   }
-  if (acquisition) {
-    submit_registration(id, case_id, acquisition);
+  if (ready) {
+    submit_registration(id, case_id, *ready);
   } else {
     const std::string other = role == kDoppler ? kBmode : kDoppler;
     send_status(id, frame.header.device_name,
@@ -426,8 +417,8 @@ void Service::on_us_image(SessionId id, const std::string& case_id, const std::s
   }
 }
 
-std::uint64_t Service::submit_registration(SessionId id, const std::string& case_id,
-                                           std::shared_ptr<const Acquisition> acquisition) {
+std::uint64_t Service::submit_registration(SessionId id, const std::string& case_id, StampedAcquisition acquisition,
+                                           std::uint64_t job_id) {
   Parameters parameters;
   {
     std::lock_guard lock(mutex_);
@@ -438,13 +429,14 @@ std::uint64_t Service::submit_registration(SessionId id, const std::string& case
   spec.case_id = case_id;
   spec.origin_session = id;
   spec.timeout = options_.register_timeout;
+  spec.id = job_id;
   spec.work = [this, id, case_id, acquisition, parameters](const ProgressCallback& progress, const CancelToken& cancel) {
     register_work(id, case_id, acquisition, parameters, progress, cancel);
   };
   return jobs_->submit(std::move(spec));
 }
 
-std::uint64_t Service::submit_build(SessionId id, const std::string& case_id) {
+std::uint64_t Service::submit_build(SessionId id, const std::string& case_id, std::uint64_t job_id) {
   Parameters parameters;
   {
     std::lock_guard lock(mutex_);
@@ -455,6 +447,7 @@ std::uint64_t Service::submit_build(SessionId id, const std::string& case_id) {
   spec.case_id = case_id;
   spec.origin_session = id;
   spec.timeout = options_.build_timeout;
+  spec.id = job_id;
   spec.work = [this, case_id, parameters](const ProgressCallback& progress, const CancelToken& cancel) {
     build_work(case_id, parameters, progress, cancel);
   };
@@ -504,7 +497,7 @@ void Service::build_work(const std::string& case_id, const Parameters& parameter
   cs.last_result.reset();  // a result of the previous model cannot be continued from
 }
 
-void Service::register_work(SessionId origin, const std::string& case_id, std::shared_ptr<const Acquisition> acquisition,
+void Service::register_work(SessionId origin, const std::string& case_id, const StampedAcquisition& acquisition,
                             const Parameters& parameters, const ProgressCallback& progress, const CancelToken& cancel) {
   std::shared_ptr<const RegistrationOutputs> previous;
   {
@@ -515,7 +508,7 @@ void Service::register_work(SessionId origin, const std::string& case_id, std::s
   std::shared_lock model_lock(store_.model_lock(case_id));
   if (!store_.has_model(case_id)) throw JobError(ErrorKind::kNotReady, "case " + case_id + " has no model");
   auto outputs = std::make_shared<RegistrationOutputs>(pipeline_.register_acquisition(
-      store_.model_path(case_id), *acquisition, parameters, previous.get(), progress, cancel));
+      store_.model_path(case_id), *acquisition.acquisition, parameters, previous.get(), progress, cancel));
   model_lock.unlock();
   const auto& u = outputs->forward_displacement_ras_mm;
   const auto& w = outputs->warped_mri;
@@ -529,7 +522,7 @@ void Service::register_work(SessionId origin, const std::string& case_id, std::s
     std::lock_guard lock(mutex_);
     case_state_locked(case_id).last_result = outputs;
   }
-  send_results(origin, case_id, outputs, acquisition->timestamp_ns);
+  send_results(origin, case_id, outputs, acquisition.stamp);
 }
 
 std::vector<std::pair<std::shared_ptr<Outbox>, protocol::HeaderVersion>> Service::targets_locked(
@@ -543,7 +536,7 @@ std::vector<std::pair<std::shared_ptr<Outbox>, protocol::HeaderVersion>> Service
 }
 
 void Service::send_results(SessionId origin, const std::string& case_id,
-                           std::shared_ptr<const RegistrationOutputs> outputs, std::int64_t timestamp_ns) {
+                           std::shared_ptr<const RegistrationOutputs> outputs, std::uint64_t stamp) {
   auto displacement = std::make_shared<protocol::ImageVolume>(from_vector_volume(outputs->forward_displacement_ras_mm));
   auto warped = std::make_shared<protocol::ImageVolume>(from_scalar_volume(outputs->warped_mri));
   std::string provenance = outputs->provenance_json;
@@ -557,7 +550,6 @@ void Service::send_results(SessionId origin, const std::string& case_id,
     std::lock_guard lock(mutex_);
     targets = targets_locked(origin, case_id);
   }
-  const std::uint64_t stamp = protocol::timestamp_from_ns(timestamp_ns);
   for (const auto& [outbox, version] : targets) {
     auto env = [&](const char* device) { return protocol::Envelope{version, device, stamp, 0, {}}; };
     outbox->post({protocol::encode_image(*displacement, env(kDisplacement)), displacement});
@@ -621,17 +613,25 @@ std::string Service::require_case(SessionId id, const protocol::XmlElement& comm
 }
 
 void Service::on_command(SessionId id, const protocol::CommandRequest& request) {
-  protocol::CommandReply reply;
+  CommandOutcome outcome;
   try {
-    reply = run_command(id, request);
+    outcome = run_command(id, request);
   } catch (const std::exception& e) {
-    reply = protocol::CommandReply{false, e.what(), {}};
+    outcome = CommandOutcome{protocol::CommandReply{false, e.what(), {}}, nullptr};
   }
+  const protocol::CommandReply& reply = outcome.reply;
   if (!reply.success) spdlog::warn("session {}: command {} failed: {}", id, request.name, reply.message);
   post(id, OutgoingMessage{protocol::encode_command_reply(request, reply, now_stamp()), nullptr});
+  if (outcome.then) {
+    try {
+      outcome.then();
+    } catch (const std::exception& e) {
+      send_error(id, kJobDevice, ErrorKind::kShuttingDown, std::string("job not started: ") + e.what());
+    }
+  }
 }
 
-protocol::CommandReply Service::run_command(SessionId id, const protocol::CommandRequest& request) {
+Service::CommandOutcome Service::run_command(SessionId id, const protocol::CommandRequest& request) {
   const protocol::XmlElement& x = request.xml;
   const std::string& name = request.name;
   spdlog::info("session {}: command {}", id, name);
@@ -672,20 +672,22 @@ protocol::CommandReply Service::run_command(SessionId id, const protocol::Comman
       std::lock_guard lock(mutex_);
       select_locked(id, c);
     }
-    const std::uint64_t job = submit_build(id, c);
-    return {true, "building the model of case " + c, {{"Case", c}, {"JobId", std::to_string(job)}}};
+    const std::uint64_t job = jobs_->reserve_id();
+    return {{true, "building the model of case " + c, {{"Case", c}, {"JobId", std::to_string(job)}}},
+            [this, id, c, job] { submit_build(id, c, job); }};
   }
   if (name == "StartRegistration") {
     const std::string c = require_case(id, x);
-    std::shared_ptr<const Acquisition> acquisition;
+    StampedAcquisition acquisition;
     {
       std::lock_guard lock(mutex_);
       acquisition = case_state_locked(c).last_acquisition;
     }
-    if (!acquisition) throw JobError(ErrorKind::kNotReady, "case " + c + " has no acquisition yet (send US_DOPPLER and US_BMODE)");
+    if (!acquisition.acquisition) throw JobError(ErrorKind::kNotReady, "case " + c + " has no acquisition yet (send US_DOPPLER and US_BMODE)");
     if (!store_.has_model(c)) throw JobError(ErrorKind::kNotReady, "case " + c + " has no model");
-    const std::uint64_t job = submit_registration(id, c, acquisition);
-    return {true, "registering the last acquisition of case " + c, {{"Case", c}, {"JobId", std::to_string(job)}}};
+    const std::uint64_t job = jobs_->reserve_id();
+    return {{true, "registering the last acquisition of case " + c, {{"Case", c}, {"JobId", std::to_string(job)}}},
+            [this, id, c, acquisition, job] { submit_registration(id, c, acquisition, job); }};
   }
   if (name == "Cancel") {
     std::size_t n = 0;
@@ -764,9 +766,9 @@ protocol::CommandReply Service::run_command(SessionId id, const protocol::Comman
     std::vector<std::string> keys;
     for (const auto& [k, v] : changes) keys.push_back(k + "=" + v);
     if (has_model && !outcome.rebuild_keys.empty()) {
-      const std::uint64_t job = submit_build(id, c);
-      return {true, "case " + c + ": set " + join(keys, ", ") + "; rebuilding the model",
-              {{"JobId", std::to_string(job)}}};
+      const std::uint64_t job = jobs_->reserve_id();
+      return {{true, "case " + c + ": set " + join(keys, ", ") + "; rebuilding the model", {{"JobId", std::to_string(job)}}},
+              [this, id, c, job] { submit_build(id, c, job); }};
     }
     return {true, "case " + c + ": set " + join(keys, ", "), {}};
   }

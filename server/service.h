@@ -15,6 +15,7 @@
 #include <chrono>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -73,13 +74,24 @@ class Service {
  private:
   struct PendingImage {
     ScalarVolume volume;
-    std::int64_t timestamp_ns = 0;
+    std::uint64_t stamp = 0;  // the IMAGE header's time stamp (32.32 fixed point)
+  };
+  // An acquisition and the time stamp its results carry (the later of the two IMAGEs').
+  struct StampedAcquisition {
+    std::shared_ptr<const Acquisition> acquisition;
+    std::uint64_t stamp = 0;
+  };
+  // A command's answer, and what to do once the answer is posted (start the job it
+  // announces, so its STATUS stream follows the reply).
+  struct CommandOutcome {
+    protocol::CommandReply reply;
+    std::function<void()> then = nullptr;
   };
   struct CaseState {
     Parameters parameters;
     std::optional<PendingImage> doppler;
     std::optional<PendingImage> bmode;
-    std::shared_ptr<const Acquisition> last_acquisition;
+    StampedAcquisition last_acquisition;
     std::shared_ptr<const RegistrationOutputs> last_result;
     bool continue_from_last = false;
   };
@@ -99,20 +111,21 @@ class Service {
   void on_polydata(SessionId id, const protocol::Frame& frame);
   void on_transform(const protocol::Frame& frame);
   void on_command(SessionId id, const protocol::CommandRequest& request);
-  protocol::CommandReply run_command(SessionId id, const protocol::CommandRequest& request);
+  CommandOutcome run_command(SessionId id, const protocol::CommandRequest& request);
   void on_us_image(SessionId id, const std::string& case_id, const std::string& role,
                    const protocol::Frame& frame, ScalarVolume volume);
 
-  std::uint64_t submit_build(SessionId id, const std::string& case_id);
-  std::uint64_t submit_registration(SessionId id, const std::string& case_id,
-                                    std::shared_ptr<const Acquisition> acquisition);
+  // Submit a job under an id from jobs_->reserve_id() (0: a new one).
+  std::uint64_t submit_build(SessionId id, const std::string& case_id, std::uint64_t job_id = 0);
+  std::uint64_t submit_registration(SessionId id, const std::string& case_id, StampedAcquisition acquisition,
+                                    std::uint64_t job_id = 0);
   void build_work(const std::string& case_id, const Parameters& parameters, const ProgressCallback& progress,
                   const CancelToken& cancel);
-  void register_work(SessionId origin, const std::string& case_id, std::shared_ptr<const Acquisition> acquisition,
+  void register_work(SessionId origin, const std::string& case_id, const StampedAcquisition& acquisition,
                      const Parameters& parameters, const ProgressCallback& progress, const CancelToken& cancel);
   void on_job_event(const JobEvent& event);
   void send_results(SessionId origin, const std::string& case_id, std::shared_ptr<const RegistrationOutputs> outputs,
-                    std::int64_t timestamp_ns);
+                    std::uint64_t stamp);
 
   // Effective case of a session: its selected case, else the daemon's active case.
   std::optional<std::string> case_of_locked(SessionId id) const;
