@@ -8,6 +8,7 @@ add_executable(brainshift_server_tests
   case_store_test.cc
   job_queue_test.cc
   daemon_test.cc
+  fault_test.cc
 )
 target_link_libraries(brainshift_server_tests PRIVATE brainshift_server_test_support Catch2::Catch2WithMain nlohmann_json::nlohmann_json)
 catch_discover_tests(brainshift_server_tests TEST_PREFIX "server/")
