@@ -121,7 +121,14 @@ class Driver {
     job.state = s.error_name;
     job.final_status_json = s.message;
     job.latency_s = std::chrono::duration<double>(Clock::now() - it->second.trigger_sent).count();
-    if (job.kind == "register") job.results = std::move(results_);
+    if (job.kind == "register") {
+      job.results = std::move(results_);
+      for (const auto& r : job.results) {
+        if (r.header.device_name != "PROVENANCE") continue;
+        const auto p = nlohmann::json::parse(protocol::decode_string(r).text, nullptr, false);
+        if (p.is_object() && p.contains("summary") && p["summary"].is_string()) job.provenance_summary = p["summary"];
+      }
+    }
     results_.clear();
     pending_.erase(it);
     if (job.state != "Done") summary.problems.push_back("job " + std::to_string(id) + " " + job.state + ": " + s.message);
@@ -198,6 +205,9 @@ ReplaySummary replay_recording(const std::filesystem::path& recording, ReplayTra
   auto previous_sent = Clock::now();
   while (auto record = reader.next()) {
     if (record->direction != protocol::Direction::kReceived) continue;
+    const Frame frame = protocol::frame_of(*record);
+    // A recording of a replay holds the replay's own SYNC_ queries: they are not replayed.
+    if (frame.header.type == "GET_STATUS" && frame.header.device_name.starts_with("SYNC_")) continue;
     if (options.real_speed && previous_time) {
       const auto gap = std::chrono::nanoseconds(record->arrival_time_ns - *previous_time);
       const auto due = previous_sent + gap;
@@ -205,7 +215,6 @@ ReplaySummary replay_recording(const std::filesystem::path& recording, ReplayTra
     }
     previous_time = record->arrival_time_ns;
     previous_sent = Clock::now();
-    const Frame frame = protocol::frame_of(*record);
     driver.send(record->message);
     ++driver.summary.messages_sent;
     driver.sync();

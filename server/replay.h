@@ -9,7 +9,8 @@
 // ResultWriter, and goes on. `real_speed` also keeps the recorded gaps between messages
 // (time spent waiting for jobs counts towards a gap); otherwise it sends as fast as the
 // jobs allow. `overrides` ("section.key=value") are sent as one SetParameters command
-// after every SelectCase of the recording (server/README.md, "Replay").
+// after every SelectCase of the recording (server/README.md, "Replay"). Recorded GET_STATUS
+// queries named SYNC_<n> (a replay's own, when a replayed session was recorded) are skipped.
 //
 // The transport is the only difference between replaying against a daemon (TCP) and
 // `--offline` (local_transport.h: the same Service in-process, no sockets).

@@ -27,6 +27,7 @@ struct ReplayJob {
   std::string state;               // Done, Failed, Cancelled, TimedOut
   std::string final_status_json;   // the terminal STATUS message (stage timings)
   double latency_s = 0;            // from the triggering message sent to the terminal STATUS
+  std::string provenance_summary;  // the PROVENANCE JSON's top-level "summary" string, if any
   std::vector<protocol::Frame> results;
 };
 

@@ -9,6 +9,21 @@ add_executable(brainshift_server_tests
   job_queue_test.cc
   daemon_test.cc
   fault_test.cc
+  process_test.cc
 )
 target_link_libraries(brainshift_server_tests PRIVATE brainshift_server_test_support Catch2::Catch2WithMain nlohmann_json::nlohmann_json)
+
+# `brainshift serve` / `replay` with the FakePipeline, in a process of its own (signal and
+# crash tests, the benchmark). The cli/ sources are compiled in directly.
+add_executable(brainshift_fake
+  fake_brainshift_main.cc
+  ${PROJECT_SOURCE_DIR}/cli/serve_command.cc
+  ${PROJECT_SOURCE_DIR}/cli/replay_command.cc
+  ${PROJECT_SOURCE_DIR}/cli/command_line.cc
+)
+target_compile_definitions(brainshift_fake PRIVATE BRAINSHIFT_DEFAULT_CONFIG="${PROJECT_SOURCE_DIR}/config/brainshift.yaml")
+target_link_libraries(brainshift_fake PRIVATE brainshift_server_test_support spdlog::spdlog nlohmann_json::nlohmann_json)
+
+target_compile_definitions(brainshift_server_tests PRIVATE BRAINSHIFT_FAKE_BINARY="$<TARGET_FILE:brainshift_fake>")
+add_dependencies(brainshift_server_tests brainshift_fake)
 catch_discover_tests(brainshift_server_tests TEST_PREFIX "server/")

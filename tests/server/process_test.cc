@@ -1,0 +1,222 @@
+// The daemon as a process (brainshift_fake serve = `brainshift serve` with the FakePipeline):
+// SIGTERM shuts down cleanly, SIGKILL during an upload or a build leaves the previous model
+// intact, and a recorded session replayed against a daemon or --offline gives the same
+// result files, byte for byte, as the live session.
+#include <catch2/catch.hpp>
+
+#include <csignal>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "protocol/image_codec.h"
+#include "protocol/recording_reader.h"
+#include "tests/server/test_support.h"
+
+using namespace brainshift;
+using namespace brainshift::server;
+using namespace brainshift::server::testing;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kFake = BRAINSHIFT_FAKE_BINARY;
+
+std::string file_text(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// `brainshift_fake serve` on a free port with the given store and extra flags.
+struct Served {
+  Served(const TempDir& dir, const fs::path& store, std::vector<std::string> extra = {}, const std::string& tag = "serve")
+      : port_file(dir.path() / (tag + ".port")) {
+    fs::remove(port_file);
+    std::vector<std::string> argv = {kFake, "serve", "--port", "0", "--store", store.string(), "--port-file",
+                                     port_file.string(), "--stall-timeout-s", "5"};
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    child = std::make_unique<ChildProcess>(argv, dir.path() / (tag + ".log"));
+    port = wait_port_file(port_file);
+  }
+  fs::path port_file;
+  std::unique_ptr<ChildProcess> child;
+  std::uint16_t port = 0;
+};
+
+// Every result message under the job_* folders of `dir` (relative path -> content);
+// job.json is left out (it holds timings).
+std::map<std::string, std::string> result_files(const fs::path& dir) {
+  std::map<std::string, std::string> out;
+  for (const auto& job : fs::directory_iterator(dir)) {
+    if (!job.is_directory() || !job.path().filename().string().starts_with("job_")) continue;
+    for (const auto& e : fs::directory_iterator(job.path())) {
+      if (e.path().extension() == ".igtl") out[fs::relative(e.path(), dir).string()] = file_text(e.path());
+    }
+  }
+  return out;
+}
+
+std::string raw_bytes(const protocol::Frame& f) {
+  std::string s(reinterpret_cast<const char*>(f.raw_header.data()), f.raw_header.size());
+  s.append(reinterpret_cast<const char*>(f.body.data()), f.body.size());
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("SIGTERM: the running job is cancelled (code 19), the recording is closed, exit 0", "[process]") {
+  TempDir dir("process");
+  const fs::path recording = dir.path() / "session.igtlrec";
+  Served served(dir, dir.path() / "store", {"--record", recording.string(), "--fake-hold-registrations"});
+  Client c(served.port);
+  upload_and_build(c, "case1");
+  send_acquisition(c, {1, 0, 0}, {0, 0, 0});
+  c.wait_job("Running");
+  served.child->signal(SIGTERM);
+  const protocol::Status s = c.wait_job("Cancelled");
+  CHECK(s.code == protocol::status_for(protocol::ErrorKind::kShuttingDown, "").code);
+  CHECK(c.closed_by_peer());
+  const auto code = served.child->wait_exit(kWait);
+  REQUIRE(code);
+  CHECK(*code == 0);
+  CHECK_THAT(served.child->log_text(), Catch::Contains("shut down cleanly"));
+  protocol::RecordingReader reader(recording);
+  int records = 0;
+  while (reader.next()) ++records;
+  CHECK_FALSE(reader.torn_tail());
+  CHECK(records == 7);  // SelectCase, MRI, LABELS, MRA, BuildModel, US_DOPPLER, US_BMODE
+}
+
+TEST_CASE("SIGKILL during a model build: after restart the previous model is intact", "[process]") {
+  TempDir dir("process");
+  const fs::path store = dir.path() / "store";
+  std::string model_before;
+  {
+    Served served(dir, store, {}, "first");
+    Client c(served.port);
+    upload_and_build(c, "case1");
+    model_before = file_text(store / "cases/case1/model.bundle");
+  }
+  {
+    Served served(dir, store, {"--fake-hold-builds"}, "second");
+    Client c(served.port);
+    c.command("SelectCase", {{"Case", "case1"}});
+    CHECK(c.upload_image("MRI", test_volume(10, {-8, -8, -8})).code == 1);
+    CHECK(c.upload_image("LABELS", test_labels(10, {-8, -8, -8})).code == 1);
+    c.command("BuildModel");
+    c.receive_until([](const protocol::Frame& f) {
+      return f.header.device_name == "JOB" && protocol::decode_status(f).message.find("compliance") != std::string::npos;
+    });
+    // Half of the new bundle is on disk, in a temporary file beside the model.
+    int temporaries = 0;
+    for (const auto& e : fs::directory_iterator(store / "cases/case1")) temporaries += e.path().filename().string()[0] == '.';
+    CHECK(temporaries == 1);
+    served.child->signal(SIGKILL);
+    CHECK(served.child->wait_exit(kWait) == 128 + SIGKILL);
+  }
+  CHECK(file_text(store / "cases/case1/model.bundle") == model_before);
+  Served served(dir, store, {}, "third");
+  CHECK_THAT(served.child->log_text(), Catch::Contains("removed 1 temporary file"));
+  Client c(served.port);
+  CHECK(c.command("SelectCase", {{"Case", "case1"}}).attribute("HasModel") == "true");
+  send_acquisition(c, {1, 0, 0}, {0, 0, 0});
+  CHECK(first_vector(receive_results(c).displacement)[0] == Approx(1.0f));
+  for (const auto& e : fs::directory_iterator(store / "cases/case1")) CHECK(e.path().filename().string()[0] != '.');
+}
+
+TEST_CASE("SIGKILL during an upload: after restart the previous upload and model are intact", "[process]") {
+  TempDir dir("process");
+  const fs::path store = dir.path() / "store";
+  Served first(dir, store, {}, "first");
+  std::string mri_before;
+  std::string model_before;
+  {
+    Client c(first.port);
+    upload_and_build(c, "case1");
+    mri_before = file_text(store / "cases/case1/preop/MRI.igtl");
+    model_before = file_text(store / "cases/case1/model.bundle");
+    const auto bytes = protocol::encode_image(test_volume(40, {0, 0, 0}), protocol::Envelope{protocol::HeaderVersion::kV1, "MRI", 0, 0, {}}).flatten();
+    c.send_bytes(std::span<const std::byte>(bytes).first(bytes.size() * 2 / 3));
+    first.child->signal(SIGKILL);
+    CHECK(first.child->wait_exit(kWait) == 128 + SIGKILL);
+  }
+  CHECK(file_text(store / "cases/case1/preop/MRI.igtl") == mri_before);
+  CHECK(file_text(store / "cases/case1/model.bundle") == model_before);
+  Served second(dir, store, {}, "second");
+  Client c(second.port);
+  CHECK(c.command("SelectCase", {{"Case", "case1"}}).attribute("HasModel") == "true");
+  send_acquisition(c, {2, 0, 0}, {0, 0, 0});
+  CHECK(first_vector(receive_results(c).displacement)[0] == Approx(2.0f));
+}
+
+TEST_CASE("a recorded session replayed to a daemon and --offline reproduces the live results", "[process][replay]") {
+  TempDir dir("replay");
+  const fs::path recording = dir.path() / "session.igtlrec";
+  std::map<std::string, std::string> live;  // device -> bytes of the last registration's results
+  {
+    Served served(dir, dir.path() / "live-store", {"--record", recording.string()}, "live");
+    Client c(served.port);
+    upload_and_build(c, "case1");
+    send_acquisition(c, {3, 0, 0}, {0, 1, 0}, protocol::timestamp_from_ns(1'700'000'000'000'000'000));
+    c.wait_job("Done");
+    c.command("ContinueFromLast");
+    send_acquisition(c, {1, 0, 0}, {0, 0, 0}, protocol::timestamp_from_ns(1'700'000'010'000'000'000));
+    c.wait_job("Done");
+    for (const auto& f : c.skipped) {
+      if (f.header.type == "IMAGE" || f.header.type == "POLYDATA" || f.header.device_name == "PROVENANCE") {
+        live[f.header.device_name] = raw_bytes(f);
+      }
+    }
+    served.child->signal(SIGTERM);
+    REQUIRE(served.child->wait_exit(kWait) == 0);
+  }
+  REQUIRE(live.size() == 6);
+
+  Served target(dir, dir.path() / "replay-store", {}, "target");
+  ChildProcess online({kFake, "replay", recording.string(), "--to", "127.0.0.1:" + std::to_string(target.port), "--out",
+                       (dir.path() / "online").string()},
+                      dir.path() / "online.log");
+  REQUIRE(online.wait_exit(kWait) == 0);
+  ChildProcess offline({kFake, "replay", recording.string(), "--offline", "--out", (dir.path() / "offline").string()},
+                       dir.path() / "offline.log");
+  REQUIRE(offline.wait_exit(kWait) == 0);
+  CHECK_THAT(online.log_text(), Catch::Contains("3 job(s)"));
+
+  const auto a = result_files(dir.path() / "online");
+  const auto b = result_files(dir.path() / "offline");
+  CHECK(a.size() == 12);  // two registrations, six results each
+  CHECK(a == b);
+  // The second registration continued from the first, as live: same bytes as live.
+  for (const auto& [device, bytes] : live) {
+    CAPTURE(device);
+    CHECK(a.at("job_003_register_case1/" + device + ".igtl") == bytes);
+  }
+}
+
+TEST_CASE("replay --set overrides a parameter for the replayed session", "[process][replay]") {
+  TempDir dir("replay");
+  const fs::path recording = dir.path() / "session.igtlrec";
+  {
+    Served served(dir, dir.path() / "live-store", {"--record", recording.string()}, "live");
+    Client c(served.port);
+    upload_and_build(c, "case1");
+    send_acquisition(c, {1, 0, 0}, {0, 0, 0});
+    c.wait_job("Done");
+  }
+  ChildProcess replay({kFake, "replay", recording.string(), "--offline", "--out", (dir.path() / "out").string(), "--set",
+                       "constraints.outlier_threshold_mm=3"},
+                      dir.path() / "replay.log");
+  REQUIRE(replay.wait_exit(kWait) == 0);
+  const std::string bytes = file_text(dir.path() / "out/job_002_register_case1/DISPLACEMENT.igtl");
+  protocol::FrameReader reader;
+  reader.feed(std::as_bytes(std::span<const char>(bytes.data(), bytes.size())));
+  REQUIRE(reader.has_frame());
+  CHECK(first_vector(protocol::decode_image(*reader.take_frame()))[0] == Approx(2.0f));  // s = 3 / 1.5
+  ChildProcess bad({kFake, "replay", recording.string(), "--offline", "--out", (dir.path() / "bad").string(), "--set",
+                    "solver.nosuch=1"},
+                   dir.path() / "bad.log");
+  CHECK(bad.wait_exit(kWait) == 1);
+  CHECK_THAT(bad.log_text(), Catch::Contains("solver.nosuch"));
+}
