@@ -27,3 +27,14 @@ target_link_libraries(brainshift_fake PRIVATE brainshift_server_test_support spd
 target_compile_definitions(brainshift_server_tests PRIVATE BRAINSHIFT_FAKE_BINARY="$<TARGET_FILE:brainshift_fake>")
 add_dependencies(brainshift_server_tests brainshift_fake)
 catch_discover_tests(brainshift_server_tests TEST_PREFIX "server/")
+
+# Interop with Debian's openigtlink-examples (one ctest; builds the examples itself, exits 77
+# = skipped only if package openigtlink-examples is not installed).
+add_executable(brainshift_server_interop_test interop_test.cc)
+target_link_libraries(brainshift_server_interop_test PRIVATE brainshift_server_test_support nlohmann_json::nlohmann_json)
+target_compile_definitions(brainshift_server_interop_test PRIVATE
+  BRAINSHIFT_IGTL_EXAMPLES_DIR="/usr/share/doc/openigtlink-examples/examples"
+  BRAINSHIFT_INTEROP_BUILD_DIR="${CMAKE_CURRENT_BINARY_DIR}/igtl_examples"
+  BRAINSHIFT_CMAKE_COMMAND="${CMAKE_COMMAND}")
+add_test(NAME server/interop_openigtlink_examples COMMAND brainshift_server_interop_test)
+set_tests_properties(server/interop_openigtlink_examples PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
