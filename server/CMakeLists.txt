@@ -7,6 +7,7 @@ add_library(brainshift_server STATIC
   case_store.cc
   connection.cc
   daemon.cc
+  daemon_bench.cc
   job_queue.cc
   local_transport.cc
   parameter_entries.cc

@@ -38,3 +38,7 @@ target_compile_definitions(brainshift_server_interop_test PRIVATE
   BRAINSHIFT_CMAKE_COMMAND="${CMAKE_COMMAND}")
 add_test(NAME server/interop_openigtlink_examples COMMAND brainshift_server_interop_test)
 set_tests_properties(server/interop_openigtlink_examples PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+
+# The daemon benchmark with the FakePipeline (prints figures; not a test).
+add_executable(brainshift_daemon_bench daemon_bench_main.cc)
+target_link_libraries(brainshift_daemon_bench PRIVATE brainshift_server_test_support spdlog::spdlog)

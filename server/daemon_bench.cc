@@ -1,0 +1,157 @@
+#include "server/daemon_bench.h"
+
+#include <algorithm>
+#include <atomic>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <thread>
+#include <vector>
+
+#include "protocol/command_codec.h"
+#include "protocol/frame_io.h"
+#include "protocol/query_codec.h"
+#include "protocol/status_codec.h"
+#include "protocol/transform_codec.h"
+#include "server/daemon.h"
+#include "server/replay.h"
+#include "server/result_writer.h"
+
+namespace brainshift::server {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using json = nlohmann::json;
+
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+struct TrackerSample {
+  bool job_running = false;
+  int transforms = 0;
+  double burst_s = 0;  // from the first TRANSFORM sent to the GET_STATUS answer
+  double query_rtt_s = 0;
+};
+
+json summarize(const std::vector<TrackerSample>& samples) {
+  if (samples.empty()) return json{{"bursts", 0}};
+  std::vector<double> rtt, burst;
+  double transforms = 0;
+  double seconds = 0;
+  for (const auto& s : samples) {
+    rtt.push_back(s.query_rtt_s);
+    burst.push_back(s.burst_s);
+    transforms += s.transforms;
+    seconds += s.burst_s;
+  }
+  std::sort(rtt.begin(), rtt.end());
+  std::sort(burst.begin(), burst.end());
+  return json{{"bursts", samples.size()},
+              {"transforms_per_s_while_sending", transforms / seconds},
+              {"burst_to_answer_median_ms", 1e3 * burst[burst.size() / 2]},
+              {"burst_to_answer_p99_ms", 1e3 * burst[burst.size() * 99 / 100]},
+              {"query_rtt_median_ms", 1e3 * rtt[rtt.size() / 2]},
+              {"query_rtt_max_ms", 1e3 * rtt.back()}};
+}
+
+// Streams TRANSFORM bursts until `stop`; each burst ends with a GET_STATUS whose answer
+// tells that every TRANSFORM before it was handled and whether a registration is running.
+std::vector<TrackerSample> run_tracker(std::uint16_t port, int burst, double rate, const std::atomic<bool>& stop) {
+  std::vector<TrackerSample> samples;
+  protocol::TcpStream stream = protocol::TcpStream::connect("127.0.0.1", port, std::chrono::milliseconds(5000));
+  protocol::FrameReader reader;
+  protocol::Pose pose;
+  const auto timeout = std::chrono::milliseconds(60000);
+  // A tracker is on no case: it gets no job STATUS and no results (server/README.md).
+  protocol::CommandMessage select{1, "SelectCase", 3, "<Command Name=\"SelectCase\" Case=\"bench_tracker\"/>"};
+  protocol::send_message(stream, protocol::encode_command("COMMAND", select, {protocol::HeaderVersion::kV1, "Tracker", 0, 0, {}}),
+                         timeout);
+  for (int n = 0; !stop.load(); ++n) {
+    TrackerSample s;
+    const auto start = Clock::now();
+    for (int i = 0; i < burst; ++i) {
+      pose.X_ras_device[3] = i;
+      protocol::send_message(stream, protocol::encode_transform(pose, {protocol::HeaderVersion::kV1, "Tracker", 0, 0, {}}),
+                             timeout);
+    }
+    const auto query = Clock::now();
+    const std::string device = "BENCH" + std::to_string(n % 1000);
+    protocol::send_message(stream, protocol::encode_query("GET_STATUS", {protocol::HeaderVersion::kV1, device, 0, 0, {}}),
+                           timeout);
+    for (;;) {
+      auto f = protocol::receive_frame(stream, reader, protocol::ReadTimeouts{timeout, timeout});
+      if (!f) return samples;
+      if (f->header.type != "STATUS" || f->header.device_name != device) continue;
+      s.query_rtt_s = seconds_since(query);
+      s.burst_s = seconds_since(start);
+      const json j = json::parse(protocol::decode_status(*f).message, nullptr, false);
+      if (j.is_object()) {
+        for (const auto& job : j["jobs"]) s.job_running = s.job_running || (job["kind"] == "register" && job["state"] == "Running");
+      }
+      break;
+    }
+    s.transforms = burst;
+    samples.push_back(s);
+    if (rate > 0) std::this_thread::sleep_until(start + std::chrono::duration<double>(burst / rate));
+  }
+  return samples;
+}
+
+// Keeps the job records, writes nothing (the benchmark measures the wire, not the disk).
+class DiscardingWriter : public ResultWriter {
+ public:
+  void write_job(const ReplayJob&) override {}
+};
+
+}  // namespace
+
+std::string run_daemon_bench(const DaemonBenchOptions& options, Pipeline& pipeline, const Parameters& defaults) {
+  std::filesystem::remove_all(options.work_dir);
+  std::filesystem::create_directories(options.work_dir);
+  DaemonOptions daemon_options;
+  daemon_options.port = 0;
+  daemon_options.service.store_dir = options.work_dir / "store";
+  Daemon daemon(daemon_options, pipeline, defaults);
+  std::thread serving([&] { daemon.run(); });
+  const MemoryUse before = memory_use();
+
+  std::atomic<bool> stop{false};
+  std::vector<TrackerSample> samples;
+  std::thread tracker([&] { samples = run_tracker(daemon.port(), options.transform_burst, options.transforms_per_second, stop); });
+
+  ReplaySummary summary;
+  std::string error;
+  try {
+    TcpReplayTransport transport("127.0.0.1", daemon.port(), std::chrono::milliseconds(5000));
+    DiscardingWriter writer;
+    summary = replay_recording(options.recording, transport, writer, ReplayOptions{});
+  } catch (const std::exception& e) {
+    error = e.what();
+  }
+  stop.store(true);
+  tracker.join();
+  const MemoryUse after = memory_use();
+  daemon.request_stop();
+  serving.join();
+
+  std::vector<TrackerSample> during, idle;
+  for (const auto& s : samples) (s.job_running ? during : idle).push_back(s);
+  json jobs = json::array();
+  for (const auto& j : summary.jobs) {
+    jobs.push_back({{"ordinal", j.ordinal}, {"kind", j.kind}, {"case", j.case_id}, {"state", j.state},
+                    {"latency_s", j.latency_s}, {"daemon_status", json::parse(j.final_status_json, nullptr, false)}});
+  }
+  json report{{"pipeline", pipeline.name()},
+              {"recording", options.recording.string()},
+              {"messages_sent", summary.messages_sent},
+              {"wall_s", summary.wall_s},
+              {"jobs", jobs},
+              {"transform_while_registering", summarize(during)},
+              {"transform_otherwise", summarize(idle)},
+              {"rss_kib_before", before.rss_kib},
+              {"rss_kib_after", after.rss_kib},
+              {"peak_rss_kib", after.peak_rss_kib},
+              {"problems", summary.problems}};
+  if (!error.empty()) report["error"] = error;
+  return report.dump(2);
+}
+
+}  // namespace brainshift::server

@@ -1,0 +1,35 @@
+// The daemon benchmark (issue 7, "Benchmark"): replays a session recording against an
+// in-process daemon on a loopback port with any Pipeline, while a tracker peer streams
+// TRANSFORM, and reports
+//   - per job: latency from the last byte of the triggering message sent (for a registration,
+//     the second US volume of the acquisition) to the job's terminal STATUS, which the daemon
+//     sends right after the last result byte (server/README.md: results precede it);
+//   - TRANSFORM throughput (messages the daemon processed per second; the tracker sends
+//     bursts of `transform_burst` at `transforms_per_second` and then a GET_STATUS, whose
+//     answer says all were handled), the time from a burst's first TRANSFORM to that answer
+//     (an upper bound of a TRANSFORM's latency) and the GET_STATUS round trip, each split by
+//     whether a registration was running;
+//   - memory: resident and peak of this process (daemon, replay client and tracker).
+// Figures only: nothing passes or fails on time (DESIGN.md §3).
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+#include "core/parameters.h"
+#include "server/pipeline.h"
+
+namespace brainshift::server {
+
+struct DaemonBenchOptions {
+  std::filesystem::path recording;   // the session to replay (e.g. the colin27 phantom's)
+  std::filesystem::path work_dir;    // case store and results go here (emptied first)
+  int transform_burst = 10;          // TRANSFORMs per burst before each GET_STATUS
+  double transforms_per_second = 1000;  // pace of the tracker; 0 = as fast as the daemon takes them
+};
+
+// Returns the report as JSON text (also what the benchmark programs print).
+std::string run_daemon_bench(const DaemonBenchOptions& options, Pipeline& pipeline, const Parameters& defaults);
+
+}  // namespace brainshift::server
