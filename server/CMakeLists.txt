@@ -15,6 +15,7 @@ add_library(brainshift_server STATIC
   replay.cc
   result_writer.cc
   service.cc
+  session_builder.cc
   wire_volumes.cc
 )
 target_include_directories(brainshift_server PUBLIC ${PROJECT_SOURCE_DIR})

@@ -98,6 +98,17 @@ protocol::ImageVolume from_scalar_volume(const ScalarVolume& volume) {
   return image;
 }
 
+protocol::ImageVolume from_label_volume(const LabelVolume& volume) {
+  protocol::ImageVolume image;
+  image.dims_ijk = volume.size;
+  image.components = 1;
+  image.scalar_type = ScalarType::kUint16;
+  image.X_ras_ijk = volume.X_ras_ijk;
+  image.voxels.resize(volume.voxels.size() * sizeof(std::uint16_t));
+  std::memcpy(image.voxels.data(), volume.voxels.data(), image.voxels.size());
+  return image;
+}
+
 protocol::ImageVolume from_vector_volume(const VectorVolume& volume) {
   protocol::ImageVolume image;
   image.dims_ijk = volume.size;

@@ -3,6 +3,7 @@
 // row-major RAS X_ras_ijk, so only the scalar type changes. Input checks name the device:
 //   to_scalar_volume  1 component, any scalar type -> float (MRI, MRA, Doppler, B-mode)
 //   to_label_volume   1 component, integer type, values in [0, 65535] -> uint16 (LABELS)
+//   from_scalar_volume / from_label_volume  float32 / uint16 IMAGE
 //   from_vector_volume  3-component float32 IMAGE (displacement field, RAS mm)
 // A volume with a zero dimension or more than `max_voxels` voxels is refused.
 // Every error is std::invalid_argument.
@@ -26,6 +27,7 @@ LabelVolume to_label_volume(const protocol::ImageVolume& image, const std::strin
                             std::uint64_t max_voxels = kDefaultMaxVoxels);
 
 protocol::ImageVolume from_scalar_volume(const ScalarVolume& volume);
+protocol::ImageVolume from_label_volume(const LabelVolume& volume);  // uint16 IMAGE
 protocol::ImageVolume from_vector_volume(const VectorVolume& volume);
 
 // A skeleton's edges as two-point lines (radii as point scalars "radius_mm"), and back:

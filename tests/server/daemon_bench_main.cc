@@ -1,6 +1,6 @@
 // brainshift_daemon_bench: the daemon benchmark (server/daemon_bench.h) with the FakePipeline,
 // on a synthetic session of colin27's sizes (MRI, LABELS, MRA 181x217x181; US volumes
-// 100^3 float; five acquisitions), written as a recording first. The fake "solve" takes
+// 100^3 float; five acquisitions), written as a recording first (server/session_builder.h). The fake "solve" takes
 // --solve-ms (default 300) so that TRANSFORMs stream while a registration runs. Prints the
 // report JSON. With the real pipeline, call run_daemon_bench with it and the colin27
 // session's recording instead.
@@ -10,10 +10,8 @@
 #include <spdlog/spdlog.h>
 #include <string>
 
-#include "protocol/command_codec.h"
-#include "protocol/image_codec.h"
-#include "protocol/recording_writer.h"
 #include "server/daemon_bench.h"
+#include "server/session_builder.h"
 #include "tests/server/fake_pipeline.h"
 
 using namespace brainshift;
@@ -21,40 +19,22 @@ namespace fs = std::filesystem;
 
 namespace {
 
-protocol::ImageVolume volume(std::array<std::int64_t, 3> n, double spacing_mm, std::array<double, 3> origin,
-                             protocol::ScalarType type) {
-  protocol::ImageVolume v;
-  v.dims_ijk = n;
-  v.scalar_type = type;
-  v.X_ras_ijk = {spacing_mm, 0, 0, origin[0], 0, spacing_mm, 0, origin[1], 0, 0, spacing_mm, origin[2], 0, 0, 0, 1};
-  v.voxels.assign(v.voxel_bytes(), std::byte{1});
-  return v;
+template <typename T>
+Volume<T> volume(std::array<std::int64_t, 3> n, double spacing_mm, std::array<double, 3> origin) {
+  return make_volume<T>(n, {spacing_mm, 0, 0, origin[0], 0, spacing_mm, 0, origin[1], 0, 0, spacing_mm, origin[2], 0, 0, 0, 1},
+                        T{1});
 }
 
 void write_session(const fs::path& path, int acquisitions) {
-  fs::remove(path);
-  protocol::RecordingWriter rec(path);
-  std::int64_t t_ns = 1'700'000'000'000'000'000;
-  auto add = [&](const protocol::WireMessage& m) { rec.append(protocol::Direction::kReceived, t_ns += 1'000'000, m); };
-  auto env = [&](const char* device) {
-    return protocol::Envelope{protocol::HeaderVersion::kV1, device, protocol::timestamp_from_ns(t_ns), 0, {}};
-  };
-  auto command = [&](std::uint32_t id, const std::string& name, const std::string& text) {
-    add(protocol::encode_command("COMMAND", protocol::CommandMessage{id, name, 3, text}, env("CONSOLE")));
-  };
-  command(1, "SelectCase", "<Command Name=\"SelectCase\" Case=\"bench\"/>");
+  server::SessionSpec spec;
+  spec.case_id = "bench";
   const std::array<std::int64_t, 3> mri_n{181, 217, 181};
-  const auto mri = volume(mri_n, 1.0, {-90, -126, -72}, protocol::ScalarType::kFloat32);
-  const auto labels = volume(mri_n, 1.0, {-90, -126, -72}, protocol::ScalarType::kUint8);
-  add(protocol::encode_image(mri, env("MRI")));
-  add(protocol::encode_image(labels, env("LABELS")));
-  add(protocol::encode_image(mri, env("MRA")));
-  command(2, "BuildModel", "<Command Name=\"BuildModel\"/>");
-  const auto us = volume({100, 100, 100}, 0.5, {-25, -25, 0}, protocol::ScalarType::kFloat32);
-  for (int i = 0; i < acquisitions; ++i) {
-    add(protocol::encode_image(us, env("US_DOPPLER")));
-    add(protocol::encode_image(us, env("US_BMODE")));
-  }
+  spec.mri = volume<float>(mri_n, 1.0, {-90, -126, -72});
+  spec.labels = volume<std::uint16_t>(mri_n, 1.0, {-90, -126, -72});
+  spec.mra = spec.mri;
+  const auto us = volume<float>({100, 100, 100}, 0.5, {-25, -25, 0});
+  for (int i = 0; i < acquisitions; ++i) spec.acquisitions.emplace_back(us, us);
+  server::write_session_recording(path, spec);
 }
 
 }  // namespace

@@ -1,0 +1,44 @@
+// A session recording written from volumes, without a live console: what a navigation
+// console would send for one case (server/README.md), for `brainshift replay` and the
+// benchmark. Used to make the colin27 phantom session at first run (deterministic: fixed
+// time stamps, the same volumes give the same bytes).
+//
+// Messages, all header v1, direction "received", time stamps 1 ms apart from `start_ns`:
+//   COMMAND SelectCase Case=<case_id>
+//   [COMMAND SetParameters with `parameter_overrides`]
+//   IMAGE MRI (float32), IMAGE LABELS (uint16), IMAGE MRA (float32, if not empty)
+//   [POLYDATA MRA_VESSELS, if given]
+//   COMMAND BuildModel
+//   per acquisition: IMAGE US_DOPPLER, IMAGE US_BMODE (float32; the pair starts a
+//   registration), with ContinueFromLast before the second one if `continue_from_last`.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/skeleton_graph.h"
+#include "core/volume.h"
+
+namespace brainshift::server {
+
+struct SessionSpec {
+  std::string case_id;
+  ScalarVolume mri;
+  LabelVolume labels;
+  ScalarVolume mra;                           // may be empty if mra_vessels is given
+  std::optional<SkeletonGraph> mra_vessels;   // RAS mm
+  std::vector<std::pair<ScalarVolume, ScalarVolume>> acquisitions;  // (Doppler, B-mode), RAS
+  std::vector<std::pair<std::string, std::string>> parameter_overrides;  // section.key, value
+  bool continue_from_last = false;
+  std::int64_t start_ns = 1'700'000'000'000'000'000;  // first time stamp, ns since the epoch
+};
+
+// Throws std::invalid_argument for a bad case id or empty MRI/LABELS, protocol::ProtocolError
+// for a volume the wire cannot carry, and the recording writer's errors.
+void write_session_recording(const std::filesystem::path& path, const SessionSpec& spec);
+
+}  // namespace brainshift::server
