@@ -541,9 +541,14 @@ void Service::send_results(SessionId origin, const std::string& case_id,
   auto warped = std::make_shared<protocol::ImageVolume>(from_scalar_volume(outputs->warped_mri));
   std::string provenance = outputs->provenance_json;
   if (provenance.size() > kMaxStringBytes) {
-    spdlog::warn("case {}: provenance of {} bytes cut to the STRING limit of {} bytes", case_id, provenance.size(),
-                 kMaxStringBytes);
-    provenance.resize(kMaxStringBytes);
+    // A cut JSON text would not parse: send a valid stand-in that keeps the summary.
+    spdlog::warn("case {}: provenance of {} bytes exceeds the STRING limit of {} bytes; sending its summary only",
+                 case_id, provenance.size(), kMaxStringBytes);
+    const json full = json::parse(provenance, nullptr, false);
+    json stand_in{{"error", "provenance of " + std::to_string(provenance.size()) + " bytes exceeds the STRING limit"}};
+    if (full.is_object() && full.contains("summary")) stand_in["summary"] = full["summary"];
+    provenance = stand_in.dump();
+    if (provenance.size() > kMaxStringBytes) provenance = json{{"error", "provenance too large"}}.dump();
   }
   std::vector<std::pair<std::shared_ptr<Outbox>, protocol::HeaderVersion>> targets;
   {

@@ -141,6 +141,18 @@ TEST_CASE("results carry the acquisition's time stamp", "[daemon]") {
   CHECK(c.receive_from("IMAGE", "DISPLACEMENT").header.timestamp == stamp);
 }
 
+TEST_CASE("a provenance over the STRING limit arrives as valid JSON keeping its summary", "[daemon]") {
+  TempDir store("daemon");
+  DaemonFixture d(store.path());
+  d.pipeline().provenance_padding_bytes = 70000;
+  Client c(d.port());
+  upload_and_build(c, "case1");
+  send_acquisition(c, {0, 0, 0}, {0, 0, 0});
+  const json p = json::parse(receive_results(c).provenance);
+  CHECK_THAT(p["error"].get<std::string>(), Catch::Contains("exceeds the STRING limit"));
+  CHECK(p["summary"] == "fake correction");
+}
+
 TEST_CASE("an IMAGE may take its pose from a TRANSFORM named after the colon", "[daemon]") {
   TempDir store("daemon");
   DaemonFixture d(store.path());

@@ -153,8 +153,14 @@ RegistrationOutputs FakePipeline::register_acquisition(const std::filesystem::pa
                                        {"case", bundle.case_id},
                                        {"u_ras_mm", {u[0], u[1], u[2]}},
                                        {"continued", previous != nullptr},
-                                       {"outlier_threshold_mm", parameters.constraints.outlier_threshold_mm}}
+                                       {"outlier_threshold_mm", parameters.constraints.outlier_threshold_mm},
+                                       {"summary", "fake correction"}}
                             .dump();
+  if (const int pad = provenance_padding_bytes.load(); pad > 0) {
+    auto j = nlohmann::json::parse(out.provenance_json);
+    j["padding"] = std::string(static_cast<std::size_t>(pad), 'x');
+    out.provenance_json = j.dump();
+  }
   return out;
 }
 

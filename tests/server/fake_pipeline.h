@@ -64,6 +64,8 @@ class FakePipeline : public Pipeline {
   // A pipeline that ignores the CancelToken for this long inside "solve" (ms; 0 = none):
   // models a solver that checks only between stages.
   std::atomic<int> uninterruptible_solve_ms{0};
+  // Bytes of padding added to the provenance JSON (to exceed the 65535-byte STRING limit).
+  std::atomic<int> provenance_padding_bytes{0};
 };
 
 // The displacement FakePipeline returns for an acquisition, without continuing (tests
