@@ -261,6 +261,7 @@ TEST_CASE("a model build of one case does not hold back the registration of anot
   console.command("SelectCase", {{"Case", "surgery"}});
   send_acquisition(console, {3, 0, 0}, {0, 0, 0});
   CHECK(first_vector(receive_results(console).displacement)[0] == Approx(3.0f));
+  console.wait_job("Done");  // the console is on "surgery": this is the registration's
   // The build is still held: it is running while the registration finished.
   console.send(protocol::encode_query("GET_STATUS", env("Q")));
   const json st = json::parse(protocol::decode_status(console.receive_from("STATUS", "Q")).message);
