@@ -131,6 +131,39 @@ TEST_CASE("upload, build, register: results come back on the MRI grid with the j
   CHECK(json::parse(protocol::decode_string(by_name("PROVENANCE")).text)["case"] == "case1");
 }
 
+TEST_CASE("ready meshes and skeletons upload as POLYDATA; MRA_VESSELS replaces the MRA", "[daemon]") {
+  TempDir store("daemon");
+  DaemonFixture d(store.path());
+  Client c(d.port());
+  c.command("SelectCase", {{"Case", "meshes"}});
+  CHECK(c.upload_image("MRI", test_volume(8, {-8, -8, -8})).code == 1);
+  CHECK(c.upload_image("LABELS", test_labels(8, {-8, -8, -8})).code == 1);
+  protocol::PolyMesh vessels;
+  vessels.p_ras = {{0, 0, 0}, {0, 0, 5}, {0, 5, 5}};
+  vessels.lines = {{0, 1, 2}};
+  vessels.point_scalars = {1.0f, 0.8f, 0.6f};
+  vessels.scalars_name = "radius_mm";
+  c.send(protocol::encode_polydata(vessels, env("MRA_VESSELS")));
+  CHECK(protocol::decode_status(c.receive_from("STATUS", "MRA_VESSELS")).code == 1);
+  protocol::PolyMesh surface;
+  surface.p_ras = {{0, 0, 0}, {10, 0, 0}, {0, 10, 0}};
+  surface.triangles = {{0, 1, 2}};
+  c.send(protocol::encode_polydata(surface, env("BRAIN_MESH")));
+  CHECK(protocol::decode_status(c.receive_from("STATUS", "BRAIN_MESH")).code == 1);
+  c.send(protocol::encode_polydata(vessels, env("TUMOR_MESH")));  // lines, no triangles
+  const protocol::Status bad = protocol::decode_status(c.receive_from("STATUS", "TUMOR_MESH"));
+  CHECK(bad.code == protocol::status_for(protocol::ErrorKind::kInvalidInput, "").code);
+  CHECK_THAT(bad.message, Catch::Contains("no triangles"));
+  c.send(protocol::encode_polydata(surface, env("SOMETHING")));
+  CHECK(protocol::decode_status(c.receive_from("STATUS", "SOMETHING")).code ==
+        protocol::status_for(protocol::ErrorKind::kInvalidInput, "").code);
+  CHECK(c.command("BuildModel").attribute("Status") == "SUCCESS");
+  CHECK(c.wait_job("Done").code == 1);
+  const auto summary = d.daemon().service().store().find("meshes");
+  REQUIRE(summary);
+  CHECK(summary->preop == std::vector<std::string>{"BRAIN_MESH", "LABELS", "MRA_VESSELS", "MRI"});
+}
+
 TEST_CASE("results carry the acquisition's time stamp", "[daemon]") {
   TempDir store("daemon");
   DaemonFixture d(store.path());

@@ -233,6 +233,20 @@ TEST_CASE("a reconnect storm leaves the daemon serving and no session behind", "
   CHECK(f.daemon.daemon().service().session_count() == 1);
 }
 
+TEST_CASE("a peer that does not take its results fast enough is dropped, others are served", "[faults]") {
+  TempDir store("faults");
+  DaemonFixture d(store.path(), [](DaemonOptions& o) { o.connection.max_queued_bytes = 5000; });
+  Client c(d.port());
+  upload_and_build(c, "case1");
+  d.pipeline().register_gate.close();
+  send_acquisition(c, {1, 0, 0}, {0, 0, 0});
+  REQUIRE(d.pipeline().register_gate.wait_entered(kWait));
+  d.pipeline().register_gate.open();  // 6 kB of DISPLACEMENT > 5000 queued bytes: dropped
+  CHECK(c.closed_by_peer());
+  Client other(d.port());
+  CHECK(other.command("ListCases").attribute("Cases") == "case1");
+}
+
 TEST_CASE("a peer beyond max_connections gets STATUS OutOfResources and is closed", "[faults]") {
   TempDir store("faults");
   DaemonFixture d(store.path(), [](DaemonOptions& o) { o.max_connections = 2; });

@@ -70,6 +70,33 @@ TEST_CASE("a built session replays offline: build, then registrations continuing
   CHECK(u_x[1] == Approx(8.0f));
 }
 
+TEST_CASE("a real-speed replay gives the same results as a fast one", "[replay]") {
+  TempDir dir("session");
+  SessionSpec spec;
+  spec.case_id = "c";
+  spec.mri = grid<float>(4, {0, 0, 0}, 1.0f);
+  spec.labels = grid<std::uint16_t>(4, {0, 0, 0}, 1);
+  spec.mra = spec.mri;
+  spec.acquisitions.emplace_back(grid<float>(3, {1, 0, 0}, 1.0f), grid<float>(3, {0, 0, 0}, 1.0f));
+  write_session_recording(dir.path() / "s", spec);
+  std::vector<std::vector<std::byte>> bodies;
+  for (bool real : {false, true}) {
+    FakePipeline pipeline;
+    ServiceOptions options;
+    options.store_dir = dir.path() / (real ? "real" : "fast");
+    Service service(options, pipeline, Parameters{});
+    LocalTransport transport(service);
+    CollectingWriter writer;
+    ReplayOptions replay;
+    replay.real_speed = real;
+    replay_recording(dir.path() / "s", transport, writer, replay);
+    REQUIRE(writer.jobs.size() == 2);
+    REQUIRE(writer.jobs[1].results.size() == 6);
+    bodies.push_back(writer.jobs[1].results[0].body);
+  }
+  CHECK(bodies[0] == bodies[1]);
+}
+
 TEST_CASE("the same spec writes the same recording bytes", "[replay]") {
   TempDir dir("session");
   SessionSpec spec;
