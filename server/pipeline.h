@@ -66,7 +66,11 @@ struct RegistrationOutputs {
   protocol::PolyMesh surface;                // deformed brain surface, RAS mm
   protocol::PolyMesh vessels;                // deformed MRA vessel centrelines, RAS mm
   protocol::PolyMesh tumor;                  // deformed tumor surface, RAS mm
-  std::string provenance_json;               // inputs, parameters, solver report, versions
+  // Inputs, parameters, solver report, versions, as JSON; a top-level "summary" string (e.g.
+  // "vessel error 4.1 -> 1.2 mm, 71% corrected") is printed by `brainshift replay`. Keep it
+  // deterministic (no wall-clock times) so that replays reproduce it byte for byte, and
+  // under 65535 bytes (one STRING; a longer one is replaced by its summary).
+  std::string provenance_json;
 };
 
 // A progress report: stage name (e.g. "extract_vessels"), fraction of the job done in
@@ -122,7 +126,10 @@ class Pipeline {
 
   // Registers one acquisition against the bundle at `bundle_path` (read-only). `previous`
   // is the last result of the case when the console asked to continue from it, else null
-  // (start from the preop model).
+  // (start from the preop model). Every acquisition of a case comes with the same path, and
+  // a bundle file is never modified in place (a rebuild renames a new file over it, never
+  // while a registration holds the case's model), so an implementation may keep the loaded
+  // model (compliance and all) cached, keyed by path and the file's inode and mtime.
   virtual RegistrationOutputs register_acquisition(const std::filesystem::path& bundle_path,
                                                    const Acquisition& acquisition,
                                                    const Parameters& parameters,
