@@ -1,7 +1,11 @@
 // brainshift: the single command-line entry point. `brainshift --help` lists the
 // subcommands; `brainshift <command> --help` documents each.
 #include "cli/bench_engine.h"
+#include "cli/build_model_command.h"
 #include "cli/command_line.h"
+#include "cli/evaluate_command.h"
+#include "cli/phantom_command.h"
+#include "cli/register_command.h"
 
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
@@ -18,6 +22,10 @@ const char* const kHelp = R"(brainshift - brain-shift compensation from tracked 
 Usage: brainshift <command> [options]    (brainshift <command> --help for details)
 
 Commands:
+  phantom         generate a phantom case (colin27 or ellipsoid) with ground truth
+  build-model     build a patient model bundle from MRI, labels and MRA (preop)
+  register        correct the brain shift from one tracked US acquisition (intraop)
+  evaluate        score displacement fields against ground truth (phantom or landmarks)
   bench engine    time the biomechanical engine on procedural meshes
 
 Options common to all commands:
@@ -48,6 +56,18 @@ int main(int argc, char** argv) {
       }
       return brainshift::cli::run_bench_engine(rest);
     }
+    const brainshift::cli::Arguments rest(std::vector<std::string>(args.begin() + 1, args.end()));
+    const auto run = [&](const char* help, int (*command)(const brainshift::cli::Arguments&)) {
+      if (rest.has("help")) {
+        std::fputs(help, stdout);
+        return 0;
+      }
+      return command(rest);
+    };
+    if (args[0] == "phantom") return run(brainshift::cli::kPhantomHelp, brainshift::cli::run_phantom);
+    if (args[0] == "build-model") return run(brainshift::cli::kBuildModelHelp, brainshift::cli::run_build_model);
+    if (args[0] == "register") return run(brainshift::cli::kRegisterHelp, brainshift::cli::run_register);
+    if (args[0] == "evaluate") return run(brainshift::cli::kEvaluateHelp, brainshift::cli::run_evaluate);
     throw std::invalid_argument("unknown command '" + args[0] + "' (see brainshift --help)");
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
