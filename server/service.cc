@@ -522,6 +522,8 @@ void Service::register_work(SessionId origin, const std::string& case_id, const 
     std::lock_guard lock(mutex_);
     case_state_locked(case_id).last_result = outputs;
   }
+  // The daemon's own last stage: converting, encoding (CRC64 of every body) and queueing.
+  progress("send_results", 1.0, "encoding and queueing the results");
   send_results(origin, case_id, outputs, acquisition.stamp);
 }
 
@@ -555,14 +557,21 @@ void Service::send_results(SessionId origin, const std::string& case_id,
     std::lock_guard lock(mutex_);
     targets = targets_locked(origin, case_id);
   }
+  // Encoded once per header version (the CRC64 of a large field is the costly part); the
+  // sessions of one version share the voxel bytes the messages borrow.
+  std::map<protocol::HeaderVersion, std::vector<OutgoingMessage>> encoded;
   for (const auto& [outbox, version] : targets) {
-    auto env = [&](const char* device) { return protocol::Envelope{version, device, stamp, 0, {}}; };
-    outbox->post({protocol::encode_image(*displacement, env(kDisplacement)), displacement});
-    outbox->post({protocol::encode_image(*warped, env(kWarpedMri)), warped});
-    outbox->post({protocol::encode_polydata(outputs->surface, env(kSurface)), outputs});
-    outbox->post({protocol::encode_polydata(outputs->vessels, env(kVessels)), outputs});
-    outbox->post({protocol::encode_polydata(outputs->tumor, env(kTumor)), outputs});
-    outbox->post({protocol::encode_string(protocol::Text{3, provenance}, env(kProvenance)), nullptr});
+    std::vector<OutgoingMessage>& messages = encoded[version];
+    if (messages.empty()) {
+      auto env = [&](const char* device) { return protocol::Envelope{version, device, stamp, 0, {}}; };
+      messages.push_back({protocol::encode_image(*displacement, env(kDisplacement)), displacement});
+      messages.push_back({protocol::encode_image(*warped, env(kWarpedMri)), warped});
+      messages.push_back({protocol::encode_polydata(outputs->surface, env(kSurface)), outputs});
+      messages.push_back({protocol::encode_polydata(outputs->vessels, env(kVessels)), outputs});
+      messages.push_back({protocol::encode_polydata(outputs->tumor, env(kTumor)), outputs});
+      messages.push_back({protocol::encode_string(protocol::Text{3, provenance}, env(kProvenance)), nullptr});
+    }
+    for (const OutgoingMessage& m : messages) outbox->post(m);
   }
 }
 

@@ -110,7 +110,8 @@ TEST_CASE("upload, build, register: results come back on the MRI grid with the j
   CHECK(j["case"] == "case1");
   std::vector<std::string> stages;
   for (const auto& s : j["stages"]) stages.push_back(s["name"]);
-  CHECK(stages == std::vector<std::string>{"extract_vessels", "solve", "warp"});
+  // The pipeline's stages, then the daemon's own.
+  CHECK(stages == std::vector<std::string>{"extract_vessels", "solve", "warp", "send_results"});
   for (const auto& s : j["stages"]) CHECK(s["seconds"].get<double>() >= 0);
 
   const auto by_name = [&](const std::string& device) {
@@ -345,14 +346,16 @@ TEST_CASE("several consoles: results go to every session on the case, not to oth
   TempDir store("daemon");
   DaemonFixture d(store.path());
   Client a(d.port());
-  Client b(d.port());
+  Client b(d.port(), HeaderVersion::kV2);
   Client other(d.port());
   upload_and_build(a, "case1");
   b.command("SelectCase", {{"Case", "case1"}});
   other.command("SelectCase", {{"Case", "case2"}});
   send_acquisition(a, {4, 0, 0}, {0, 0, 0});
   CHECK(first_vector(receive_results(a).displacement)[0] == Approx(4.0f));
-  CHECK(first_vector(receive_results(b).displacement)[0] == Approx(4.0f));
+  const protocol::Frame field_b = b.receive_from("IMAGE", "DISPLACEMENT");
+  CHECK(field_b.header.version == HeaderVersion::kV2);  // each peer in its own version
+  CHECK(first_vector(protocol::decode_image(field_b))[0] == Approx(4.0f));
   other.send(protocol::encode_query("GET_STATUS", env("Q")));
   other.receive_from("STATUS", "Q");
   for (const auto& f : other.skipped) CHECK(f.header.device_name != "DISPLACEMENT");
