@@ -1,0 +1,66 @@
+// brainshift_daemon_bench: the daemon benchmark (server/daemon_bench.h) with the FakePipeline,
+// on a synthetic session of colin27's sizes (MRI, LABELS, MRA 181x217x181; US volumes
+// 100^3 float; five acquisitions), written as a recording first (server/session_builder.h). The fake "solve" takes
+// --solve-ms (default 300) so that TRANSFORMs stream while a registration runs. Prints the
+// report JSON. With the real pipeline, call run_daemon_bench with it and the colin27
+// session's recording instead.
+//   brainshift_daemon_bench [--work DIR] [--solve-ms N] [--acquisitions N] [--rate TRANSFORMS_PER_S]
+#include <cstdio>
+#include <cstring>
+#include <spdlog/spdlog.h>
+#include <string>
+
+#include "server/daemon_bench.h"
+#include "server/session_builder.h"
+#include "tests/server/fake_pipeline.h"
+
+using namespace brainshift;
+namespace fs = std::filesystem;
+
+namespace {
+
+template <typename T>
+Volume<T> volume(std::array<std::int64_t, 3> n, double spacing_mm, std::array<double, 3> origin) {
+  return make_volume<T>(n, {spacing_mm, 0, 0, origin[0], 0, spacing_mm, 0, origin[1], 0, 0, spacing_mm, origin[2], 0, 0, 0, 1},
+                        T{1});
+}
+
+void write_session(const fs::path& path, int acquisitions) {
+  server::SessionSpec spec;
+  spec.case_id = "bench";
+  const std::array<std::int64_t, 3> mri_n{181, 217, 181};
+  spec.mri = volume<float>(mri_n, 1.0, {-90, -126, -72});
+  spec.labels = volume<std::uint16_t>(mri_n, 1.0, {-90, -126, -72});
+  spec.mra = spec.mri;
+  const auto us = volume<float>({100, 100, 100}, 0.5, {-25, -25, 0});
+  for (int i = 0; i < acquisitions; ++i) spec.acquisitions.emplace_back(us, us);
+  server::write_session_recording(path, spec);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  fs::path work = fs::temp_directory_path() / "brainshift-daemon-bench";
+  int solve_ms = 300;
+  int acquisitions = 5;
+  double rate = 1000;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    if (!std::strcmp(argv[i], "--work")) work = argv[i + 1];
+    else if (!std::strcmp(argv[i], "--solve-ms")) solve_ms = std::stoi(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--acquisitions")) acquisitions = std::stoi(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--rate")) rate = std::stod(argv[i + 1]);
+  }
+  spdlog::set_level(spdlog::level::warn);
+  const fs::path recording = work.string() + "-session.igtlrec";
+  write_session(recording, acquisitions);
+  server::testing::FakePipeline pipeline;
+  pipeline.uninterruptible_solve_ms = solve_ms;
+  server::DaemonBenchOptions options;
+  options.recording = recording;
+  options.work_dir = work;
+  options.transforms_per_second = rate;
+  std::puts(server::run_daemon_bench(options, pipeline, Parameters{}).c_str());
+  fs::remove(recording);
+  fs::remove_all(work);
+  return 0;
+}
