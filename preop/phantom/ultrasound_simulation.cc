@@ -94,15 +94,42 @@ UltrasoundAcquisition simulate_ultrasound(const Anatomy& anatomy, const GroundTr
   const GroundTruth::BackwardMap back = truth.backward_map(size, X);
   const int side = truth.mesh().side();
   const double midline = truth.mesh().midline_x_mm();
+  // A voxel is tissue when the anatomy labels its rest position (membranes too). The staircase
+  // mesh covers the true surface only to half a cell: above the first covered voxel of
+  // each column (k runs along the probe axis, nearly normal to the surface) the voxels
+  // within 1.5 mesh cells take that voxel's displacement, so the face follows the smooth
+  // anatomical surface, not the staircase.
   std::vector<std::uint8_t> tissue(back.inside.size(), 0);
   std::vector<Eigen::Vector3d> rest(back.inside.size());
-  for (std::size_t q = 0; q < back.inside.size(); ++q) {
-    const auto& r = back.rest_ras_mm[q];
-    rest[q] = Eigen::Vector3d(r[0], r[1], r[2]);
-    if (back.inside[q]) {
-      tissue[q] = 1;
-    } else if (side * (rest[q].x() - midline) < 0) {  // the other hemisphere did not move
-      tissue[q] = L::is_tissue(label_at(anatomy.labels, arr(rest[q])));
+  const std::int64_t reach = static_cast<std::int64_t>(std::ceil(1.5 * truth.mesh().spacing_mm() / o.voxel_mm));
+  for (std::int64_t j = 0; j < size[1]; ++j) {
+    for (std::int64_t i = 0; i < size[0]; ++i) {
+      std::int64_t first_inside = -1;
+      for (std::int64_t k = 0; k < size[2]; ++k) {
+        const std::size_t q = us.bmode.linear_index(i, j, k);
+        const auto& r = back.rest_ras_mm[q];
+        rest[q] = Eigen::Vector3d(r[0], r[1], r[2]);
+        if (back.inside[q] && first_inside < 0) first_inside = k;
+      }
+      std::int64_t first_mapped = first_inside;  // voxels from here down have a rest position
+      if (first_inside > 0) {
+        const std::size_t q_in = us.bmode.linear_index(i, j, first_inside);
+        const auto y_in = us.bmode.ras_of_index(double(i), double(j), double(first_inside));
+        const Eigen::Vector3d u_in = rest[q_in] - vec(y_in);
+        first_mapped = std::max<std::int64_t>(0, first_inside - reach);
+        for (std::int64_t k = first_mapped; k < first_inside; ++k) {
+          rest[us.bmode.linear_index(i, j, k)] = vec(us.bmode.ras_of_index(double(i), double(j), double(k))) + u_in;
+        }
+      }
+      for (std::int64_t k = 0; k < size[2]; ++k) {
+        const std::size_t q = us.bmode.linear_index(i, j, k);
+        const bool extended = first_inside >= 0 && k >= first_mapped && k < first_inside;
+        // The other hemisphere did not move; elsewhere outside the deformed mesh is fluid.
+        const bool other_side = !back.inside[q] && !extended && side * (rest[q].x() - midline) < 0;
+        if (back.inside[q] || extended || other_side) {
+          tissue[q] = label_at(anatomy.labels, arr(rest[q])) != L::kBackground;
+        }
+      }
     }
   }
 

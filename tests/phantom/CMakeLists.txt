@@ -3,6 +3,7 @@ add_executable(phantom_tests
   anatomy_test.cc
   ground_truth_test.cc
   skeleton_noise_test.cc
+  ultrasound_test.cc
   tumor_test.cc
   vascular_tree_test.cc
 )
