@@ -1,0 +1,112 @@
+#include "preop/phantom/phantom_case.h"
+
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <set>
+#include <sstream>
+
+namespace brainshift {
+namespace {
+
+namespace fs = std::filesystem;
+
+PhantomCaseOptions fast_options(std::uint64_t seed) {
+  PhantomCaseOptions o;
+  o.kind = PhantomKind::kEllipsoid;
+  o.seed = seed;
+  o.ground_truth.mesh_spacing_mm = 5;  // coarser than the command's default, for speed
+  o.ultrasound.voxel_mm = 0.5;
+  return o;
+}
+
+std::string file_bytes(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+fs::path fresh_folder(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("brainshift_phantom_test_" + name);
+  fs::remove_all(dir);
+  return dir;
+}
+
+}  // namespace
+
+TEST_CASE("phantom case folder: manifest roles, frames, units and keys", "[case]") {
+  const PhantomCase c = generate_phantom_case(fast_options(1));
+  const fs::path dir = fresh_folder("manifest");
+  const std::string manifest_path = write_phantom_case(c, dir.string());
+  std::ifstream in(manifest_path);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  CHECK(j["case_id"] == "ellipsoid-s1");
+  std::set<std::string> roles;
+  for (const auto& f : j["files"]) {
+    roles.insert(f["role"].get<std::string>());
+    CHECK(f["frame"] == "RAS");
+    CHECK(f.contains("units"));
+    REQUIRE(fs::exists(dir / f["path"].get<std::string>()));
+  }
+  for (const char* role : {"mri", "labels", "mra", "doppler", "bmode", "true_displacement", "landmarks", "vessel_tree",
+                           "craniotomy"}) {
+    CAPTURE(role);
+    CHECK(roles.count(role) == 1);
+  }
+  for (const char* key : {"initial_vessel_mm", "initial_tumor_mm", "best_rigid_vessel_mm", "best_rigid_tumor_mm", "max_shift_mm"}) {
+    CAPTURE(key);
+    REQUIRE(j.contains(key));
+    CHECK(j[key].get<double>() > 0);
+  }
+  // Landmarks before/after pair up, and their mean distances are the manifest's.
+  std::ifstream lin(dir / "landmarks.json");
+  const nlohmann::json l = nlohmann::json::parse(lin);
+  CHECK(l["frame"] == "RAS");
+  for (const char* group : {"vessel", "tumor", "structure"}) {
+    CAPTURE(group);
+    REQUIRE(l[group]["before"].size() == l[group]["after"].size());
+    CHECK(l[group]["before"].size() > 3);
+  }
+  double sum = 0;
+  for (std::size_t n = 0; n < l["tumor"]["before"].size(); ++n) {
+    double d2 = 0;
+    for (int a = 0; a < 3; ++a) {
+      const double d = l["tumor"]["after"][n][a].get<double>() - l["tumor"]["before"][n][a].get<double>();
+      d2 += d * d;
+    }
+    sum += std::sqrt(d2);
+  }
+  CHECK(sum / l["tumor"]["before"].size() == Approx(j["initial_tumor_mm"].get<double>()));
+  std::ifstream tin(dir / "vessel_tree.json");
+  const nlohmann::json t = nlohmann::json::parse(tin);
+  CHECK(t["points_before"].size() == t["points_after"].size());
+  CHECK(t["radii_mm"].size() == t["points_before"].size());
+  CHECK(t["edges"].size() > 100);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("phantom case: the same arguments give the same files", "[case]") {
+  const fs::path a = fresh_folder("a"), b = fresh_folder("b");
+  write_phantom_case(generate_phantom_case(fast_options(2)), a.string());
+  write_phantom_case(generate_phantom_case(fast_options(2)), b.string());
+  int files = 0;
+  for (const auto& entry : fs::directory_iterator(a)) {
+    CAPTURE(entry.path().filename().string());
+    REQUIRE(fs::exists(b / entry.path().filename()));
+    CHECK(file_bytes(entry.path()) == file_bytes(b / entry.path().filename()));
+    ++files;
+  }
+  CHECK(files >= 10);
+  fs::remove_all(a);
+  fs::remove_all(b);
+}
+
+TEST_CASE("phantom kinds parse and unknown ones are refused", "[case]") {
+  CHECK(parse_phantom_kind("colin27") == PhantomKind::kColin27);
+  CHECK(to_string(parse_phantom_kind("ellipsoid")) == "ellipsoid");
+  CHECK_THROWS_WITH(parse_phantom_kind("sphere"), Catch::Contains("sphere"));
+}
+
+}  // namespace brainshift
