@@ -32,13 +32,15 @@ Options:
   --site SITE       frontal | temporal | parietal (default frontal)
   --out DIR         case folder to write (required)
   --mesh MM         ground-truth mesh spacing (default 3.5 for colin27, 4 for ellipsoid)
+  --drain-depth MM  CSF drains this far below the craniotomy (default 75 / 65)
+  --craniotomy-radius MM   radius of the opening (default 35 / 30)
   --us-voxel MM     US voxel size, 0.3-0.5 mm like a reconstructed sweep (default 0.4)
   --t1 FILE, --aal FILE   Colin27 template and AAL atlas (default: mricron-data's)
   --json            print the summary (manifest keys and timings) as JSON on stdout
 )";
 
 int run_phantom(const Arguments& args) {
-  args.check_known({"seed", "site", "out", "mesh", "us-voxel", "t1", "aal", "json", "config", "set"});
+  args.check_known({"seed", "site", "out", "mesh", "drain-depth", "craniotomy-radius", "us-voxel", "t1", "aal", "json", "config", "set"});
   if (args.positional().size() != 1) {
     throw std::invalid_argument("phantom needs exactly one kind (colin27 or ellipsoid), got " +
                                 std::to_string(args.positional().size()) + " positional arguments");
@@ -50,7 +52,9 @@ int run_phantom(const Arguments& args) {
   if (seed < 0) throw std::invalid_argument("--seed " + std::to_string(seed) + " must be >= 0");
   options.seed = static_cast<std::uint64_t>(seed);
   options.site = parse_tumor_site(args.get("site", "frontal"));
-  options.ground_truth.mesh_spacing_mm = args.get_double("mesh", 0);
+  options.mesh_spacing_mm = args.get_double("mesh", 0);
+  options.drain_depth_mm = args.get_double("drain-depth", 0);
+  options.craniotomy_radius_mm = args.get_double("craniotomy-radius", 0);
   options.ultrasound.voxel_mm = args.get_double("us-voxel", 0.4);
   options.colin27_t1_path = args.get("t1", "");
   options.colin27_aal_path = args.get("aal", "");

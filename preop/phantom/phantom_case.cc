@@ -14,10 +14,19 @@
 namespace brainshift {
 namespace {
 
-// Default ground-truth mesh per kind: finer than the registration's 5 mm CGAL mesh
-// (config model.cell_size_mm), coarse enough to keep a Colin27 case near 10 s.
-constexpr double kColin27MeshMm = 3.5;
-constexpr double kEllipsoidMeshMm = 4.0;
+// Per-kind ground-truth defaults. Mesh: finer than the registration's 5 mm CGAL mesh
+// (config model.cell_size_mm), coarse enough to keep the Colin27 solve near 10 s (3 mm
+// took 39 s for the same landmark shifts within 0.2 mm). Load: on Colin27, drain depth
+// 75 mm and a 35 mm craniotomy gave mean vessel-landmark shifts of 3.1-5.9 mm (tumor
+// 4.9-8.1 mm, best rigid fit leaving 30-40% of the tumor shift) over the three sites and
+// seeds 1-2, like the paper's Table 1 (4.3 and 5.9 mm); the smoother, rounder ellipsoid
+// moves more rigidly under that load (29% left on seed 2), so it keeps 65 mm and 30 mm
+// (vessels 3.9 mm, 41% left at seed 1).
+struct KindDefaults {
+  double mesh_mm, drain_mm, craniotomy_mm;
+};
+constexpr KindDefaults kColin27Defaults{3.5, 75, 35};
+constexpr KindDefaults kEllipsoidDefaults{4.0, 65, 30};
 
 nlohmann::json points_json(const PointList& points) {
   nlohmann::json a = nlohmann::json::array();
@@ -64,8 +73,11 @@ PhantomCase generate_phantom_case(const PhantomCaseOptions& options) {
   }
   c.tumor = insert_tumor(c.anatomy, options.site, options.tumor, seed);
   c.tree = grow_vascular_tree(c.anatomy, c.tumor, options.tree, seed);
+  const KindDefaults& kind = options.kind == PhantomKind::kColin27 ? kColin27Defaults : kEllipsoidDefaults;
   GroundTruthOptions gt = options.ground_truth;
-  if (!(gt.mesh_spacing_mm > 0)) gt.mesh_spacing_mm = options.kind == PhantomKind::kColin27 ? kColin27MeshMm : kEllipsoidMeshMm;
+  gt.mesh_spacing_mm = options.mesh_spacing_mm > 0 ? options.mesh_spacing_mm : kind.mesh_mm;
+  gt.drain_depth_mm = options.drain_depth_mm > 0 ? options.drain_depth_mm : kind.drain_mm;
+  gt.craniotomy_radius_mm = options.craniotomy_radius_mm > 0 ? options.craniotomy_radius_mm : kind.craniotomy_mm;
   c.options.ground_truth = gt;
   c.truth = std::make_unique<GroundTruth>(simulate_brain_shift(c.anatomy, c.tumor, gt, seed));
   c.before = pick_landmarks(c.anatomy, c.tumor, c.tree, c.truth->craniotomy().centre_ras_mm, options.landmarks);
@@ -139,6 +151,8 @@ std::string write_phantom_case(const PhantomCase& c, const std::string& folder) 
                                    {"tumor_landmarks", c.before.tumor.size()},
                                    {"structure_points", c.before.structure.size()},
                                    {"ground_truth_mesh_mm", c.options.ground_truth.mesh_spacing_mm},
+                                   {"drain_depth_mm", c.options.ground_truth.drain_depth_mm},
+                                   {"craniotomy_radius_mm", c.options.ground_truth.craniotomy_radius_mm},
                                    {"ground_truth_nodes", report.nodes},
                                    {"us_voxel_mm", c.options.ultrasound.voxel_mm}};
   const fs::path manifest_path = dir / "case.json";

@@ -49,7 +49,12 @@ struct PhantomCaseOptions {
   std::string colin27_aal_path;  // empty: the AAL atlas beside it
   TumorOptions tumor;
   VascularTreeOptions tree;
-  GroundTruthOptions ground_truth;  // mesh_spacing_mm: the kind's default when <= 0
+  // Ground truth. Three settings have per-kind defaults, used when <= 0 (measured, see
+  // phantom_case.cc): mesh spacing, drain depth and craniotomy radius.
+  GroundTruthOptions ground_truth;
+  double mesh_spacing_mm = 0;
+  double drain_depth_mm = 0;
+  double craniotomy_radius_mm = 0;
   LandmarkOptions landmarks;
   MraOptions mra;
   UltrasoundOptions ultrasound;

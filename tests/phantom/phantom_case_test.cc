@@ -18,7 +18,7 @@ PhantomCaseOptions fast_options(std::uint64_t seed) {
   PhantomCaseOptions o;
   o.kind = PhantomKind::kEllipsoid;
   o.seed = seed;
-  o.ground_truth.mesh_spacing_mm = 5;  // coarser than the command's default, for speed
+  o.mesh_spacing_mm = 5;  // coarser than the command's default, for speed
   o.ultrasound.voxel_mm = 0.5;
   return o;
 }
