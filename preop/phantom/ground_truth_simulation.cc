@@ -229,7 +229,9 @@ GroundTruth simulate_brain_shift(const Anatomy& anatomy, const Tumor& tumor, con
   std::vector<int> contact;
   for (int n = 0; n < n_nodes; ++n) {
     if (!on_surface[n] || is_fixed[n]) continue;
-    if ((x0.row(n).transpose() - centre).norm() <= o.craniotomy_radius_mm) continue;
+    // Under the craniotomy the dura is open, except the falx on the midline face.
+    const bool on_midline = std::abs(x0(n, 0) - anatomy.midline_x_mm) < 1e-6 * o.mesh_spacing_mm;
+    if (!on_midline && (x0.row(n).transpose() - centre).norm() <= o.craniotomy_radius_mm) continue;
     normal.row(n).normalize();
     contact.push_back(n);
   }

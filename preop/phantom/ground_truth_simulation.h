@@ -18,7 +18,7 @@
 // arachnoid tethers it: a spring along its rest outward normal m (smoothed over 2.5
 // cells of the staircase), f = -k (m.(x - x0)) m with k = contact_stiffness_factor * E0 * h,
 // so it slides along the wall but neither leaves nor enters it. Under the craniotomy the
-// dura is open and the surface is free: the brain sags there, most at the surface and
+// dura is open and the surface is free (the midline face stays on the falx): the brain sags there, most at the surface and
 // less in depth. Solve: (K0 + sum k m m^T) u = f_ext by one CHOLMOD factorization.
 #pragma once
 

@@ -63,7 +63,7 @@ PhantomCase generate_phantom_case(const PhantomCaseOptions& options) {
   c.options = options;
   const std::uint64_t seed = options.seed;
   c.case_id = to_string(options.kind) + "-s" + std::to_string(seed);
-  if (options.site != TumorSite::kFrontal) c.case_id += "-" + to_string(options.site);
+  if (options.site != TumorSite::kFrontal) c.case_id.append("-").append(to_string(options.site));
   if (options.kind == PhantomKind::kColin27) {
     const ScalarVolume t1 = read_scalar_volume(options.colin27_t1_path.empty() ? kColin27T1Path : options.colin27_t1_path);
     const LabelVolume aal = read_label_volume(options.colin27_aal_path.empty() ? kColin27AalPath : options.colin27_aal_path);

@@ -18,10 +18,10 @@ struct SimulatedCase {
   std::unique_ptr<GroundTruth> truth;
 };
 
-// Ground-truth options of the tests: the defaults on a coarser mesh (seconds per case).
+// Ground-truth options of the tests: those of the ellipsoid case (seconds per case).
 inline GroundTruthOptions test_ground_truth_options() {
   GroundTruthOptions o;
-  o.mesh_spacing_mm = 5.0;
+  o.mesh_spacing_mm = 4.0;  // the ellipsoid case default (phantom_case.cc)
   return o;
 }
 
