@@ -17,7 +17,10 @@
 //   (craniotomy);
 // and the numeric keys initial_vessel_mm, initial_tumor_mm, best_rigid_vessel_mm,
 // best_rigid_tumor_mm (landmarks.h), joint_rigid_tumor_mm, max_shift_mm (largest node
-// displacement of the ground truth), seed, and the counts of landmarks.
+// displacement of the ground truth), seed, the counts of landmarks, and the ground
+// truth's mesh spacing, drain depth and craniotomy radius (mm), nodes and US voxel size.
+// craniotomy.json also holds the probe axis and the true footprint (transducer-face
+// points, after the shift).
 #pragma once
 
 #include "core/skeleton_graph.h"
