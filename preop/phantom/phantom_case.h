@@ -17,7 +17,10 @@
 //   (craniotomy);
 // and the numeric keys initial_vessel_mm, initial_tumor_mm, best_rigid_vessel_mm,
 // best_rigid_tumor_mm (landmarks.h), joint_rigid_tumor_mm, max_shift_mm (largest node
-// displacement of the ground truth), seed, and the counts of landmarks.
+// displacement of the ground truth), seed, the counts of landmarks, and the ground
+// truth's mesh spacing, drain depth and craniotomy radius (mm), nodes and US voxel size.
+// craniotomy.json also holds the probe axis and the true footprint (transducer-face
+// points, after the shift).
 #pragma once
 
 #include "core/skeleton_graph.h"
@@ -49,7 +52,12 @@ struct PhantomCaseOptions {
   std::string colin27_aal_path;  // empty: the AAL atlas beside it
   TumorOptions tumor;
   VascularTreeOptions tree;
-  GroundTruthOptions ground_truth;  // mesh_spacing_mm: the kind's default when <= 0
+  // Ground truth. Three settings have per-kind defaults, used when <= 0 (measured, see
+  // phantom_case.cc): mesh spacing, drain depth and craniotomy radius.
+  GroundTruthOptions ground_truth;
+  double mesh_spacing_mm = 0;
+  double drain_depth_mm = 0;
+  double craniotomy_radius_mm = 0;
   LandmarkOptions landmarks;
   MraOptions mra;
   UltrasoundOptions ultrasound;
