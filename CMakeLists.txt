@@ -68,6 +68,7 @@ add_subdirectory(preop/phantom)
 add_subdirectory(intraop)
 if(BRAINSHIFT_WITH_PROTOCOL)
   add_subdirectory(protocol)
+  add_subdirectory(server)
+  add_subdirectory(cli)  # the daemon commands need protocol/ and server/
 endif()
-add_subdirectory(cli)
 add_subdirectory(tests)

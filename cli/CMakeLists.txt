@@ -5,7 +5,10 @@ add_executable(brainshift
   command_line.cc
   evaluate_command.cc
   phantom_command.cc
+  product_pipeline.cc
   register_command.cc
+  replay_command.cc
+  serve_command.cc
 )
 target_compile_definitions(brainshift PRIVATE BRAINSHIFT_DEFAULT_CONFIG="${PROJECT_SOURCE_DIR}/config/brainshift.yaml")
-target_link_libraries(brainshift PRIVATE brainshift_core brainshift_intraop brainshift_preop brainshift_phantom brainshift_imaging spdlog::spdlog nlohmann_json::nlohmann_json)
+target_link_libraries(brainshift PRIVATE brainshift_core brainshift_intraop brainshift_preop brainshift_phantom brainshift_imaging brainshift_server spdlog::spdlog nlohmann_json::nlohmann_json)

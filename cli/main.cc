@@ -5,7 +5,10 @@
 #include "cli/command_line.h"
 #include "cli/evaluate_command.h"
 #include "cli/phantom_command.h"
+#include "cli/product_pipeline.h"
 #include "cli/register_command.h"
+#include "cli/replay_command.h"
+#include "cli/serve_command.h"
 
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
@@ -22,6 +25,8 @@ const char* const kHelp = R"(brainshift - brain-shift compensation from tracked 
 Usage: brainshift <command> [options]    (brainshift <command> --help for details)
 
 Commands:
+  serve           run the OpenIGTLink daemon (model upload, registration, results)
+  replay FILE     replay a recorded session (--to HOST:PORT or --offline)
   phantom         generate a phantom case (colin27 or ellipsoid) with ground truth
   build-model     build a patient model bundle from MRI, labels and MRA (preop)
   register        correct the brain shift from one tracked US acquisition (intraop)
@@ -64,6 +69,14 @@ int main(int argc, char** argv) {
       }
       return command(rest);
     };
+    if (args[0] == "serve") {
+      if (rest.has("help")) return std::fputs(brainshift::cli::kServeHelp, stdout), 0;
+      return brainshift::cli::run_serve(rest, brainshift::cli::make_product_pipeline);
+    }
+    if (args[0] == "replay") {
+      if (rest.has("help")) return std::fputs(brainshift::cli::kReplayHelp, stdout), 0;
+      return brainshift::cli::run_replay(rest, brainshift::cli::make_product_pipeline);
+    }
     if (args[0] == "phantom") return run(brainshift::cli::kPhantomHelp, brainshift::cli::run_phantom);
     if (args[0] == "build-model") return run(brainshift::cli::kBuildModelHelp, brainshift::cli::run_build_model);
     if (args[0] == "register") return run(brainshift::cli::kRegisterHelp, brainshift::cli::run_register);

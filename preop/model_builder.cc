@@ -141,7 +141,8 @@ ModelBundle build_model(const PreopImages& images, const Parameters& parameters,
   StageTimer timer(report, progress, cancelled);
 
   require_same_grid(images.labels, "the label volume", images.mri, "the MRI");
-  if (images.mra.voxel_count() == 0) throw std::invalid_argument("the MRA volume is empty");
+  if (images.mra.voxel_count() == 0 && images.given_vessels.points_ras_mm.empty())
+    throw std::invalid_argument("the MRA volume is empty and no MRA vessel centrelines are given");
   timer.end("check", "MRI and labels share one grid");
 
   const ModelDomain domain = select_model_domain(images.labels, parameters.labels);
@@ -206,8 +207,12 @@ ModelBundle build_model(const PreopImages& images, const Parameters& parameters,
   mra.crop_half_extent_mm = {half.x(), half.y(), half.z()};
   mra.skeleton.resample_spacing_mm = mp.skeleton_spacing_mm;
   MraExtractionReport mra_report;
-  const ScalarVolume mra_in_model = mask_to_model(images.mra, domain.subdomains, kMraMaskMarginMm);
-  const SkeletonGraph skeleton = inside_model(extract_mra_vessels(mra_in_model, mra, &mra_report), domain.subdomains);
+  const bool given = images.mra.voxel_count() == 0;
+  const SkeletonGraph skeleton =
+      inside_model(given ? images.given_vessels
+                         : extract_mra_vessels(mask_to_model(images.mra, domain.subdomains, kMraMaskMarginMm), mra,
+                                               &mra_report),
+                   domain.subdomains);
   if (skeleton.points_ras_mm.empty()) {
     throw std::invalid_argument("no MRA vessel found inside the model around the tumor (crop margin " +
                                 std::to_string(mp.mra_crop_margin_mm) + " mm)");
@@ -215,8 +220,9 @@ ModelBundle build_model(const PreopImages& images, const Parameters& parameters,
   model.vessels = to_vessel_skeleton(skeleton);
   bundle.vessel_radii_mm = skeleton.radii_mm;
   timer.end("vessels", std::to_string(skeleton.points_ras_mm.size()) + " skeleton points, " +
-                           std::to_string(skeleton.edges.size()) + " edges inside the model (MIP threshold " +
-                           std::to_string(mra_report.threshold) + ")");
+                           std::to_string(skeleton.edges.size()) + " edges inside the model" +
+                           (given ? std::string(" (given centrelines)")
+                                  : " (MIP threshold " + std::to_string(mra_report.threshold) + ")"));
 
   const RegistrationEngine engine(model);
   bundle.compliance = engine.compliance();

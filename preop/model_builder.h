@@ -16,6 +16,7 @@
 
 #include "core/mesh_quality.h"
 #include "core/parameters.h"
+#include "core/skeleton_graph.h"
 #include "core/volume.h"
 #include "preop/model_bundle.h"
 
@@ -28,7 +29,8 @@ namespace brainshift {
 struct PreopImages {
   ScalarVolume mri;
   LabelVolume labels;
-  ScalarVolume mra;
+  ScalarVolume mra;                 // empty (size 0) when given_vessels replaces the extraction
+  SkeletonGraph given_vessels;      // ready MRA centrelines (RAS mm), used when mra is empty
 };
 
 struct BuildStage {

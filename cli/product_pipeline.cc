@@ -1,0 +1,168 @@
+#include "cli/product_pipeline.h"
+
+#include "core/registration_engine.h"
+#include "core/version.h"
+#include "intraop/intraop_outputs.h"
+#include "intraop/intraop_registration.h"
+#include "intraop/provenance.h"
+#include "intraop/us_extraction.h"
+#include "preop/model_builder.h"
+#include "preop/model_bundle.h"
+
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <map>
+#include <mutex>
+#include <sstream>
+
+namespace brainshift::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct LoadedModel {
+  std::uintmax_t size = 0;
+  fs::file_time_type mtime;
+  std::string sha256;
+  std::shared_ptr<const ModelBundle> bundle;
+  std::shared_ptr<const RegistrationEngine> engine;
+  Positions last_nodes_mm;  // last result (intraop frame), for "continue"
+};
+
+protocol::PolyMesh triangles_mesh(const Positions& vertices, const Triangles& triangles) {
+  protocol::PolyMesh m;
+  for (int v = 0; v < vertices.rows(); ++v) m.p_ras.push_back({vertices(v, 0), vertices(v, 1), vertices(v, 2)});
+  for (int f = 0; f < triangles.rows(); ++f)
+    m.triangles.push_back({static_cast<std::uint32_t>(triangles(f, 0)), static_cast<std::uint32_t>(triangles(f, 1)),
+                           static_cast<std::uint32_t>(triangles(f, 2))});
+  return m;
+}
+
+protocol::PolyMesh lines_mesh(const Positions& points, const Edges& edges) {
+  protocol::PolyMesh m;
+  for (int v = 0; v < points.rows(); ++v) m.p_ras.push_back({points(v, 0), points(v, 1), points(v, 2)});
+  for (int e = 0; e < edges.rows(); ++e)
+    m.lines.push_back({static_cast<std::uint32_t>(edges(e, 0)), static_cast<std::uint32_t>(edges(e, 1))});
+  return m;
+}
+
+class ProductPipeline final : public server::Pipeline {
+ public:
+  std::string name() const override { return std::string("brainshift ") + software_version(); }
+
+  void build_model(const std::string& case_id, const server::PreopInputs& inputs, const Parameters& parameters,
+                   const fs::path& bundle_path, const server::ProgressCallback& progress,
+                   const server::CancelToken& cancel) override {
+    if (inputs.brain_mesh || inputs.tumor_mesh)
+      throw std::invalid_argument("ready brain or tumor meshes are not accepted: the model is meshed from the labels");
+    PreopImages images;
+    images.mri = inputs.mri;
+    images.labels = inputs.labels;
+    images.mra = inputs.mra;
+    if (inputs.mra_vessels) images.given_vessels = *inputs.mra_vessels;
+    constexpr double kStages = 7;
+    int done = 0;
+    ModelBundle bundle;
+    try {
+      bundle = brainshift::build_model(
+          images, parameters, case_id, nullptr,
+          [&](const BuildStage& s) {
+            std::ostringstream m;
+            m << s.summary << " (" << s.seconds << " s)";
+            progress(s.name, ++done / kStages, m.str());
+          },
+          [&] { return cancel.stop_requested(); });
+    } catch (const std::runtime_error& e) {
+      if (cancel.stop_requested()) throw server::JobStopped(e.what());
+      throw;
+    }
+    save_model_bundle(bundle_path.string(), bundle);
+  }
+
+  server::RegistrationOutputs register_acquisition(const fs::path& bundle_path, const server::Acquisition& acquisition,
+                                                   const Parameters& requested,
+                                                   const server::RegistrationOutputs* previous,
+                                                   const server::ProgressCallback& progress,
+                                                   const server::CancelToken& cancel) override {
+    progress("load_model", 0.0, bundle_path.string());
+    std::shared_ptr<LoadedModel> model = load(bundle_path);
+    cancel.throw_if_stopped();
+    Parameters parameters = requested;
+    parameters.labels = model->bundle->parameters.labels;
+    parameters.model = model->bundle->parameters.model;
+    parameters.material = model->bundle->parameters.material;
+
+    progress("extract", 0.1, "Doppler vessels and B-mode footprint");
+    const UsExtraction extraction = extract_us_data(acquisition.doppler, acquisition.bmode, parameters);
+    cancel.throw_if_stopped();
+    progress("solve", 0.3, extraction.stages.back().summary);
+    Positions start;
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      if (previous != nullptr) start = model->last_nodes_mm;
+    }
+    const IntraopResult result =
+        register_intraop(*model->engine, extraction.data, parameters, RegistrationMethod::kBiomechanical, start);
+    cancel.throw_if_stopped();
+    progress("warp", 0.8, result.stages.back().summary);
+    const IntraopOutputs outputs = compute_intraop_outputs(*model->bundle, extraction, result, parameters);
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      model->last_nodes_mm = result.node_positions_mm;
+    }
+
+    server::RegistrationOutputs out;
+    out.forward_displacement_ras_mm = outputs.forward_displacement_mm;
+    out.warped_mri = outputs.warped_mri;
+    const BrainModel& m = model->bundle->model;
+    out.surface = triangles_mesh(outputs.surface_vertices_mm, m.surface.triangles);
+    out.vessels = lines_mesh(outputs.vessel_points_mm, m.vessels.edges);
+    out.tumor = triangles_mesh(outputs.tumor_vertices_mm, outputs.tumor_triangles);
+    ProvenanceInputs inputs;
+    inputs.case_id = model->bundle->case_id;
+    inputs.bundle_path = bundle_path.string();
+    inputs.bundle_sha256 = model->sha256;
+    nlohmann::json provenance = nlohmann::json::parse(provenance_json(inputs, parameters, extraction, result, outputs));
+    std::ostringstream summary;
+    summary << to_string(result.method) << " " << (result.fell_back_to_rigid ? "fell back to rigid" : to_string(result.solve.status))
+            << " in " << result.solve.steps << " steps, " << extraction.data.vessel_points_mm.rows() << " vessel and "
+            << extraction.data.footprint_mm.rows() << " footprint points, "
+            << provenance["intraop_seconds"].get<double>() << " s";
+    for (const std::string& w : result.warnings) summary << "; warning: " << w;
+    provenance["summary"] = summary.str();
+    provenance.erase("parameters_yaml");  // the daemon keeps the parameters; the STRING must stay small
+    out.provenance_json = provenance.dump();
+    progress("done", 1.0, summary.str());
+    return out;
+  }
+
+ private:
+  std::shared_ptr<LoadedModel> load(const fs::path& path) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    const auto size = fs::file_size(path);
+    const auto mtime = fs::last_write_time(path);
+    auto& slot = cache_[path.string()];
+    if (!slot || slot->size != size || slot->mtime != mtime) {
+      auto loaded = std::make_shared<LoadedModel>();
+      loaded->size = size;
+      loaded->mtime = mtime;
+      auto bundle = std::make_shared<ModelBundle>(load_model_bundle(path.string(), &loaded->sha256));
+      loaded->engine = std::make_shared<RegistrationEngine>(bundle->model, bundle->compliance);
+      loaded->bundle = std::move(bundle);
+      slot = loaded;
+    }
+    return slot;
+  }
+
+  std::mutex mutex_;
+  std::map<std::string, std::shared_ptr<LoadedModel>> cache_;
+};
+
+}  // namespace
+
+std::unique_ptr<server::Pipeline> make_product_pipeline(const Parameters&) {
+  return std::make_unique<ProductPipeline>();
+}
+
+}  // namespace brainshift::cli
