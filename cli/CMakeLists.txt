@@ -9,6 +9,7 @@ add_executable(brainshift
   register_command.cc
   replay_command.cc
   serve_command.cc
+  session_command.cc
 )
 target_compile_definitions(brainshift PRIVATE BRAINSHIFT_DEFAULT_CONFIG="${PROJECT_SOURCE_DIR}/config/brainshift.yaml")
 target_link_libraries(brainshift PRIVATE brainshift_core brainshift_intraop brainshift_preop brainshift_phantom brainshift_imaging brainshift_server spdlog::spdlog nlohmann_json::nlohmann_json)

@@ -4,11 +4,16 @@
 #include "intraop/ground_truth.h"
 #include "intraop/markups_io.h"
 #include "preop/case_manifest.h"
+#include "protocol/frame_reader.h"
+#include "protocol/image_codec.h"
 
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
 #include <cstdio>
+#include <cstring>
+#include <iterator>
+#include <span>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -24,7 +29,8 @@ Usage:
 With --case (a phantom folder or any case whose case.json has the roles landmarks and
 optionally vessel_tree), scores the forward displacement field FILE (default
 DIR/registration/displacement_field.nii) and the rigid baseline's (default
-DIR/registration-rigid/displacement_field.nii, when present) on the vessel landmarks
+DIR/registration-rigid/displacement_field.nii, when present; a field may also be an
+OpenIGTLink IMAGE file, e.g. DISPLACEMENT.igtl from a replay) on the vessel landmarks
 (Table 5), the tumor landmarks (Table 1) and the anatomical structure (Table 6: closest
 point with unique pairing, % associated). Any tool's field works (e.g. elastix's
 deformationField.nii); it must be the forward field u (x -> x + u(x)), components LPS as
@@ -39,6 +45,25 @@ Options:
 )";
 
 namespace {
+
+// A displacement field file: any volume format image_io reads, or an OpenIGTLink IMAGE
+// message as the daemon sent it (DISPLACEMENT.igtl in a replay's output: RAS components).
+VectorVolume read_field(const std::string& path) {
+  if (std::filesystem::path(path).extension() != ".igtl") return read_vector_volume(path);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot open field '" + path + "'");
+  std::vector<char> bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  protocol::FrameReader reader;
+  reader.feed(std::as_bytes(std::span<const char>(bytes)));
+  const auto frame = reader.take_frame();
+  if (!frame) throw std::runtime_error("field '" + path + "' holds no complete OpenIGTLink message");
+  const protocol::ImageVolume image = protocol::decode_image(*frame);
+  if (image.components != 3 || image.scalar_type != protocol::ScalarType::kFloat32)
+    throw std::runtime_error("field '" + path + "' is not a 3-component float32 IMAGE");
+  VectorVolume v = make_volume<std::array<float, 3>>(image.dims_ijk, image.X_ras_ijk, {0.0f, 0.0f, 0.0f});
+  std::memcpy(v.voxels.data(), image.voxels.data(), image.voxels.size());
+  return v;
+}
 
 nlohmann::json stats_json(const DistanceStats& s) {
   return {{"count", s.count}, {"mean_mm", s.mean_mm}, {"sd_mm", s.sd_mm}, {"max_mm", s.max_mm}};
@@ -71,7 +96,7 @@ int run_evaluate(const Arguments& args) {
       throw std::invalid_argument("--before, --after and --field go together");
     const LabelPairs pairs = pair_by_label(read_markups(args.get("before", "")), read_markups(args.get("after", "")));
     if (pairs.labels.empty()) throw std::invalid_argument("the two markups lists share no label");
-    const VectorVolume field = read_vector_volume(args.get("field", ""));
+    const VectorVolume field = read_field(args.get("field", ""));
     const LandmarkComparison c =
         compare_landmarks(pairs.first_ras_mm, pairs.second_ras_mm, map_points(pairs.first_ras_mm, field));
     std::fprintf(out, "%zu landmark pairs: before %s mm, after %s mm, %.1f%% of the shift corrected\n", pairs.labels.size(),
@@ -89,7 +114,7 @@ int run_evaluate(const Arguments& args) {
   const std::string field_path = args.get("field", (folder / "registration" / "displacement_field.nii").string());
   std::string rigid_path = args.get("rigid-field", (folder / "registration-rigid" / "displacement_field.nii").string());
   if (!args.has("rigid-field") && !std::filesystem::exists(rigid_path)) rigid_path.clear();
-  const FieldScore ours = score_field(truth, read_vector_volume(field_path));
+  const FieldScore ours = score_field(truth, read_field(field_path));
   j["case_id"] = manifest.case_id;
   j["field"] = field_path;
   j["vessel_before_mm"] = ours.vessel.before.mean_mm;
@@ -116,7 +141,7 @@ int run_evaluate(const Arguments& args) {
   std::fprintf(out, "  structure        (Table 6)  before %s  after %s\n", structure_cell(ours.structure_before).c_str(),
               structure_cell(ours.structure_after).c_str());
   if (!rigid_path.empty()) {
-    const FieldScore rigid = score_field(truth, read_vector_volume(rigid_path));
+    const FieldScore rigid = score_field(truth, read_field(rigid_path));
     j["rigid_field"] = rigid_path;
     j["vessel_rigid_mm"] = rigid.vessel.after.mean_mm;
     j["vessel_rigid_corrected_percent"] = rigid.vessel.percent_shift_corrected;

@@ -9,6 +9,7 @@
 #include "cli/register_command.h"
 #include "cli/replay_command.h"
 #include "cli/serve_command.h"
+#include "cli/session_command.h"
 
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
@@ -26,6 +27,7 @@ Usage: brainshift <command> [options]    (brainshift <command> --help for detail
 
 Commands:
   serve           run the OpenIGTLink daemon (model upload, registration, results)
+  session         write a console session recording for a case folder
   replay FILE     replay a recorded session (--to HOST:PORT or --offline)
   phantom         generate a phantom case (colin27 or ellipsoid) with ground truth
   build-model     build a patient model bundle from MRI, labels and MRA (preop)
@@ -77,6 +79,7 @@ int main(int argc, char** argv) {
       if (rest.has("help")) return std::fputs(brainshift::cli::kReplayHelp, stdout), 0;
       return brainshift::cli::run_replay(rest, brainshift::cli::make_product_pipeline);
     }
+    if (args[0] == "session") return run(brainshift::cli::kSessionHelp, brainshift::cli::run_session);
     if (args[0] == "phantom") return run(brainshift::cli::kPhantomHelp, brainshift::cli::run_phantom);
     if (args[0] == "build-model") return run(brainshift::cli::kBuildModelHelp, brainshift::cli::run_build_model);
     if (args[0] == "register") return run(brainshift::cli::kRegisterHelp, brainshift::cli::run_register);
