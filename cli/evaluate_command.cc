@@ -1,7 +1,12 @@
 #include "cli/evaluate_command.h"
 
 #include "imaging/image_io.h"
+#include "cli/build_model_command.h"
+#include "cli/phantom_command.h"
+#include "cli/register_command.h"
 #include "intraop/ground_truth.h"
+#include "intraop/voxel_grid.h"
+#include "preop/phantom/skeleton_noise.h"
 #include "intraop/markups_io.h"
 #include "preop/case_manifest.h"
 #include "protocol/frame_reader.h"
@@ -12,6 +17,7 @@
 
 #include <cstdio>
 #include <cstring>
+#include <unistd.h>
 #include <iterator>
 #include <span>
 #include <filesystem>
@@ -25,6 +31,8 @@ const char* const kEvaluateHelp = R"(brainshift evaluate - score brain-shift cor
 Usage:
   brainshift evaluate --case DIR [--field FILE] [--rigid-field FILE] [--json]
   brainshift evaluate --before FILE --after FILE --field FILE [--json]
+  brainshift evaluate --phantom colin27|ellipsoid --seed S [--site SITE] [--removed PCT]
+                      [--added PCT] [--keep DIR] [--json]
 
 With --case (a phantom folder or any case whose case.json has the roles landmarks and
 optionally vessel_tree), scores the forward displacement field FILE (default
@@ -37,6 +45,12 @@ deformationField.nii); it must be the forward field u (x -> x + u(x)), component
 ITK writes them.
 With --before/--after, two 3D Slicer markups point lists (.mrk.json or .fcsv) paired by
 label score the field on those landmarks.
+With --phantom, runs the whole chain in a temporary folder (kept with --keep DIR):
+phantom case, model bundle, the biomechanical and the rigid registrations, evaluation.
+With --removed/--added, the paper's skeleton noise model (§7.2.2: +-0.5 mm perturbation,
+PCT % of the nodes removed with their 1st-5th level neighbours, PCT % added as spurious
+vessels) applied to the phantom's true deformed vessel tree inside the US sweep replaces
+the Doppler extraction (seeded by --seed).
 % of shift corrected = 100 (1 - mean after / mean before).
 
 Options:
@@ -85,10 +99,88 @@ std::string structure_cell(const StructurePairing& p) {
   return o.str();
 }
 
+
+// The phantom's true deformed tree inside the B-mode sweep (voxels > 0), with the §7.2.2 noise.
+std::string write_noisy_vessels(const CaseManifest& manifest, double removed, double added, std::uint64_t seed) {
+  GroundTruth truth;
+  read_vessel_tree_json(manifest.path("vessel_tree"), &truth);
+  const ScalarVolume bmode = read_scalar_volume(manifest.path("bmode"));
+  const VoxelGrid grid(bmode);
+  const SkeletonGraph& tree = truth.vessel_tree_after;
+  std::vector<int> index(tree.points_ras_mm.size(), -1);
+  SkeletonGraph seen;
+  for (std::size_t p = 0; p < tree.points_ras_mm.size(); ++p) {
+    const auto& q = tree.points_ras_mm[p];
+    const Eigen::Vector3d ijk = grid.index_of_ras(Eigen::Vector3d(q[0], q[1], q[2]));
+    std::array<std::int64_t, 3> v{};
+    bool in = true;
+    for (int c = 0; c < 3; ++c) {
+      v[c] = std::llround(ijk(c));
+      in = in && v[c] >= 0 && v[c] < bmode.size[c];
+    }
+    if (!in || bmode.at(v[0], v[1], v[2]) <= 0) continue;
+    index[p] = static_cast<int>(seen.points_ras_mm.size());
+    seen.points_ras_mm.push_back(q);
+    if (!tree.radii_mm.empty()) seen.radii_mm.push_back(tree.radii_mm[p]);
+  }
+  for (const auto& e : tree.edges)
+    if (index[e[0]] >= 0 && index[e[1]] >= 0) seen.edges.push_back({index[e[0]], index[e[1]]});
+  SkeletonNoiseOptions noise;
+  noise.removed_percent = removed;
+  noise.added_percent = added;
+  SkeletonNoiseReport report;
+  const SkeletonGraph noisy = add_skeleton_noise(seen, noise, seed, &report);
+  spdlog::info("noise model: {} true vessel nodes in the sweep, {} removed, {} added ({} spurious vessels)",
+               report.input_nodes, report.removed_nodes, report.added_nodes, report.spurious_vessels);
+  nlohmann::json j = {{"frame", "RAS"}, {"units", "mm"}, {"points_after", noisy.points_ras_mm}, {"edges", noisy.edges}};
+  const std::string path = (std::filesystem::path(manifest.folder) / "noisy_vessels.json").string();
+  std::ofstream(path) << j.dump() << "\n";
+  return path;
+}
+
+std::vector<std::string> passthrough(const Arguments& args) {
+  std::vector<std::string> v;
+  if (args.has("config")) v.insert(v.end(), {"--config", args.get("config", "")});
+  for (const std::string& s : args.all("set")) v.insert(v.end(), {"--set", s});
+  return v;
+}
+
+int run_phantom_chain(const Arguments& args) {
+  const std::string kind = args.get("phantom", "");
+  const std::string seed = args.get("seed", "1");
+  const std::filesystem::path dir =
+      args.has("keep") ? std::filesystem::path(args.get("keep", ""))
+                       : std::filesystem::temp_directory_path() /
+                             ("brainshift-evaluate-" + kind + "-" + seed + "-" + std::to_string(::getpid()));
+  std::vector<std::string> phantom = {kind, "--seed", seed, "--out", dir.string()};
+  if (args.has("site")) phantom.insert(phantom.end(), {"--site", args.get("site", "")});
+  run_phantom(Arguments(phantom));
+  std::vector<std::string> build = {"--case", dir.string()};
+  const auto extra = passthrough(args);
+  build.insert(build.end(), extra.begin(), extra.end());
+  run_build_model(Arguments(build));
+  std::vector<std::string> reg = build;
+  if (args.has("removed") || args.has("added")) {
+    const CaseManifest manifest = read_case_manifest(dir.string());
+    reg.insert(reg.end(), {"--us-vessels", write_noisy_vessels(manifest, args.get_double("removed", 0),
+                                                               args.get_double("added", 0), std::stoull(seed))});
+  }
+  run_register(Arguments(reg));
+  reg.insert(reg.end(), {"--method", "rigid"});
+  run_register(Arguments(reg));
+  std::vector<std::string> eval = {"--case", dir.string()};
+  if (args.has("json")) eval.push_back("--json");
+  const int rc = run_evaluate(Arguments(eval));
+  if (!args.has("keep")) std::filesystem::remove_all(dir);
+  return rc;
+}
+
 }  // namespace
 
 int run_evaluate(const Arguments& args) {
-  args.check_known({"case", "field", "rigid-field", "before", "after", "json", "config", "set"});
+  args.check_known({"case", "field", "rigid-field", "before", "after", "phantom", "seed", "site", "removed", "added",
+                    "keep", "json", "config", "set"});
+  if (args.has("phantom")) return run_phantom_chain(args);
   nlohmann::json j;
   std::FILE* const out = args.has("json") ? stderr : stdout;  // --json: stdout holds the JSON only
   if (args.has("before") || args.has("after")) {
