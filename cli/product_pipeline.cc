@@ -125,7 +125,7 @@ class ProductPipeline final : public server::Pipeline {
     inputs.bundle_sha256 = model->sha256;
     nlohmann::json provenance = nlohmann::json::parse(provenance_json(inputs, parameters, extraction, result, outputs));
     std::ostringstream summary;
-    summary << to_string(result.method) << " " << (result.fell_back_to_rigid ? "fell back to rigid" : to_string(result.solve.status))
+    summary << to_string(result.method) << " " << (result.fell_back_to_preop ? "diverged, no correction" : to_string(result.solve.status))
             << " in " << result.solve.steps << " steps, " << extraction.data.vessel_points_mm.rows() << " vessel and "
             << extraction.data.footprint_mm.rows() << " footprint points, "
             << provenance["intraop_seconds"].get<double>() << " s";

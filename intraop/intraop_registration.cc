@@ -138,23 +138,20 @@ IntraopResult register_intraop(const RegistrationEngine& engine, const UsData& d
   }
 
   if (r.solve.status == SolveStatus::kDiverged) {
-    r.warnings.push_back("the biomechanical solve diverged (" + r.solve.message + ")");
-    if (vessel_points >= 3) {
-      r.vessel_icp = vessel_icp(engine, data.vessel_points_mm);
-      r.rigid = r.vessel_icp.transform.inverse();
-      r.warnings.back() += ": the rigid vessel registration is returned instead";
-    } else {
-      r.rigid = RigidTransform{};
-      r.warnings.back() += ": no vessel to fall back on, the preop model is returned unchanged";
-    }
-    r.fell_back_to_rigid = true;
+    // A rigid fit of the same data is no safe fallback: where the solve fails, the data
+    // (few or mismatched vessels) usually mislead ICP too. The preop model is returned
+    // unchanged, so a failed registration never leaves the images worse than they were.
+    r.warnings.push_back("the biomechanical solve diverged (" + r.solve.message +
+                         "): the preop model is returned unchanged (no correction)");
+    r.rigid = RigidTransform{};
+    r.fell_back_to_preop = true;
     move_rigidly(engine, r.rigid, r);
     watch.end("fallback", r.warnings.back());
   } else if (r.solve.status == SolveStatus::kMaxSteps) {
     r.warnings.push_back("the solve stopped at solver.max_steps = " + std::to_string(parameters.solver.max_steps) +
                          " with a last increment of " + std::to_string(r.solve.last_increment_mm) + " mm");
   }
-  if (r.solve.inverted_elements > 0 && !r.fell_back_to_rigid) {
+  if (r.solve.inverted_elements > 0 && !r.fell_back_to_preop) {
     r.warnings.push_back(std::to_string(r.solve.inverted_elements) + " elements inverted in the deformed mesh");
   }
   return r;

@@ -54,8 +54,8 @@ std::string provenance_json(const ProvenanceInputs& inputs, const Parameters& pa
   nlohmann::json reg;
   reg["warnings"] = result.warnings;
   reg["too_sparse"] = result.too_sparse;
-  reg["fell_back_to_rigid"] = result.fell_back_to_rigid;
-  if (result.method == RegistrationMethod::kRigid || result.fell_back_to_rigid) {
+  reg["fell_back_to_preop"] = result.fell_back_to_preop;
+  if (result.method == RegistrationMethod::kRigid) {
     reg["rigid"] = transform_json(result.rigid);
     reg["vessel_icp"] = {{"lts_ratio", result.vessel_icp.lts_ratio},
                          {"mean_distance_mm", result.vessel_icp.mean_distance_all_mm},
