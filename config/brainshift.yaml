@@ -14,7 +14,7 @@ model:                           # preop model building (§5.1); changes need a 
   facet_distance_mm: 1.0         # boundary approximation error
   surface_spacing_mm: 6.0        # collision/dura surface edge length
   omega_distance_mm: 4.0         # surface this close to falx/tentorium slides (Omega)
-  fixed_base_height_mm: 6.0      # nodes this close above the brainstem base are fixed
+  fixed_base_height_mm: 20.0     # nodes this close above the brainstem base are fixed
   mra_crop_margin_mm: 40.0       # MRA crop box = tumor bounding box grown by this
   skeleton_spacing_mm: 1.0       # skeleton B-spline resampling step (§5.1.5)
   mesh_seed: 1                   # seed of the mesher's random generator

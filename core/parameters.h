@@ -55,7 +55,9 @@ struct ModelParameters {
   double facet_distance_mm = 1.0;      // max distance boundary facets - label boundary; in [0.1, 10]
   double surface_spacing_mm = 6.0;     // collision/dura surface target edge length; in [1, 30]
   double omega_distance_mm = 4.0;      // surface vertices this close to falx/tentorium -> Omega; in [0, 30]
-  double fixed_base_height_mm = 6.0;   // nodes this close above the brainstem's lowest point -> fixed; (0, 50]
+  double fixed_base_height_mm = 20.0;  // nodes this close above the brainstem's lowest point -> fixed; (0, 50]
+                                       // (6 mm left the hemisphere on 25 nodes and 2 of 3 ellipsoid phantom
+                                       // solves diverged; 20 mm: 67 nodes, all 3 converge)
   double mra_crop_margin_mm = 40.0;    // MRA crop box = tumor bounding box grown by this; in [0, 200]
   double skeleton_spacing_mm = 1.0;    // B-spline resampling of skeleton branches (§5.1.5); in [0.2, 10]
   int mesh_seed = 1;                   // CGAL's random generator; >= 0
