@@ -124,6 +124,22 @@ IntraopResult register_intraop(const RegistrationEngine& engine, const UsData& d
   if (initial_positions_mm.rows() != 0) targets.initial_positions_mm = r.prealignment.apply(initial_positions_mm);
   SolveResult solved = engine.solve(targets, parameters);
   r.solve = solved.report;
+  if (solved.report.status == SolveStatus::kDiverged && targets.footprint_mm.rows() > 0) {
+    // Measured on the colin27 phantom: the probe rows (beta) indent a gyral surface until
+    // elements invert and the steps diverge, while the same solve without them converges.
+    // Retry with the vessel and dura rows only (the craniotomy stays open), and say so.
+    const std::string first = solved.report.message;
+    IntraopTargets without_probe = targets;
+    without_probe.footprint_mm.resize(0, 3);
+    SolveResult retry = engine.solve(without_probe, parameters);
+    if (retry.report.status != SolveStatus::kDiverged) {
+      r.dropped_probe_rows = true;
+      r.warnings.push_back("the solve with the probe contacts diverged (" + first +
+                           "); the result is the solve without them (vessels and dura only)");
+      solved = std::move(retry);
+      r.solve = solved.report;
+    }
+  }
   const RigidTransform to_intraop = r.prealignment.inverse();
   r.node_positions_mm = to_intraop.apply(solved.node_positions_mm);
   r.collision_positions_mm = to_intraop.apply(solved.collision_positions_mm);

@@ -9,7 +9,8 @@
 // skeleton), so that the precomputed compliance stays valid; its inverse is composed into
 // the result, so node positions are always in the intraop (US) frame.
 // Graceful degradation: too few vessel points, a solve that diverges or leaves inverted
-// elements are reported as warnings; a diverged solve returns the preop model unchanged.
+// elements are reported as warnings; a solve that diverges is redone without the probe
+// rows (beta), and if that diverges too the preop model is returned unchanged.
 // Positions in patient RAS mm; times in s.
 #pragma once
 
@@ -51,6 +52,7 @@ struct IntraopResult {
   IcpResult vessel_icp;               // rigid method (and pre-alignment): US vessels -> MRA skeleton
   Craniotomy craniotomy;              // biomechanical method
   SolveReport solve;                  // biomechanical method
+  bool dropped_probe_rows = false;    // the solve diverged with beta rows and was redone without them
   bool fell_back_to_preop = false;    // the biomechanical solve diverged: no correction returned
   bool too_sparse = false;            // fewer than intraop.min_vessel_points vessel points
   std::vector<std::string> warnings;  // human-readable, one per problem

@@ -55,6 +55,7 @@ std::string provenance_json(const ProvenanceInputs& inputs, const Parameters& pa
   reg["warnings"] = result.warnings;
   reg["too_sparse"] = result.too_sparse;
   reg["fell_back_to_preop"] = result.fell_back_to_preop;
+  reg["dropped_probe_rows"] = result.dropped_probe_rows;
   if (result.method == RegistrationMethod::kRigid) {
     reg["rigid"] = transform_json(result.rigid);
     reg["vessel_icp"] = {{"lts_ratio", result.vessel_icp.lts_ratio},
