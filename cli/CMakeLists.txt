@@ -10,6 +10,8 @@ add_executable(brainshift
   replay_command.cc
   serve_command.cc
   session_command.cc
+  sweep_command.cc
 )
-target_compile_definitions(brainshift PRIVATE BRAINSHIFT_DEFAULT_CONFIG="${PROJECT_SOURCE_DIR}/config/brainshift.yaml")
+target_compile_definitions(brainshift PRIVATE BRAINSHIFT_DEFAULT_CONFIG="${PROJECT_SOURCE_DIR}/config/brainshift.yaml"
+                           BRAINSHIFT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(brainshift PRIVATE brainshift_core brainshift_intraop brainshift_preop brainshift_phantom brainshift_imaging brainshift_server spdlog::spdlog nlohmann_json::nlohmann_json)

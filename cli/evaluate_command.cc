@@ -5,7 +5,6 @@
 #include "cli/phantom_command.h"
 #include "cli/register_command.h"
 #include "intraop/ground_truth.h"
-#include "intraop/voxel_grid.h"
 #include "preop/phantom/skeleton_noise.h"
 #include "intraop/markups_io.h"
 #include "preop/case_manifest.h"
@@ -104,27 +103,7 @@ std::string structure_cell(const StructurePairing& p) {
 std::string write_noisy_vessels(const CaseManifest& manifest, double removed, double added, std::uint64_t seed) {
   GroundTruth truth;
   read_vessel_tree_json(manifest.path("vessel_tree"), &truth);
-  const ScalarVolume bmode = read_scalar_volume(manifest.path("bmode"));
-  const VoxelGrid grid(bmode);
-  const SkeletonGraph& tree = truth.vessel_tree_after;
-  std::vector<int> index(tree.points_ras_mm.size(), -1);
-  SkeletonGraph seen;
-  for (std::size_t p = 0; p < tree.points_ras_mm.size(); ++p) {
-    const auto& q = tree.points_ras_mm[p];
-    const Eigen::Vector3d ijk = grid.index_of_ras(Eigen::Vector3d(q[0], q[1], q[2]));
-    std::array<std::int64_t, 3> v{};
-    bool in = true;
-    for (int c = 0; c < 3; ++c) {
-      v[c] = std::llround(ijk(c));
-      in = in && v[c] >= 0 && v[c] < bmode.size[c];
-    }
-    if (!in || bmode.at(v[0], v[1], v[2]) <= 0) continue;
-    index[p] = static_cast<int>(seen.points_ras_mm.size());
-    seen.points_ras_mm.push_back(q);
-    if (!tree.radii_mm.empty()) seen.radii_mm.push_back(tree.radii_mm[p]);
-  }
-  for (const auto& e : tree.edges)
-    if (index[e[0]] >= 0 && index[e[1]] >= 0) seen.edges.push_back({index[e[0]], index[e[1]]});
+  const SkeletonGraph seen = tree_inside_volume(truth.vessel_tree_after, read_scalar_volume(manifest.path("bmode")));
   SkeletonNoiseOptions noise;
   noise.removed_percent = removed;
   noise.added_percent = added;

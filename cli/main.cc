@@ -10,6 +10,7 @@
 #include "cli/replay_command.h"
 #include "cli/serve_command.h"
 #include "cli/session_command.h"
+#include "cli/sweep_command.h"
 
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
@@ -33,6 +34,7 @@ Commands:
   build-model     build a patient model bundle from MRI, labels and MRA (preop)
   register        correct the brain shift from one tracked US acquisition (intraop)
   evaluate        score displacement fields against ground truth (phantom or landmarks)
+  sweep robustness  the paper's Fig. 12 noise grid on a phantom, ours and rigid (CSV, PNG)
   bench engine    time the biomechanical engine on procedural meshes
 
 Options common to all commands:
@@ -79,6 +81,7 @@ int main(int argc, char** argv) {
       if (rest.has("help")) return std::fputs(brainshift::cli::kReplayHelp, stdout), 0;
       return brainshift::cli::run_replay(rest, brainshift::cli::make_product_pipeline);
     }
+    if (args[0] == "sweep") return run(brainshift::cli::kSweepHelp, brainshift::cli::run_sweep);
     if (args[0] == "session") return run(brainshift::cli::kSessionHelp, brainshift::cli::run_session);
     if (args[0] == "phantom") return run(brainshift::cli::kPhantomHelp, brainshift::cli::run_phantom);
     if (args[0] == "build-model") return run(brainshift::cli::kBuildModelHelp, brainshift::cli::run_build_model);

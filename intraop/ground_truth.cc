@@ -1,5 +1,7 @@
 #include "intraop/ground_truth.h"
 
+#include "intraop/voxel_grid.h"
+
 #include <nlohmann/json.hpp>
 
 #include <cmath>
@@ -80,6 +82,29 @@ void read_vessel_tree_json(const std::string& path, GroundTruth* truth) {
   if (!g.radii_mm.empty() && g.radii_mm.size() != g.points_ras_mm.size())
     throw std::runtime_error("'" + path + "': radii_mm has " + std::to_string(g.radii_mm.size()) + " values for " +
                              std::to_string(g.points_ras_mm.size()) + " points");
+}
+
+SkeletonGraph tree_inside_volume(const SkeletonGraph& tree, const ScalarVolume& us_volume) {
+  const VoxelGrid grid(us_volume);
+  std::vector<int> index(tree.points_ras_mm.size(), -1);
+  SkeletonGraph seen;
+  for (std::size_t p = 0; p < tree.points_ras_mm.size(); ++p) {
+    const auto& q = tree.points_ras_mm[p];
+    const Eigen::Vector3d ijk = grid.index_of_ras(Eigen::Vector3d(q[0], q[1], q[2]));
+    std::array<std::int64_t, 3> v{};
+    bool in = true;
+    for (int c = 0; c < 3; ++c) {
+      v[c] = std::llround(ijk(c));
+      in = in && v[c] >= 0 && v[c] < us_volume.size[c];
+    }
+    if (!in || us_volume.at(v[0], v[1], v[2]) <= 0) continue;
+    index[p] = static_cast<int>(seen.points_ras_mm.size());
+    seen.points_ras_mm.push_back(q);
+    if (!tree.radii_mm.empty()) seen.radii_mm.push_back(tree.radii_mm[p]);
+  }
+  for (const auto& e : tree.edges)
+    if (index[e[0]] >= 0 && index[e[1]] >= 0) seen.edges.push_back({index[e[0]], index[e[1]]});
+  return seen;
 }
 
 FieldScore score_field(const GroundTruth& truth, const VectorVolume& field_mm) {

@@ -35,6 +35,10 @@ struct GroundTruth {
 GroundTruth read_landmarks_json(const std::string& path);
 void read_vessel_tree_json(const std::string& path, GroundTruth* truth);
 
+// The part of a tree whose points lie in the swept region of a US volume (voxels > 0 at the
+// nearest voxel), edges between two kept points kept: what a Doppler could have seen.
+SkeletonGraph tree_inside_volume(const SkeletonGraph& tree, const ScalarVolume& us_volume);
+
 struct FieldScore {
   LandmarkComparison vessel;
   LandmarkComparison tumor;
