@@ -1,15 +1,18 @@
 #!/usr/bin/env bash
-# Sets up, builds and runs the whole test suite: a short engine benchmark (figures
-# only, no pass/fail on time), a one-minute fuzz of the protocol decoders, the
-# protocol tests under ASan + UBSan, then the ctest suite (engine and protocol unit
-# tests, protocol interop with the OpenIGTLink reference programs), whose summary
-# closes the output.
+# Sets up, builds and runs the whole test suite: a short engine benchmark and the
+# intraop chain on the ellipsoid phantom (figures only, no pass/fail on them), a
+# one-minute fuzz of the protocol decoders, the protocol tests under ASan + UBSan, then
+# the ctest suite (unit tests of every library, daemon fault and process tests, interop
+# with the OpenIGTLink reference programs), whose summary closes the output.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 build="${BUILD_DIR:-$root/build}"
 "$root/scripts/setup.sh"
 "$root/scripts/build.sh"
 "$build/cli/brainshift" bench engine --sizes 1000 --out "$build/bench_engine_short.json"
+# The whole chain on the small phantom (phantom, model, both registrations, evaluation):
+# figures only, it fails only if a stage fails.
+"$build/cli/brainshift" evaluate --phantom ellipsoid --seed 1
 "$root/protocol/fuzz/run_fuzz.sh" "$build-fuzz" 60
 "$root/protocol/fuzz/run_sanitized_tests.sh" "$build-sanitize"
 cd "$build" && ctest -j2 --output-on-failure
