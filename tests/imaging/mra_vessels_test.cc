@@ -45,12 +45,6 @@ Scene make_scene(const std::array<double, 3>& spacing_mm, double angle_deg) {
   return s;
 }
 
-double nearest_mm(const std::vector<std::array<double, 3>>& points, const std::array<double, 3>& q) {
-  double best = std::numeric_limits<double>::infinity();
-  for (const auto& p : points) best = std::min(best, distance_mm(p, q));
-  return best;
-}
-
 }  // namespace
 
 TEST_CASE("second-peak threshold: just past the tissue peak of a background + tissue + vessel histogram", "[mra]") {

@@ -50,12 +50,6 @@ SkeletonGraph dense_tree_graph(std::vector<double>* branch_lengths_mm) {
   return g;
 }
 
-double nearest_mm(const std::vector<std::array<double, 3>>& points, const std::array<double, 3>& q) {
-  double best = std::numeric_limits<double>::infinity();
-  for (const auto& p : points) best = std::min(best, distance_mm(p, q));
-  return best;
-}
-
 }  // namespace
 
 TEST_CASE("footprint at 1 point / 10 mm: kept points >= 10 mm apart, every point within 10 mm", "[decimation]") {

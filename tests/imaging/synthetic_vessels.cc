@@ -1,5 +1,7 @@
 #include "tests/imaging/synthetic_vessels.h"
 
+#include "imaging/voxel_grid.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -199,6 +201,12 @@ ScalarVolume render_bmode(const ProbeFrame& probe, double half_u_mm, double half
         v.at(i, j, k) = static_cast<float>(value);
       }
   return v;
+}
+
+double nearest_mm(const std::vector<std::array<double, 3>>& points, const std::array<double, 3>& q) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& p : points) best = std::min(best, distance_mm(p, q));
+  return best;
 }
 
 }  // namespace brainshift::testing

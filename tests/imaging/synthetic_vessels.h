@@ -37,6 +37,8 @@ std::array<double, 16> grid_matrix(const std::array<std::int64_t, 3>& size, cons
 // surface (negative inside).
 double centreline_distance_mm(const TubeTree& tree, const std::array<double, 3>& p_ras_mm);
 double tube_signed_distance_mm(const TubeTree& tree, const std::array<double, 3>& p_ras_mm);
+// Distance (mm) from q to the nearest of `points` (infinity when there is none).
+double nearest_mm(const std::vector<std::array<double, 3>>& points, const std::array<double, 3>& q);
 
 // Mask: voxel centres inside a tube.
 Volume<std::uint8_t> render_mask(const TubeTree& tree, const std::array<std::int64_t, 3>& size,

@@ -45,12 +45,6 @@ std::vector<std::array<double, 3>> points_of_degree(const SkeletonGraph& graph, 
   return out;
 }
 
-double nearest_mm(const std::vector<std::array<double, 3>>& points, const std::array<double, 3>& q) {
-  double best = std::numeric_limits<double>::infinity();
-  for (const auto& p : points) best = std::min(best, distance_mm(p, q));
-  return best;
-}
-
 }  // namespace
 
 TEST_CASE("skeleton of a known tree follows its centreline and finds its bifurcations", "[skeleton]") {

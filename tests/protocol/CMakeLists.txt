@@ -21,11 +21,13 @@ target_compile_definitions(brainshift_protocol_tests PRIVATE
 add_dependencies(brainshift_protocol_tests brainshift_recording)
 catch_discover_tests(brainshift_protocol_tests TEST_PREFIX "protocol/")
 
-add_executable(brainshift_protocol_interop_test interop_test.cc)
+add_executable(brainshift_protocol_interop_test interop_test.cc
+  ${PROJECT_SOURCE_DIR}/tests/support/child_process.cc ${PROJECT_SOURCE_DIR}/tests/support/openigtlink_examples.cc)
 target_link_libraries(brainshift_protocol_interop_test PRIVATE brainshift_protocol Catch2::Catch2)
 target_compile_definitions(brainshift_protocol_interop_test PRIVATE
   BRAINSHIFT_IGTL_EXAMPLES_DIR="/usr/share/doc/openigtlink-examples/examples"
-  BRAINSHIFT_INTEROP_BUILD_DIR="${CMAKE_CURRENT_BINARY_DIR}/igtl_examples"
+  BRAINSHIFT_INTEROP_BUILD_DIR="${PROJECT_BINARY_DIR}/tests/igtl_examples"
   BRAINSHIFT_CMAKE_COMMAND="${CMAKE_COMMAND}")
 add_test(NAME protocol/interop_openigtlink_examples COMMAND brainshift_protocol_interop_test)
-set_tests_properties(protocol/interop_openigtlink_examples PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+set_tests_properties(protocol/interop_openigtlink_examples PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300
+                     RESOURCE_LOCK igtl_examples)

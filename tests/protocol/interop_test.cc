@@ -10,13 +10,10 @@
 
 #include <cmath>
 #include <csignal>
-#include <fcntl.h>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <spawn.h>
 #include <sstream>
-#include <sys/wait.h>
 #include <thread>
 
 #include "protocol/frame_io.h"
@@ -24,8 +21,9 @@
 #include "protocol/status_codec.h"
 #include "protocol/string_codec.h"
 #include "protocol/transform_codec.h"
+#include "tests/support/child_process.h"
+#include "tests/support/openigtlink_examples.h"
 
-extern char** environ;
 
 using namespace brainshift::protocol;
 using namespace std::chrono_literals;
@@ -37,52 +35,7 @@ const fs::path kExamples = BRAINSHIFT_IGTL_EXAMPLES_DIR;
 const fs::path kBuild = BRAINSHIFT_INTEROP_BUILD_DIR;
 
 // A child process with stdout and stderr captured in a file.
-class Child {
- public:
-  Child(const std::vector<std::string>& argv, const fs::path& log) : log_(log) {
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_adddup2(&fa, 1, 2);
-    std::vector<char*> args;
-    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    const int r = posix_spawn(&pid_, args[0], &fa, nullptr, args.data(), environ);
-    posix_spawn_file_actions_destroy(&fa);
-    if (r != 0) throw std::runtime_error("cannot start " + argv[0]);
-  }
-  ~Child() { stop(); }
-
-  // Waits up to `timeout` for the child to exit by itself; true if it did.
-  bool wait_exit(std::chrono::milliseconds timeout) {
-    const auto end = std::chrono::steady_clock::now() + timeout;
-    while (pid_ > 0 && std::chrono::steady_clock::now() < end) {
-      if (::waitpid(pid_, nullptr, WNOHANG) == pid_) {
-        pid_ = -1;
-        return true;
-      }
-      std::this_thread::sleep_for(20ms);
-    }
-    return pid_ < 0;
-  }
-  void stop() {
-    if (pid_ > 0) {
-      ::kill(pid_, SIGKILL);
-      ::waitpid(pid_, nullptr, 0);
-      pid_ = -1;
-    }
-  }
-  std::string output() const {
-    std::ifstream in(log_);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  }
-
- private:
-  pid_t pid_ = -1;
-  fs::path log_;
-};
+using brainshift::testing::ChildProcess;
 
 std::string program(const std::string& name) { return (kBuild / "bin" / name).string(); }
 
@@ -97,7 +50,7 @@ std::uint16_t free_port() {
 
 TEST_CASE("ReceiveClient (library 1.11) reads our TRANSFORM, IMAGE, STATUS and STRING", "[interop]") {
   TcpListener listener;
-  Child client({program("ReceiveClient"), "127.0.0.1", std::to_string(listener.port())}, log_path("ReceiveClient"));
+  ChildProcess client({program("ReceiveClient"), "127.0.0.1", std::to_string(listener.port())}, log_path("ReceiveClient"));
   TcpStream peer = listener.accept(5000ms);
   const Envelope env{HeaderVersion::kV1, "Brainshift", timestamp_from_ns(1'500'000'000), 0, {}};
   Pose pose;
@@ -112,8 +65,8 @@ TEST_CASE("ReceiveClient (library 1.11) reads our TRANSFORM, IMAGE, STATUS and S
   send_message(peer, encode_status(status_for(ErrorKind::kBusy, "registration running"), env), 2000ms);
   send_message(peer, encode_string(Text{3, "hello from brainshift"}, env), 2000ms);
   peer.close();  // ReceiveClient exits when the server closes
-  REQUIRE(client.wait_exit(10000ms));
-  const std::string out = client.output();
+  REQUIRE(client.wait_exit(10000ms).has_value());
+  const std::string out = client.log_text();
   CAPTURE(out);
   // Each body is printed only if the library's own CRC check passed.
   CHECK_THAT(out, Catch::Contains("Receiving TRANSFORM data type."));
@@ -131,7 +84,7 @@ TEST_CASE("ReceiveClient (library 1.11) reads our TRANSFORM, IMAGE, STATUS and S
 
 TEST_CASE("TrackerClient's TRANSFORM stream decodes into rigid poses", "[interop]") {
   TcpListener listener;
-  Child tracker({program("TrackerClient"), "127.0.0.1", std::to_string(listener.port()), "100"}, log_path("TrackerClient"));
+  ChildProcess tracker({program("TrackerClient"), "127.0.0.1", std::to_string(listener.port()), "100"}, log_path("TrackerClient"));
   TcpStream peer = listener.accept(5000ms);
   FrameReader reader;
   for (int i = 0; i < 5; ++i) {
@@ -152,7 +105,7 @@ TEST_CASE("TrackerClient's TRANSFORM stream decodes into rigid poses", "[interop
 
 TEST_CASE("ImagerClient's IMAGE messages decode with their geometry", "[interop]") {
   TcpListener listener;
-  Child imager({program("ImagerClient"), "127.0.0.1", std::to_string(listener.port()), "20",
+  ChildProcess imager({program("ImagerClient"), "127.0.0.1", std::to_string(listener.port()), "20",
                 (kExamples / "Imager" / "img").string()},
                log_path("ImagerClient"));
   TcpStream peer = listener.accept(5000ms);
@@ -177,7 +130,7 @@ TEST_CASE("ImagerClient's IMAGE messages decode with their geometry", "[interop]
 
 TEST_CASE("StringEchoServer echoes our STRING and we read its answer", "[interop]") {
   const std::uint16_t port = free_port();
-  Child server({program("StringEchoServer"), std::to_string(port)}, log_path("StringEchoServer"));
+  ChildProcess server({program("StringEchoServer"), std::to_string(port)}, log_path("StringEchoServer"));
   TcpStream s;
   for (int attempt = 0; attempt < 50 && !s.is_open(); ++attempt) {
     try {
@@ -196,21 +149,7 @@ TEST_CASE("StringEchoServer echoes our STRING and we read its answer", "[interop
 }
 
 int main(int argc, char** argv) {
-  if (!fs::exists(kExamples / "CMakeLists.txt")) {
-    std::printf("openigtlink-examples not installed at %s: skipped\n", kExamples.c_str());
-    return 77;
-  }
-  fs::create_directories(kBuild);
-  const std::string cmake = BRAINSHIFT_CMAKE_COMMAND;
-  const std::string configure = "\"" + cmake + "\" -S \"" + kExamples.string() + "\" -B \"" + kBuild.string() +
-                                "\" -DCMAKE_BUILD_TYPE=Release -DEXECUTABLE_OUTPUT_PATH=\"" +
-                                (kBuild / "bin").string() + "\" > \"" + (kBuild / "configure.log").string() + "\" 2>&1";
-  const std::string build = "\"" + cmake + "\" --build \"" + kBuild.string() +
-                            "\" -j2 --target ReceiveClient TrackerClient ImagerClient StringEchoServer > \"" +
-                            (kBuild / "build.log").string() + "\" 2>&1";
-  if (std::system(configure.c_str()) != 0 || std::system(build.c_str()) != 0) {
-    std::printf("building the openigtlink examples failed: see %s\n", kBuild.c_str());
-    return 1;
-  }
-  return Catch::Session().run(argc, argv);
+  const int built = brainshift::testing::build_openigtlink_examples(
+      kExamples, kBuild, BRAINSHIFT_CMAKE_COMMAND, {"ReceiveClient", "TrackerClient", "ImagerClient", "StringEchoServer"});
+  return built != 0 ? built : Catch::Session().run(argc, argv);
 }

@@ -1,5 +1,6 @@
 # Tests of server/ (Catch2 2.13) with the FakePipeline test double.
-add_library(brainshift_server_test_support STATIC fake_pipeline.cc test_support.cc)
+add_library(brainshift_server_test_support STATIC fake_pipeline.cc test_support.cc
+  ${PROJECT_SOURCE_DIR}/tests/support/child_process.cc ${PROJECT_SOURCE_DIR}/tests/support/openigtlink_examples.cc)
 target_link_libraries(brainshift_server_test_support PUBLIC brainshift_server Catch2::Catch2
   PRIVATE nlohmann_json::nlohmann_json)
 
@@ -35,10 +36,11 @@ add_executable(brainshift_server_interop_test interop_test.cc)
 target_link_libraries(brainshift_server_interop_test PRIVATE brainshift_server_test_support nlohmann_json::nlohmann_json)
 target_compile_definitions(brainshift_server_interop_test PRIVATE
   BRAINSHIFT_IGTL_EXAMPLES_DIR="/usr/share/doc/openigtlink-examples/examples"
-  BRAINSHIFT_INTEROP_BUILD_DIR="${CMAKE_CURRENT_BINARY_DIR}/igtl_examples"
+  BRAINSHIFT_INTEROP_BUILD_DIR="${PROJECT_BINARY_DIR}/tests/igtl_examples"
   BRAINSHIFT_CMAKE_COMMAND="${CMAKE_COMMAND}")
 add_test(NAME server/interop_openigtlink_examples COMMAND brainshift_server_interop_test)
-set_tests_properties(server/interop_openigtlink_examples PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+set_tests_properties(server/interop_openigtlink_examples PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300
+                     RESOURCE_LOCK igtl_examples)
 
 # The daemon benchmark with the FakePipeline (prints figures; not a test).
 add_executable(brainshift_daemon_bench daemon_bench_main.cc)

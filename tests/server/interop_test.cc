@@ -14,6 +14,7 @@
 
 #include "protocol/query_codec.h"
 #include "tests/server/test_support.h"
+#include "tests/support/openigtlink_examples.h"
 
 using namespace brainshift;
 using namespace brainshift::server;
@@ -100,21 +101,7 @@ TEST_CASE("TrackerClient streams TRANSFORM while a registration runs; an IMAGE t
 }
 
 int main(int argc, char** argv) {
-  if (!fs::exists(kExamples / "CMakeLists.txt")) {
-    std::printf("openigtlink-examples not installed at %s: skipped\n", kExamples.c_str());
-    return 77;
-  }
-  fs::create_directories(kBuild);
-  const std::string cmake = BRAINSHIFT_CMAKE_COMMAND;
-  const std::string configure = "\"" + cmake + "\" -S \"" + kExamples.string() + "\" -B \"" + kBuild.string() +
-                                "\" -DCMAKE_BUILD_TYPE=Release -DEXECUTABLE_OUTPUT_PATH=\"" +
-                                (kBuild / "bin").string() + "\" > \"" + (kBuild / "configure.log").string() + "\" 2>&1";
-  const std::string build = "\"" + cmake + "\" --build \"" + kBuild.string() +
-                            "\" -j2 --target ReceiveClient TrackerClient ImagerClient > \"" +
-                            (kBuild / "build.log").string() + "\" 2>&1";
-  if (std::system(configure.c_str()) != 0 || std::system(build.c_str()) != 0) {
-    std::printf("building the openigtlink examples failed: see %s\n", kBuild.c_str());
-    return 1;
-  }
-  return Catch::Session().run(argc, argv);
+  const int built = brainshift::testing::build_openigtlink_examples(kExamples, kBuild, BRAINSHIFT_CMAKE_COMMAND,
+                                                                   {"ReceiveClient", "TrackerClient", "ImagerClient"});
+  return built != 0 ? built : Catch::Session().run(argc, argv);
 }

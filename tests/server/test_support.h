@@ -20,6 +20,7 @@
 #include "protocol/tcp_socket.h"
 #include "server/daemon.h"
 #include "tests/server/fake_pipeline.h"
+#include "tests/support/child_process.h"
 
 namespace brainshift::server::testing {
 
@@ -38,21 +39,8 @@ class TempDir {
   std::filesystem::path path_;
 };
 
-// A child process (argv[0] is a path) with stdout and stderr in `log`; killed with SIGKILL
-// by its pid on destruction if still running.
-class ChildProcess {
- public:
-  ChildProcess(const std::vector<std::string>& argv, const std::filesystem::path& log);
-  ~ChildProcess();
-  void signal(int sig);
-  // The exit status (WEXITSTATUS, or 128 + signal) once it ended within `timeout`, else nullopt.
-  std::optional<int> wait_exit(std::chrono::milliseconds timeout);
-  std::string log_text() const;
-
- private:
-  int pid_ = -1;
-  std::filesystem::path log_;
-};
+// ChildProcess: tests/support/child_process.h.
+using brainshift::testing::ChildProcess;
 
 // Waits until `path` exists and holds a port number (written by serve --port-file).
 std::uint16_t wait_port_file(const std::filesystem::path& path, std::chrono::milliseconds timeout = kWait);
