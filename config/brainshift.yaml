@@ -24,13 +24,13 @@ material:
   poisson_ratio: 0.45                      # nu, in (-1, 0.5)
 constraints:
   vessel_decimation_mm: 2.5      # US vessel skeleton: 1 point / 2.5 mm (§5.2.3)
-  footprint_decimation_mm: 10.0  # probe footprint: 1 point / 10 mm (§5.2.3)
+  footprint_decimation_mm: 5.0   # probe footprint: 1 point / 5 mm (§5.2.3 says 10; 5 measured better, issue 5)
   outlier_threshold_mm: 1.5      # d_t, eq. 24
   max_vessel_force_n: 1.0e-3     # f_max per vessel row, eq. 25
 solver:
   max_steps: 20                  # linearized static steps (§4.3)
   step_tolerance_mm: 0.1         # stop when the largest nodal increment < this
-  pgs_max_iterations: 500        # Gauss-Seidel sweeps per step
+  pgs_max_iterations: 2000       # Gauss-Seidel sweeps per step (500 left colin27 step 1 unsolved)
   pgs_tolerance_mm: 1.0e-5       # floor of a step's PGS residual (each step stops at 0.1 x the last increment)
 intraop:                         # extraction and registration; settable during surgery
   doppler_threshold: 0           # Doppler vessel threshold (image units); 0: automatic

@@ -2,10 +2,19 @@
 
 #include "core/spatial_search.h"
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <map>
+#include <stdexcept>
+#include <string>
 
 namespace brainshift {
+
+// How far beyond the nearest surface point the beam search looks for triangles (mm).
+constexpr double kBeamSearchMarginMm = 15.0;
 
 void detect_dura_contacts(const PnTriangleSurface& dura, const Positions& x, const std::vector<int>& vertices,
                           ConstraintKind kind, std::vector<ConstraintRow>& rows) {
@@ -25,14 +34,87 @@ void detect_dura_contacts(const PnTriangleSurface& dura, const Positions& x, con
   }
 }
 
-void detect_probe_contacts(const Triangles& triangles, const Positions& x, const Positions& footprint,
-                           std::vector<ConstraintRow>& rows) {
-  if (footprint.rows() == 0) return;
-  const TriangleSetIndex index(x, triangles);
-  const Positions normals = vertex_normals(SurfaceMesh{x, triangles});
+namespace {
+
+// Normal of the least-squares plane through the given points (smallest principal axis).
+Eigen::Vector3d plane_normal(const Positions& points, const std::vector<int>& subset) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (int i : subset) mean += points.row(i).transpose();
+  mean /= static_cast<double>(subset.size());
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (int i : subset) {
+    const Eigen::Vector3d d = points.row(i).transpose() - mean;
+    scatter += d * d.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(scatter);
+  return eigen.eigenvectors().col(0);  // eigenvalues ascending
+}
+
+// Line-triangle intersection (Moller-Trumbore): the parameter t of p + t n on the
+// triangle and the barycentric weights, or false when the line misses it.
+bool line_hits_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& n, const Eigen::Vector3d& a,
+                        const Eigen::Vector3d& b, const Eigen::Vector3d& c, double* t, Eigen::Vector3d* weights) {
+  const Eigen::Vector3d e1 = b - a, e2 = c - a;
+  const Eigen::Vector3d h = n.cross(e2);
+  const double det = e1.dot(h);
+  if (std::abs(det) < 1e-12 * e1.norm() * e2.norm()) return false;  // line parallel to the triangle
+  const Eigen::Vector3d s = p - a;
+  const double u = s.dot(h) / det;
+  const Eigen::Vector3d q = s.cross(e1);
+  const double v = n.dot(q) / det;
+  if (u < 0 || v < 0 || u + v > 1) return false;
+  *t = e2.dot(q) / det;
+  *weights = Eigen::Vector3d(1 - u - v, u, v);
+  return true;
+}
+
+}  // namespace
+
+Positions probe_beam_directions(const Positions& footprint, const Eigen::Vector3d& interior, double radius_mm) {
+  Positions directions(footprint.rows(), 3);
+  if (footprint.rows() == 0) return directions;
+  std::vector<int> all(footprint.rows());
+  for (int i = 0; i < static_cast<int>(all.size()); ++i) all[i] = i;
+  const Eigen::Vector3d global = footprint.rows() >= 3 ? plane_normal(footprint, all) : Eigen::Vector3d::UnitZ();
+  const PointCloudIndex index(footprint);
   for (Eigen::Index i = 0; i < footprint.rows(); ++i) {
     const Eigen::Vector3d p = footprint.row(i).transpose();
-    const TriangleHit hit = index.closest(p);
+    const std::vector<int> near = index.within(p, radius_mm);
+    Eigen::Vector3d n = near.size() >= 3 ? plane_normal(footprint, near) : global;
+    if (n.dot(interior - p) < 0) n = -n;
+    directions.row(i) = n.normalized().transpose();
+  }
+  return directions;
+}
+
+void detect_probe_contacts(const Triangles& triangles, const Positions& x, const Positions& footprint,
+                           const Positions& beams, std::vector<ConstraintRow>& rows) {
+  if (footprint.rows() == 0) return;
+  if (beams.rows() != footprint.rows()) {
+    throw std::invalid_argument("probe contacts: " + std::to_string(beams.rows()) + " beam directions for " +
+                                std::to_string(footprint.rows()) + " footprint points");
+  }
+  const TriangleSetIndex index(x, triangles);
+  for (Eigen::Index i = 0; i < footprint.rows(); ++i) {
+    const Eigen::Vector3d p = footprint.row(i).transpose();
+    const Eigen::Vector3d n = beams.row(i).transpose();
+    // The beam line meets the surface in a triangle near p: within the nearest
+    // distance plus kBeamSearchMarginMm.
+    TriangleHit hit = index.closest(p);
+    double best_t = std::numeric_limits<double>::infinity();
+    for (const TriangleHit& candidate : index.within(p, hit.distance_mm + kBeamSearchMarginMm)) {
+      const int f = candidate.triangle;
+      double t = 0;
+      Eigen::Vector3d w;
+      if (line_hits_triangle(p, n, x.row(triangles(f, 0)).transpose(), x.row(triangles(f, 1)).transpose(),
+                             x.row(triangles(f, 2)).transpose(), &t, &w) &&
+          std::abs(t) < std::abs(best_t)) {
+        best_t = t;
+        hit.triangle = f;
+        hit.barycentric = w;
+        hit.point = p + t * n;
+      }
+    }
     ConstraintRow row;
     row.kind = ConstraintKind::kProbe;
     row.vertex_count = 3;
@@ -40,14 +122,8 @@ void detect_probe_contacts(const Triangles& triangles, const Positions& x, const
       row.vertices[a] = triangles(hit.triangle, a);
       row.weights[a] = hit.barycentric[a];
     }
-    // The surface normal interpolated from the vertex normals at q: continuous from
-    // one triangle to the next, so a footprint point sliding across an edge does not
-    // flip its force direction between steps (the paper uses the flat normal).
-    Eigen::Vector3d smooth = Eigen::Vector3d::Zero();
-    for (int a = 0; a < 3; ++a) smooth += hit.barycentric[a] * normals.row(triangles(hit.triangle, a)).transpose();
-    row.normal = smooth.norm() > 0 ? Eigen::Vector3d(-smooth.normalized())
-                                   : Eigen::Vector3d(-triangle_normal(triangles, hit.triangle, x));
-    row.violation_mm = row.normal.dot(hit.point - p);
+    row.normal = n;
+    row.violation_mm = n.dot(hit.point - p);
     row.lower_force_n = 0;
     row.source = static_cast<int>(i);
     rows.push_back(row);

@@ -6,10 +6,14 @@
 //   Omega / Psi (§6.2.1-2): each active dura vertex x_j is projected on the smooth
 //     dura surface (PN triangles over the fixed rest surface): p_j, outward normal m;
 //     n_j = -m (into the brain, the free side); delta_j = n_j . (x_j - p_j)   (eq. 21)
-//   beta (§6.2.3): each footprint point p_j -> its nearest point q_j on the current
-//     brain-surface triangles; n_j = -(outward normal at q_j, interpolated from the
-//     area-weighted vertex normals, so that it does not jump across edges);
+//   beta (§6.2.3): each footprint point p_j has a fixed push direction n_j, the probe
+//     beam there (the normal of the footprint patch around p_j, into the brain); q_j is
+//     where the line p_j + t n_j meets the current brain-surface triangles (the hit
+//     nearest p_j; the nearest surface point when the line misses);
 //     delta_j = n_j . (q_j - p_j) >= 0 keeps the brain under the probe     (eq. 22)
+//     The paper pushes along the normal of q_j's triangle instead. On a gyral surface
+//     that normal turns as the surface dents under the load, and the pushes ran away
+//     into inverted elements on 2 of 5 colin27 cases (issue 5); the beam does not turn.
 //   Phi (§6.2.4-5): each US vessel point p_j -> its nearest current MRA segment
 //     point q_j; two normals orthogonal to the segment (the first along q_j - p_j);
 //     delta_jk = n_jk . (q_j - p_j)                                           (eq. 23)
@@ -29,9 +33,16 @@ void detect_dura_contacts(const PnTriangleSurface& dura, const Positions& surfac
                           const std::vector<int>& vertices, ConstraintKind kind,
                           std::vector<ConstraintRow>& rows);
 
-// beta rows, one per footprint point.
+// Beam direction at each footprint point (#F x 3, unit): the normal of the least-squares
+// plane through the footprint points within radius_mm (all of them when fewer than 3
+// are near), turned to point towards interior_mm (a point inside the brain).
+Positions probe_beam_directions(const Positions& footprint_points_mm, const Eigen::Vector3d& interior_mm,
+                                double radius_mm);
+
+// beta rows, one per footprint point, pushing along its beam direction.
 void detect_probe_contacts(const Triangles& surface_triangles, const Positions& surface_positions_mm,
-                           const Positions& footprint_points_mm, std::vector<ConstraintRow>& rows);
+                           const Positions& footprint_points_mm, const Positions& beam_directions,
+                           std::vector<ConstraintRow>& rows);
 
 // A candidate pairing of a US vessel point with its nearest MRA segment.
 struct VesselPairing {

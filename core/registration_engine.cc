@@ -29,6 +29,10 @@ void check_vertex_set(const std::vector<int>& vertices, Eigen::Index count, cons
 }
 
 constexpr double kMinRelaxation = 0.125;
+// A step this many times larger than the one before ends the solve.
+constexpr double kMaxStepGrowth = 2.0;
+// Footprint points within this radius give the local plane of the probe face (mm).
+constexpr double kBeamFitRadiusMm = 15.0;
 
 // Identifies a row across steps: its kind, its source (dura vertex, footprint point,
 // US point) and its rank among the rows of that source (Phi has two).
@@ -95,6 +99,7 @@ std::string to_string(SolveStatus status) {
   switch (status) {
     case SolveStatus::kConverged: return "converged";
     case SolveStatus::kMaxSteps: return "max_steps";
+    case SolveStatus::kStoppedGrowing: return "stopped_growing";
     case SolveStatus::kDiverged: return "diverged";
   }
   return "unknown";
@@ -162,6 +167,10 @@ SolveResult RegistrationEngine::solve(const IntraopTargets& targets, const Param
   for (int v : model_.omega_vertices) if (!open.count(v)) omega.push_back(v);
   for (int v : model_.psi_vertices) if (!open.count(v)) psi.push_back(v);
 
+  // The probe beam at each footprint point, fixed for the solve (constraint_detection.h).
+  const Eigen::Vector3d interior = model_.mesh.rest_positions_mm.colwise().mean().transpose();
+  const Positions beams = probe_beam_directions(targets.footprint_mm, interior, kBeamFitRadiusMm);
+
   const Eigen::VectorXd f_ext =
       targets.external_forces_n.size() ? targets.external_forces_n : Eigen::VectorXd::Zero(3 * n);
   const auto& cp = parameters.constraints;
@@ -203,7 +212,7 @@ SolveResult RegistrationEngine::solve(const IntraopTargets& targets, const Param
     std::vector<ConstraintRow> rows;
     detect_dura_contacts(*dura_, surface_x, omega, ConstraintKind::kDuraBilateral, rows);
     detect_dura_contacts(*dura_, surface_x, psi, ConstraintKind::kDuraUnilateral, rows);
-    detect_probe_contacts(model_.surface.triangles, surface_x, targets.footprint_mm, rows);
+    detect_probe_contacts(model_.surface.triangles, surface_x, targets.footprint_mm, beams, rows);
     report.vessel_filter = detect_vessel_contacts(model_.vessels, vessels_x, surface_count,
                                                   targets.us_vessel_points_mm, cp.outlier_threshold_mm,
                                                   cp.max_vessel_force_n, rows);
@@ -235,6 +244,16 @@ SolveResult RegistrationEngine::solve(const IntraopTargets& targets, const Param
 
     const Positions dx_nodes = unflatten(dx);
     const double increment = dx_nodes.rowwise().norm().maxCoeff();
+    // A step more than kMaxStepGrowth times the one before means the modified Newton
+    // iteration has started to run away (K0 is far from the tangent of elements
+    // crushed under a point load, issue 5): the solve ends with the positions before it.
+    if (step > 1 && std::isfinite(increment) && increment > kMaxStepGrowth * previous_increment) {
+      report.status = SolveStatus::kStoppedGrowing;
+      report.message = "the step increment grew from " + std::to_string(previous_increment) + " mm to " +
+                       std::to_string(increment) + " mm at step " + std::to_string(step) +
+                       " (the steps started to run away); positions of step " + std::to_string(step - 1) + " kept";
+      break;
+    }
     if (!std::isfinite(increment) || increment > max_increment_mm) {
       report.status = SolveStatus::kDiverged;
       report.message = "the step increment (" + std::to_string(increment) + " mm) at step " + std::to_string(step) +

@@ -22,7 +22,8 @@
 // kind and source) and stops at a tenth of the last increment (inexact steps; never
 // below solver.pgs_tolerance_mm). A step not smaller than the one before halves the
 // relaxation of the following steps (down to 1/8): this damps contact chattering
-// without moving the fixed point.
+// without moving the fixed point; a step more than twice the one before ends the solve
+// with the positions before it (a local instability running away).
 //
 // Frames: all positions in patient RAS mm; forces in N.
 #pragma once
@@ -68,7 +69,9 @@ struct IntraopTargets {
   Positions initial_positions_mm;              // #N x 3 start of the steps (a previous result), or empty: rest
 };
 
-enum class SolveStatus { kConverged, kMaxSteps, kDiverged };
+// kStoppedGrowing: a step grew past twice the one before; the positions before it are
+// the result (a usable, not converged, solution).
+enum class SolveStatus { kConverged, kMaxSteps, kStoppedGrowing, kDiverged };
 std::string to_string(SolveStatus status);
 
 struct ConstraintKindStats {

@@ -166,6 +166,8 @@ IntraopResult register_intraop(const RegistrationEngine& engine, const UsData& d
   } else if (r.solve.status == SolveStatus::kMaxSteps) {
     r.warnings.push_back("the solve stopped at solver.max_steps = " + std::to_string(parameters.solver.max_steps) +
                          " with a last increment of " + std::to_string(r.solve.last_increment_mm) + " mm");
+  } else if (r.solve.status == SolveStatus::kStoppedGrowing) {
+    r.warnings.push_back("the solve did not converge: " + r.solve.message);
   }
   if (r.solve.inverted_elements > 0 && !r.fell_back_to_preop) {
     r.warnings.push_back(std::to_string(r.solve.inverted_elements) + " elements inverted in the deformed mesh");

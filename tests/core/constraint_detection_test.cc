@@ -78,7 +78,8 @@ TEST_CASE("probe rows: brain under the footprint gives delta >= 0, weights on th
   footprint << 7, 2, 0.5,  // above the surface: no contact needed, delta > 0
       7, 2, -0.5;          // below: the surface must go down, delta < 0
   std::vector<ConstraintRow> rows;
-  detect_probe_contacts(plane.triangles, plane.vertices_mm, footprint, rows);
+  const Positions beams = probe_beam_directions(footprint, Eigen::Vector3d(5, 5, -20), 15.0);
+  detect_probe_contacts(plane.triangles, plane.vertices_mm, footprint, beams, rows);
   REQUIRE(rows.size() == 2);
   CHECK(rows[0].normal.z() == Approx(-1));
   CHECK(rows[0].violation_mm == Approx(0.5));
