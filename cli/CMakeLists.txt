@@ -11,6 +11,7 @@ add_executable(brainshift
   serve_command.cc
   session_command.cc
   sweep_command.cc
+  speed_accuracy_sweep.cc
 )
 target_compile_definitions(brainshift PRIVATE BRAINSHIFT_DEFAULT_CONFIG="${PROJECT_SOURCE_DIR}/config/brainshift.yaml"
                            BRAINSHIFT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -35,6 +35,7 @@ Commands:
   register        correct the brain shift from one tracked US acquisition (intraop)
   evaluate        score displacement fields against ground truth (phantom or landmarks)
   sweep robustness  the paper's Fig. 12 noise grid on a phantom, ours and rigid (CSV, PNG)
+  sweep speed-accuracy  intraop time against tumor error per configuration, rigid and elastix (CSV, PNG)
   bench engine    time the biomechanical engine on procedural meshes
 
 Options common to all commands:

@@ -2,6 +2,7 @@
 
 #include "cli/build_model_command.h"
 #include "cli/phantom_command.h"
+#include "cli/speed_accuracy_sweep.h"
 #include "core/registration_engine.h"
 #include "imaging/image_io.h"
 #include "intraop/ground_truth.h"
@@ -23,11 +24,25 @@
 
 namespace brainshift::cli {
 
-const char* const kSweepHelp = R"(brainshift sweep robustness - vessel removal x spurious points grid (paper Fig. 12)
+const char* const kSweepHelp = R"(brainshift sweep - the robustness grid (paper Fig. 12) and the speed-accuracy chart
 
 Usage:
   brainshift sweep robustness --phantom colin27|ellipsoid --seed S --out DIR
                               [--removed 0,25,50,75,96] [--added 0,25,50,100] [--draws 3]
+  brainshift sweep speed-accuracy (--case DIR ... | --phantom KIND --seeds 1,2,3 [--site SITE])
+                              --out DIR [--configs NAME,...] [--no-elastix]
+
+speed-accuracy registers every case with each configuration (default; steps-1, steps-3,
+steps-8: solver.max_steps; pgs-500: Gauss-Seidel sweeps; footprint-10, footprint-3,
+vessels-5, vessels-1.5: decimation steps; surface-9, mesh-7, mesh-9-steps-3: model bundles
+rebuilt with coarser tets or collision surface, cached in DIR/bundles) through `brainshift
+register`, and the rigid baseline and elastix (unless --no-elastix) on the same cases. Writes
+DIR/speed_accuracy_runs.csv (one row per configuration and case: intraop seconds from
+provenance.json, mean vessel and tumor landmark errors), DIR/speed_accuracy.csv (means over
+the cases) and DIR/speed_accuracy.png (intraop time against tumor error, Pareto front and
+default marked; scripts/plot_speed_accuracy.py).
+
+robustness:
 
 Generates the phantom case (DIR/case, once) and its model bundle (once), then for every
 cell applies the §7.2.2 noise model (+-0.5 mm perturbation, PCT % of the nodes removed with
@@ -60,9 +75,10 @@ double median(std::vector<double> v) {
 }  // namespace
 
 int run_sweep(const Arguments& args) {
+  if (args.positional().size() == 1 && args.positional()[0] == "speed-accuracy") return run_speed_accuracy_sweep(args);
   args.check_known({"phantom", "seed", "out", "removed", "added", "draws", "config", "set"});
   if (args.positional().size() != 1 || args.positional()[0] != "robustness")
-    throw std::invalid_argument("sweep needs one kind: robustness");
+    throw std::invalid_argument("sweep needs one kind: robustness or speed-accuracy");
   if (!args.has("phantom") || !args.has("out")) throw std::invalid_argument("sweep robustness needs --phantom and --out");
   const std::string seed = args.get("seed", "1");
   const std::filesystem::path out(args.get("out", ""));
