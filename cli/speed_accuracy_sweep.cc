@@ -40,6 +40,7 @@ const std::vector<Configuration>& configurations() {
       {"steps-3", {"solver.max_steps=3"}, "at most 3 steps"},
       {"steps-8", {"solver.max_steps=8"}, "at most 8 steps"},
       {"pgs-500", {"solver.pgs_max_iterations=500"}, "500 Gauss-Seidel sweeps per step"},
+      {"pgs-1000", {"solver.pgs_max_iterations=1000"}, "1000 Gauss-Seidel sweeps per step"},
       {"footprint-10", {"constraints.footprint_decimation_mm=10"}, "footprint 1 point / 10 mm (paper)"},
       {"footprint-3", {"constraints.footprint_decimation_mm=3"}, "footprint 1 point / 3 mm"},
       {"vessels-5", {"constraints.vessel_decimation_mm=5"}, "US vessels 1 point / 5 mm"},

@@ -33,7 +33,7 @@ Usage:
                               --out DIR [--configs NAME,...] [--no-elastix]
 
 speed-accuracy registers every case with each configuration (default; steps-1, steps-3,
-steps-8: solver.max_steps; pgs-500: Gauss-Seidel sweeps; footprint-10, footprint-3,
+steps-8: solver.max_steps; pgs-500, pgs-1000: Gauss-Seidel sweeps; footprint-10, footprint-3,
 vessels-5, vessels-1.5: decimation steps; surface-9, mesh-7, mesh-9-steps-3: model bundles
 rebuilt with coarser tets or collision surface, cached in DIR/bundles) through `brainshift
 register`, and the rigid baseline and elastix (unless --no-elastix) on the same cases. Writes

@@ -12,6 +12,16 @@ namespace {
 
 constexpr double kIcpSpacingMm = 3.0;
 
+// The craniotomy only needs the footprint's place on the surface to within the dura
+// margin (mm): ICP stops at 1 um per iteration and 30 iterations per trimming ratio
+// (the defaults, 0.01 um and 100, took 0.9 s on colin27 and moved nothing measurable).
+IcpOptions craniotomy_icp_options() {
+  IcpOptions o;
+  o.tolerance_mm = 1e-3;
+  o.max_iterations = 30;
+  return o;
+}
+
 }  // namespace
 
 Craniotomy locate_craniotomy(const Positions& footprint_mm, const SurfaceMesh& surface, double margin_mm) {
@@ -34,7 +44,7 @@ Craniotomy locate_craniotomy(const Positions& footprint_mm, const SurfaceMesh& s
   const std::vector<int> kept = decimate_points(dense, kIcpSpacingMm);
   Positions thinned(static_cast<Eigen::Index>(kept.size()), 3);
   for (std::size_t r = 0; r < kept.size(); ++r) thinned.row(static_cast<Eigen::Index>(r)) = footprint_mm.row(kept[r]);
-  c.footprint_to_surface = trimmed_icp(thinned.rows() >= 3 ? thinned : footprint_mm, closest);
+  c.footprint_to_surface = trimmed_icp(thinned.rows() >= 3 ? thinned : footprint_mm, closest, craniotomy_icp_options());
   // Contacts off around the footprint where ICP lays it on the preop surface, and around
   // the footprint as measured (the beta rows act there: a dura row left under a probe row
   // would make the two contradict each other).

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <map>
 #include <sstream>
 #include <stdexcept>
@@ -86,9 +87,13 @@ void write_intraop_outputs(const std::string& folder, const ModelBundle& bundle,
   fs::create_directories(staging);
   try {
     const auto at = [&](const std::string& name) { return (staging / name).string(); };
+    // The two fields dominate the writing (2 x 85 MB on a 1 mm MRI grid): the second one
+    // and the warped MRI go to another thread while this one writes the rest.
+    std::future<void> second = std::async(std::launch::async, [&] {
+      write_volume(at("grid_transform.nii"), outputs.grid_transform_offset_mm);
+      write_volume(at("warped_mri.nii"), outputs.warped_mri);
+    });
     write_volume(at("displacement_field.nii"), outputs.forward_displacement_mm);
-    write_volume(at("grid_transform.nii"), outputs.grid_transform_offset_mm);
-    write_volume(at("warped_mri.nii"), outputs.warped_mri);
     write_volume(at("warped_labels.nii"), outputs.warped_labels);
     for (const auto& [name, volume] : outputs.warped_extra) write_volume(at("warped_" + name + ".nii"), volume);
     const BrainModel& m = bundle.model;
@@ -108,6 +113,7 @@ void write_intraop_outputs(const std::string& folder, const ModelBundle& bundle,
     const VesselSkeleton us = to_vessel_skeleton(outputs.us_vessels);
     write_vtp_lines(at("us_vessels.vtp"), us.points_mm, us.edges);
     write_vtp_lines(at("us_footprint.vtp"), outputs.us_footprint_mm, Edges(0, 2));
+    second.get();  // rethrows its failure
     const double write_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::ofstream provenance(at("provenance.json"));
     provenance << provenance_json(write_seconds) << "\n";
