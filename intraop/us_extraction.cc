@@ -20,14 +20,19 @@ double seconds_since(Clock::time_point& start) {
   return s;
 }
 
+// Errors name the volume they come from (once: imaging messages may already do).
+std::string named(const std::string& role, const std::string& message) {
+  return message.rfind(role + ":", 0) == 0 ? message : role + ": " + message;
+}
+
 template <typename F>
 auto prefixed(const std::string& role, F&& f) {
   try {
     return f();
   } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(role + ": " + e.what());
+    throw std::invalid_argument(named(role, e.what()));
   } catch (const std::runtime_error& e) {
-    throw std::runtime_error(role + ": " + e.what());
+    throw std::runtime_error(named(role, e.what()));
   }
 }
 

@@ -5,5 +5,6 @@ add_subdirectory(intraop)
 if(BRAINSHIFT_WITH_PROTOCOL)
   add_subdirectory(protocol)
   add_subdirectory(server)
+  add_subdirectory(cli)  # the binary is built only with the protocol layer
 endif()
 add_subdirectory(phantom)

@@ -1,0 +1,144 @@
+// `brainshift register` on bad input, as a user runs it: a clear error that names the
+// problem, a non-zero exit status, and no output file (an output folder that already
+// holds a result keeps it unchanged). One ellipsoid phantom case and its model bundle are
+// made once by the binary itself, then each SECTION spoils one input.
+#include "imaging/image_io.h"
+#include "tests/support/child_process.h"
+
+#include <catch2/catch.hpp>
+
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+using brainshift::testing::ChildProcess;
+
+namespace {
+
+const fs::path& work_folder() {
+  static const fs::path dir = fs::temp_directory_path() / ("brainshift-cli-test-" + std::to_string(::getpid()));
+  static const struct RemovedAtExit {  // destroyed before dir
+    ~RemovedAtExit() {
+      std::error_code ignored;
+      fs::remove_all(dir, ignored);
+    }
+  } removed_at_exit;
+  return dir;
+}
+
+struct Outcome {
+  int status = -1;
+  std::string log;
+};
+
+Outcome brainshift(std::vector<std::string> args, const std::string& log_name) {
+  args.insert(args.begin(), BRAINSHIFT_BINARY);
+  const fs::path log = work_folder() / (log_name + ".log");
+  ChildProcess child(args, log);
+  const auto status = child.wait_exit(std::chrono::minutes(5));
+  REQUIRE(status.has_value());
+  return {*status, child.log_text()};
+}
+
+// The ellipsoid case folder with model.bsm, made on first use.
+const fs::path& phantom_case() {
+  static const fs::path dir = [] {
+    const fs::path d = work_folder() / "case";
+    fs::create_directories(work_folder());
+    REQUIRE(brainshift({"phantom", "ellipsoid", "--seed", "1", "--out", d.string()}, "phantom").status == 0);
+    REQUIRE(brainshift({"build-model", "--case", d.string()}, "build").status == 0);
+    return d;
+  }();
+  return dir;
+}
+
+std::string path_of(const std::string& name) { return (phantom_case() / name).string(); }
+
+std::vector<fs::path> files_in(const fs::path& dir) {
+  std::vector<fs::path> v;
+  if (fs::exists(dir))
+    for (const auto& e : fs::directory_iterator(dir)) v.push_back(e.path().filename());
+  return v;
+}
+
+// Runs register into a folder holding one earlier result file; checks the refusal.
+void check_refused(const std::vector<std::string>& inputs, const std::string& reason, const std::string& name) {
+  const fs::path out = work_folder() / ("out-" + name);
+  fs::create_directories(out);
+  std::ofstream(out / "provenance.json") << "earlier result\n";
+  std::vector<std::string> args = {"register", "--out", out.string()};
+  args.insert(args.end(), inputs.begin(), inputs.end());
+  const Outcome r = brainshift(args, name);
+  INFO(r.log);
+  CHECK(r.status != 0);
+  CHECK_THAT(r.log, Catch::Contains(reason));
+  CHECK(files_in(out) == std::vector<fs::path>{"provenance.json"});
+  std::ifstream kept(out / "provenance.json");
+  CHECK(std::string(std::istreambuf_iterator<char>(kept), {}) == "earlier result\n");
+  // No staging folder left beside it either.
+  for (const auto& e : fs::directory_iterator(work_folder()))
+    CHECK(e.path().filename().string().find(".partial-") == std::string::npos);
+}
+
+}  // namespace
+
+TEST_CASE("register refuses bad input with a clear error and writes no output", "[cli]") {
+  const std::string bundle = path_of("model.bsm");
+  const std::string doppler = path_of("us_doppler.nii.gz");
+  const std::string bmode = path_of("us_bmode.nii.gz");
+  const fs::path spoiled = work_folder() / "spoiled";
+  fs::create_directories(spoiled);
+
+  SECTION("an empty Doppler volume") {
+    brainshift::ScalarVolume v = brainshift::read_scalar_volume(doppler);
+    std::fill(v.voxels.begin(), v.voxels.end(), 0.0f);
+    const std::string empty = (spoiled / "empty_doppler.nii.gz").string();
+    brainshift::write_volume(empty, v);
+    check_refused({"--bundle", bundle, "--doppler", empty, "--bmode", bmode}, "Doppler", "empty-doppler");
+  }
+  SECTION("an empty B-mode volume") {
+    brainshift::ScalarVolume v = brainshift::read_scalar_volume(bmode);
+    std::fill(v.voxels.begin(), v.voxels.end(), 0.0f);
+    const std::string dark = (spoiled / "dark_bmode.nii.gz").string();
+    brainshift::write_volume(dark, v);
+    check_refused({"--bundle", bundle, "--doppler", doppler, "--bmode", dark}, "B-mode volume: empty", "empty-bmode");
+  }
+  SECTION("no footprint found: the operator's B-mode threshold is above every face voxel") {
+    check_refused({"--bundle", bundle, "--doppler", doppler, "--bmode", bmode, "--set", "intraop.bmode_threshold=100000"},
+                  "no probe footprint found", "no-footprint");
+  }
+  SECTION("ultrasound volumes 150 mm away from the model") {
+    for (const std::string& name : {std::string("doppler"), std::string("bmode")}) {
+      brainshift::ScalarVolume v = brainshift::read_scalar_volume(name == "doppler" ? doppler : bmode);
+      v.X_ras_ijk[3] += 150.0;  // row-major: x of the translation; the tracker put the probe beside the head
+      brainshift::write_volume((spoiled / ("far_" + name + ".nii.gz")).string(), v);
+    }
+    check_refused({"--bundle", bundle, "--doppler", (spoiled / "far_doppler.nii.gz").string(), "--bmode",
+                   (spoiled / "far_bmode.nii.gz").string()},
+                  "outside the model", "far-volumes");
+  }
+  SECTION("a bundle of another format version") {
+    const std::string other = (spoiled / "other_version.bsm").string();
+    fs::copy_file(bundle, other, fs::copy_options::overwrite_existing);
+    std::fstream f(other, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(16);  // the u32 format version after the 16-byte magic
+    const char version[4] = {99, 0, 0, 0};
+    f.write(version, 4);
+    f.close();
+    check_refused({"--bundle", other, "--doppler", doppler, "--bmode", bmode}, "version", "bundle-version");
+  }
+  SECTION("a missing bundle") {
+    check_refused({"--bundle", (spoiled / "absent.bsm").string(), "--doppler", doppler, "--bmode", bmode},
+                  "absent.bsm", "missing-bundle");
+  }
+  SECTION("an out-of-range parameter") {
+    check_refused({"--bundle", bundle, "--doppler", doppler, "--bmode", bmode, "--set", "constraints.footprint_decimation_mm=-1"},
+                  "constraints.footprint_decimation_mm", "bad-parameter");
+  }
+}
