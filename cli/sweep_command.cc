@@ -27,7 +27,7 @@ namespace brainshift::cli {
 const char* const kSweepHelp = R"(brainshift sweep - the robustness grid (paper Fig. 12) and the speed-accuracy chart
 
 Usage:
-  brainshift sweep robustness --phantom colin27|ellipsoid --seed S --out DIR
+  brainshift sweep robustness (--phantom colin27|ellipsoid | --case DIR) --seed S --out DIR
                               [--removed 0,25,50,75,96] [--added 0,25,50,100] [--draws 3]
   brainshift sweep speed-accuracy (--case DIR ... | --phantom KIND --seeds 1,2,3 [--site SITE])
                               --out DIR [--configs NAME,...] [--no-elastix]
@@ -44,7 +44,8 @@ default marked; scripts/plot_speed_accuracy.py).
 
 robustness:
 
-Generates the phantom case (DIR/case, once) and its model bundle (once), then for every
+Generates the phantom case (DIR/case, once; or uses the phantom folder --case) and its
+model bundle (once, when the case has no model.bsm), then for every
 cell applies the §7.2.2 noise model (+-0.5 mm perturbation, PCT % of the nodes removed with
 their 1st-5th level neighbours, PCT % added as spurious vessels) to the true deformed
 vessel tree inside the US sweep, `--draws` times with different seeds, registers each
@@ -76,13 +77,15 @@ double median(std::vector<double> v) {
 
 int run_sweep(const Arguments& args) {
   if (args.positional().size() == 1 && args.positional()[0] == "speed-accuracy") return run_speed_accuracy_sweep(args);
-  args.check_known({"phantom", "seed", "out", "removed", "added", "draws", "config", "set"});
+  args.check_known({"phantom", "case", "seed", "out", "removed", "added", "draws", "config", "set"});
   if (args.positional().size() != 1 || args.positional()[0] != "robustness")
     throw std::invalid_argument("sweep needs one kind: robustness or speed-accuracy");
-  if (!args.has("phantom") || !args.has("out")) throw std::invalid_argument("sweep robustness needs --phantom and --out");
+  if ((!args.has("phantom") && !args.has("case")) || !args.has("out"))
+    throw std::invalid_argument("sweep robustness needs --phantom KIND (or --case DIR) and --out DIR");
   const std::string seed = args.get("seed", "1");
   const std::filesystem::path out(args.get("out", ""));
-  const std::filesystem::path case_dir = out / "case";
+  std::filesystem::create_directories(out);
+  const std::filesystem::path case_dir = args.has("case") ? std::filesystem::path(args.get("case", "")) : out / "case";
   const std::vector<double> removed = list_of(args.get("removed", "0,25,50,75,96"));
   const std::vector<double> added = list_of(args.get("added", "0,25,50,100"));
   const int draws = args.get_int("draws", 3);
@@ -91,7 +94,7 @@ int run_sweep(const Arguments& args) {
   if (args.has("config")) pass.insert(pass.end(), {"--config", args.get("config", "")});
   for (const std::string& s : args.all("set")) pass.insert(pass.end(), {"--set", s});
 
-  if (!std::filesystem::exists(case_dir / "case.json"))
+  if (!std::filesystem::exists(case_dir / "case.json") && args.has("phantom"))
     run_phantom(Arguments({args.get("phantom", ""), "--seed", seed, "--out", case_dir.string()}));
   if (!std::filesystem::exists(case_dir / "model.bsm")) {
     std::vector<std::string> build = {"--case", case_dir.string()};

@@ -88,6 +88,41 @@ TEST_CASE("probe rows: brain under the footprint gives delta >= 0, weights on th
   CHECK(rows[0].is_unilateral());
 }
 
+TEST_CASE("beam directions are the footprint plane's normal, turned into the brain", "[detection]") {
+  Positions footprint(25, 3);  // a 5 x 5 patch on the tilted plane z = 0.5 x
+  for (int i = 0; i < 5; ++i)
+    for (int j = 0; j < 5; ++j) footprint.row(5 * i + j) << 3.0 * i, 3.0 * j, 1.5 * i;
+  const Eigen::Vector3d into_brain = Eigen::Vector3d(0.5, 0, -1).normalized();
+  for (const Eigen::Vector3d& interior : {Eigen::Vector3d(6, 6, -40), Eigen::Vector3d(30, 6, -10)}) {
+    const Positions beams = probe_beam_directions(footprint, interior, 15.0);
+    REQUIRE(beams.rows() == 25);
+    for (int r = 0; r < 25; ++r) CHECK(beams.row(r).dot(into_brain) == Approx(1).margin(1e-9));
+  }
+}
+
+TEST_CASE("probe rows push along the beam, at the beam's hit on the surface", "[detection]") {
+  SurfaceMesh plane;  // z = 0 square facing +z (outward), brain below
+  plane.vertices_mm.resize(4, 3);
+  plane.vertices_mm << 0, 0, 0, 10, 0, 0, 10, 10, 0, 0, 10, 0;
+  plane.triangles.resize(2, 3);
+  plane.triangles << 0, 1, 2, 0, 2, 3;
+  Positions footprint(1, 3);
+  footprint << 3, 5, -1;  // 1 mm under the surface: the surface must go down
+  Positions beam(1, 3);
+  beam.row(0) = Eigen::Vector3d(0.6, 0, -0.8).transpose();  // oblique probe
+  std::vector<ConstraintRow> rows;
+  detect_probe_contacts(plane.triangles, plane.vertices_mm, footprint, beam, rows);
+  REQUIRE(rows.size() == 1);
+  CHECK((rows[0].normal - beam.row(0).transpose()).norm() == Approx(0).margin(1e-12));
+  // The line (3, 5, -1) + t (0.6, 0, -0.8) meets z = 0 at t = -1.25, at (2.25, 5, 0).
+  Eigen::Vector3d q = Eigen::Vector3d::Zero();
+  for (int a = 0; a < 3; ++a) q += rows[0].weights[a] * plane.vertices_mm.row(rows[0].vertices[a]).transpose();
+  CHECK((q - Eigen::Vector3d(2.25, 5, 0)).norm() == Approx(0).margin(1e-9));
+  CHECK(rows[0].violation_mm == Approx(-1.25));
+  CHECK_THROWS_WITH(detect_probe_contacts(plane.triangles, plane.vertices_mm, footprint, Positions(0, 3), rows),
+                    Catch::Contains("beam directions"));
+}
+
 TEST_CASE("vessel rows: two normals orthogonal to the segment, bounded by f_max", "[detection]") {
   VesselSkeleton mra;
   mra.points_mm.resize(3, 3);
