@@ -95,19 +95,22 @@ TEST_CASE("register refuses bad input with a clear error and writes no output", 
   const fs::path spoiled = work_folder() / "spoiled";
   fs::create_directories(spoiled);
 
-  SECTION("an empty Doppler volume") {
-    brainshift::ScalarVolume v = brainshift::read_scalar_volume(doppler);
+  // A copy of a volume with every voxel 0, on the same grid.
+  const auto zeroed = [&](const std::string& from, const std::string& name) {
+    brainshift::ScalarVolume v = brainshift::read_scalar_volume(from);
     std::fill(v.voxels.begin(), v.voxels.end(), 0.0f);
-    const std::string empty = (spoiled / "empty_doppler.nii.gz").string();
-    brainshift::write_volume(empty, v);
-    check_refused({"--bundle", bundle, "--doppler", empty, "--bmode", bmode}, "Doppler", "empty-doppler");
+    const std::string path = (spoiled / name).string();
+    brainshift::write_volume(path, v);
+    return path;
+  };
+
+  SECTION("an empty Doppler volume") {
+    check_refused({"--bundle", bundle, "--doppler", zeroed(doppler, "empty_doppler.nii.gz"), "--bmode", bmode},
+                  "Doppler volume: empty", "empty-doppler");
   }
   SECTION("an empty B-mode volume") {
-    brainshift::ScalarVolume v = brainshift::read_scalar_volume(bmode);
-    std::fill(v.voxels.begin(), v.voxels.end(), 0.0f);
-    const std::string dark = (spoiled / "dark_bmode.nii.gz").string();
-    brainshift::write_volume(dark, v);
-    check_refused({"--bundle", bundle, "--doppler", doppler, "--bmode", dark}, "B-mode volume: empty", "empty-bmode");
+    check_refused({"--bundle", bundle, "--doppler", doppler, "--bmode", zeroed(bmode, "empty_bmode.nii.gz")},
+                  "B-mode volume: empty", "empty-bmode");
   }
   SECTION("no footprint found: the operator's B-mode threshold is above every face voxel") {
     check_refused({"--bundle", bundle, "--doppler", doppler, "--bmode", bmode, "--set", "intraop.bmode_threshold=100000"},

@@ -16,6 +16,16 @@ VesselPairing pairing(int us_point, int segment, double distance) {
   return p;
 }
 
+// The z = 0 square [0, 10]^2 as two triangles facing +z (outward), the brain below.
+SurfaceMesh square_facing_up() {
+  SurfaceMesh plane;
+  plane.vertices_mm.resize(4, 3);
+  plane.vertices_mm << 0, 0, 0, 10, 0, 0, 10, 10, 0, 0, 10, 0;
+  plane.triangles.resize(2, 3);
+  plane.triangles << 0, 1, 2, 0, 2, 3;
+  return plane;
+}
+
 }  // namespace
 
 TEST_CASE("outlier filter keeps the nearest pairing per segment, then median +- d_t", "[detection]") {
@@ -69,11 +79,7 @@ TEST_CASE("dura rows: normal into the brain, delta >= 0 inside and < 0 outside",
 }
 
 TEST_CASE("probe rows: brain under the footprint gives delta >= 0, weights on the triangle", "[detection]") {
-  SurfaceMesh plane;  // z = 0 square facing +z (outward), brain below
-  plane.vertices_mm.resize(4, 3);
-  plane.vertices_mm << 0, 0, 0, 10, 0, 0, 10, 10, 0, 0, 10, 0;
-  plane.triangles.resize(2, 3);
-  plane.triangles << 0, 1, 2, 0, 2, 3;
+  const SurfaceMesh plane = square_facing_up();
   Positions footprint(2, 3);
   footprint << 7, 2, 0.5,  // above the surface: no contact needed, delta > 0
       7, 2, -0.5;          // below: the surface must go down, delta < 0
@@ -101,11 +107,7 @@ TEST_CASE("beam directions are the footprint plane's normal, turned into the bra
 }
 
 TEST_CASE("probe rows push along the beam, at the beam's hit on the surface", "[detection]") {
-  SurfaceMesh plane;  // z = 0 square facing +z (outward), brain below
-  plane.vertices_mm.resize(4, 3);
-  plane.vertices_mm << 0, 0, 0, 10, 0, 0, 10, 10, 0, 0, 10, 0;
-  plane.triangles.resize(2, 3);
-  plane.triangles << 0, 1, 2, 0, 2, 3;
+  const SurfaceMesh plane = square_facing_up();
   Positions footprint(1, 3);
   footprint << 3, 5, -1;  // 1 mm under the surface: the surface must go down
   Positions beam(1, 3);
