@@ -177,6 +177,7 @@ int run_speed_accuracy_sweep(const Arguments& args) {
       fs::path bundle = fs::path(manifest.folder) / "model.bsm";
       if (changes_model(c)) bundle = out / "bundles" / (fs::path(case_dir).filename().string() + "-" + c.name + ".bsm");
       if (!fs::exists(bundle)) {
+        fs::create_directories(bundle.parent_path());
         std::vector<std::string> build = {"--case", case_dir, "--out", bundle.string()};
         build.insert(build.end(), pass.begin(), pass.end());
         for (const std::string& o : c.overrides)
