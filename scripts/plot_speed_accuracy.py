@@ -33,7 +33,8 @@ for r, color in zip(references, ["tab:orange", "tab:green", "tab:purple"]):
 if rows:
     ax.axhline(float(rows[0]["tumor_before_mm"]), color="grey", linestyle=":", label="before correction")
 ax.set_xscale("log")
-ax.set_xlabel("intraop time, volumes loaded to outputs written (s, mean over cases)")
+ax.set_xlabel("intraop time (s, mean over cases): volumes loaded to outputs written; "
+              "elastix: registration and field inversion only")
 ax.set_ylabel("tumor landmark error after correction (mm, mean over cases)")
 ax.set_title("speed against accuracy (%s cases)" % (rows[0]["cases"] if rows else 0))
 ax.legend(fontsize=8, loc="upper right")
