@@ -37,19 +37,17 @@ const std::vector<Configuration>& configurations() {
   static const std::vector<Configuration> list = {
       {"default", {}, "the defaults of config/brainshift.yaml"},
       {"steps-1", {"solver.max_steps=1"}, "one linear step"},
-      {"steps-3", {"solver.max_steps=3"}, "at most 3 steps"},
       {"steps-8", {"solver.max_steps=8"}, "at most 8 steps"},
+      {"steps-20", {"solver.max_steps=20"}, "at most 20 steps"},
       {"pgs-500", {"solver.pgs_max_iterations=500"}, "500 Gauss-Seidel sweeps per step"},
-      {"pgs-1000", {"solver.pgs_max_iterations=1000"}, "1000 Gauss-Seidel sweeps per step"},
       {"footprint-10", {"constraints.footprint_decimation_mm=10"}, "footprint 1 point / 10 mm (paper)"},
       {"footprint-3", {"constraints.footprint_decimation_mm=3"}, "footprint 1 point / 3 mm"},
       {"vessels-5", {"constraints.vessel_decimation_mm=5"}, "US vessels 1 point / 5 mm"},
-      {"vessels-1.5", {"constraints.vessel_decimation_mm=1.5"}, "US vessels 1 point / 1.5 mm"},
-      {"surface-9", {"model.surface_spacing_mm=9"}, "collision surface 9 mm"},
+      {"surface-6", {"model.surface_spacing_mm=6"}, "collision surface 6 mm"},
       {"mesh-7", {"model.cell_size_mm=7", "model.tumor_cell_size_mm=4"}, "tets 7 mm (tumor 4 mm)"},
-      {"mesh-9-steps-3",
-       {"model.cell_size_mm=9", "model.tumor_cell_size_mm=5", "model.surface_spacing_mm=9", "solver.max_steps=3"},
-       "tets 9 mm, surface 9 mm, 3 steps"},
+      {"mesh-5-steps-20",
+       {"model.cell_size_mm=5", "model.tumor_cell_size_mm=3", "model.surface_spacing_mm=6", "solver.max_steps=20"},
+       "tets 5 mm (tumor 3), surface 6 mm, 20 steps"},
   };
   return list;
 }
@@ -174,8 +172,10 @@ int run_speed_accuracy_sweep(const Arguments& args) {
     std::vector<Run> runs;
     for (const std::string& case_dir : cases) {
       const CaseManifest manifest = read_case_manifest(case_dir);
-      fs::path bundle = fs::path(manifest.folder) / "model.bsm";
-      if (changes_model(c)) bundle = out / "bundles" / (fs::path(case_dir).filename().string() + "-" + c.name + ".bsm");
+      // Every configuration gets a bundle built with its model parameters (cached); the
+      // case's own model.bsm may come from other settings.
+      const fs::path bundle =
+          out / "bundles" / (fs::path(case_dir).filename().string() + "-" + (changes_model(c) ? c.name : "default") + ".bsm");
       if (!fs::exists(bundle)) {
         fs::create_directories(bundle.parent_path());
         std::vector<std::string> build = {"--case", case_dir, "--out", bundle.string()};
@@ -200,7 +200,8 @@ int run_speed_accuracy_sweep(const Arguments& args) {
   for (const std::string& case_dir : cases) {
     const CaseManifest manifest = read_case_manifest(case_dir);
     const fs::path run_dir = out / "runs" / "rigid" / fs::path(case_dir).filename();
-    rigid.push_back(run_configuration(manifest, fs::path(manifest.folder) / "model.bsm", run_dir, {}, pass, "rigid"));
+    rigid.push_back(run_configuration(
+        manifest, out / "bundles" / (fs::path(case_dir).filename().string() + "-default.bsm"), run_dir, {}, pass, "rigid"));
     log_run("rigid", case_dir, rigid.back());
     fs::remove_all(run_dir);
     if (!args.has("no-elastix")) {

@@ -32,15 +32,16 @@ Usage:
   brainshift sweep speed-accuracy (--case DIR ... | --phantom KIND --seeds 1,2,3 [--site SITE])
                               --out DIR [--configs NAME,...] [--no-elastix]
 
-speed-accuracy registers every case with each configuration (default; steps-1, steps-3,
-steps-8: solver.max_steps; pgs-500, pgs-1000: Gauss-Seidel sweeps; footprint-10, footprint-3,
-vessels-5, vessels-1.5: decimation steps; surface-9, mesh-7, mesh-9-steps-3: model bundles
-rebuilt with coarser tets or collision surface, cached in DIR/bundles) through `brainshift
-register`, and the rigid baseline and elastix (unless --no-elastix) on the same cases. Writes
-DIR/speed_accuracy_runs.csv (one row per configuration and case: intraop seconds from
-provenance.json, mean vessel and tumor landmark errors), DIR/speed_accuracy.csv (means over
-the cases) and DIR/speed_accuracy.png (intraop time against tumor error, Pareto front and
-default marked; scripts/plot_speed_accuracy.py).
+speed-accuracy registers every case with each configuration (default; steps-1, steps-8,
+steps-20: solver.max_steps; pgs-500: Gauss-Seidel sweeps; footprint-10, footprint-3,
+vessels-5: decimation steps; surface-6, mesh-7, mesh-5-steps-20: other tet sizes or
+collision surfaces) through `brainshift register`, each with a model bundle built with its
+own model parameters (cached in DIR/bundles), and the rigid baseline and elastix (unless
+--no-elastix) on the same cases. Writes DIR/speed_accuracy_runs.csv (one row per
+configuration and case: intraop seconds from provenance.json, mean vessel and tumor
+landmark errors), DIR/speed_accuracy.csv (means over the cases) and
+DIR/speed_accuracy.png (intraop time against tumor error, Pareto front and default
+marked; scripts/plot_speed_accuracy.py).
 
 robustness:
 

@@ -9,10 +9,11 @@ labels:                          # label numbers of the segmentation volume
   cerebellum: 5                  # excluded from the model
   brainstem: 6                   # its base is fixed
 model:                           # preop model building (§5.1); changes need a new bundle
-  cell_size_mm: 5.0              # CGAL Mesh_3 tet size (circumradius) in the brain
-  tumor_cell_size_mm: 3.0        # same inside the tumor
+  cell_size_mm: 9.0              # CGAL Mesh_3 tet size (circumradius) in the brain (5 -> 9: same
+                                 # tumor error, half the intraop time; `sweep speed-accuracy`)
+  tumor_cell_size_mm: 5.0        # same inside the tumor
   facet_distance_mm: 1.0         # boundary approximation error
-  surface_spacing_mm: 6.0        # collision/dura surface edge length
+  surface_spacing_mm: 9.0        # collision/dura surface edge length
   omega_distance_mm: 4.0         # surface this close to falx/tentorium slides (Omega)
   fixed_base_height_mm: 20.0     # nodes this close above the brainstem base are fixed
   mra_crop_margin_mm: 40.0       # MRA crop box = tumor bounding box grown by this
@@ -28,7 +29,7 @@ constraints:
   outlier_threshold_mm: 1.5      # d_t, eq. 24
   max_vessel_force_n: 1.0e-3     # f_max per vessel row, eq. 25
 solver:
-  max_steps: 20                  # linearized static steps (§4.3)
+  max_steps: 3                   # linearized static steps (§4.3; 3 to 20 give the same tumor error)
   step_tolerance_mm: 0.1         # stop when the largest nodal increment < this
   pgs_max_iterations: 2000       # Gauss-Seidel sweeps per step (500 left colin27 step 1 unsolved)
   pgs_tolerance_mm: 1.0e-5       # floor of a step's PGS residual (each step stops at 0.1 x the last increment)

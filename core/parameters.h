@@ -28,7 +28,7 @@ struct ConstraintParameters {
 };
 
 struct SolverParameters {
-  int max_steps = 20;                  // linearized static steps (§4.3), >= 1
+  int max_steps = 3;                   // linearized static steps (§4.3), >= 1 (3: issue 5 speed-accuracy knee)
   double step_tolerance_mm = 0.1;      // stop when max_i |du_i| < this, > 0 (US voxels are 0.3-0.5 mm;
                                        // 0.05 took 8 steps instead of 6 for the same vessel error)
   int pgs_max_iterations = 2000;       // projected Gauss-Seidel sweeps per step, >= 1
@@ -50,10 +50,10 @@ struct LabelParameters {
 // Preop model building (§5.1): meshing, collision surface, boundary conditions, MRA.
 // Changing any of these needs a new model bundle (a new compliance precomputation).
 struct ModelParameters {
-  double cell_size_mm = 5.0;           // CGAL Mesh_3 max tet circumradius, brain; in [1, 30]
-  double tumor_cell_size_mm = 3.0;     // same inside the tumor; in [1, 30]
+  double cell_size_mm = 9.0;           // CGAL Mesh_3 max tet circumradius, brain; in [1, 30] (knee, issue 5)
+  double tumor_cell_size_mm = 5.0;     // same inside the tumor; in [1, 30]
   double facet_distance_mm = 1.0;      // max distance boundary facets - label boundary; in [0.1, 10]
-  double surface_spacing_mm = 6.0;     // collision/dura surface target edge length; in [1, 30]
+  double surface_spacing_mm = 9.0;     // collision/dura surface target edge length; in [1, 30]
   double omega_distance_mm = 4.0;      // surface vertices this close to falx/tentorium -> Omega; in [0, 30]
   double fixed_base_height_mm = 20.0;  // nodes this close above the brainstem's lowest point -> fixed; (0, 50]
                                        // (6 mm left the hemisphere on 25 nodes and 2 of 3 ellipsoid phantom

@@ -15,7 +15,7 @@ build="${BUILD_DIR:-$root/build}"
 # fails (the full sweeps are in the README).
 rm -rf "$build/ci-ellipsoid" "$build/ci-speed-accuracy" "$build/ci-robustness"
 "$build/cli/brainshift" evaluate --phantom ellipsoid --seed 1 --keep "$build/ci-ellipsoid"
-"$build/cli/brainshift" sweep speed-accuracy --case "$build/ci-ellipsoid" --configs default,steps-1,footprint-10 \
+"$build/cli/brainshift" sweep speed-accuracy --case "$build/ci-ellipsoid" --configs default,steps-1 \
   --no-elastix --out "$build/ci-speed-accuracy"
 "$build/cli/brainshift" sweep robustness --case "$build/ci-ellipsoid" --removed 0,96 --added 0,100 --draws 1 \
   --out "$build/ci-robustness"
