@@ -1,7 +1,11 @@
 # Tests of the brainshift commands as a user runs them (the binary in a child process).
-add_executable(brainshift_cli_tests register_bad_input_test.cc ${PROJECT_SOURCE_DIR}/tests/support/child_process.cc)
-target_include_directories(brainshift_cli_tests PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(brainshift_cli_tests PRIVATE brainshift_imaging Catch2::Catch2WithMain)
-target_compile_definitions(brainshift_cli_tests PRIVATE BRAINSHIFT_BINARY="$<TARGET_FILE:brainshift>")
-add_dependencies(brainshift_cli_tests brainshift)
+add_library(brainshift_cli_test_fixture STATIC cli_fixture.cc ${PROJECT_SOURCE_DIR}/tests/support/child_process.cc)
+target_include_directories(brainshift_cli_test_fixture PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(brainshift_cli_test_fixture PUBLIC Catch2::Catch2)
+target_compile_definitions(brainshift_cli_test_fixture PRIVATE BRAINSHIFT_BINARY="$<TARGET_FILE:brainshift>")
+add_dependencies(brainshift_cli_test_fixture brainshift)
+
+add_executable(brainshift_cli_tests register_bad_input_test.cc register_phantom_test.cc)
+target_link_libraries(brainshift_cli_tests PRIVATE brainshift_cli_test_fixture brainshift_imaging
+  nlohmann_json::nlohmann_json Catch2::Catch2WithMain)
 catch_discover_tests(brainshift_cli_tests TEST_PREFIX "cli/")

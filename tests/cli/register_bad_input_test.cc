@@ -3,13 +3,10 @@
 // holds a result keeps it unchanged). One ellipsoid phantom case and its model bundle are
 // made once by the binary itself, then each SECTION spoils one input.
 #include "imaging/image_io.h"
-#include "tests/support/child_process.h"
+#include "tests/cli/cli_fixture.h"
 
 #include <catch2/catch.hpp>
 
-#include <unistd.h>
-
-#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -17,46 +14,10 @@
 #include <vector>
 
 namespace fs = std::filesystem;
-using brainshift::testing::ChildProcess;
 
 namespace {
 
-const fs::path& work_folder() {
-  static const fs::path dir = fs::temp_directory_path() / ("brainshift-cli-test-" + std::to_string(::getpid()));
-  static const struct RemovedAtExit {  // destroyed before dir
-    ~RemovedAtExit() {
-      std::error_code ignored;
-      fs::remove_all(dir, ignored);
-    }
-  } removed_at_exit;
-  return dir;
-}
-
-struct Outcome {
-  int status = -1;
-  std::string log;
-};
-
-Outcome brainshift(std::vector<std::string> args, const std::string& log_name) {
-  args.insert(args.begin(), BRAINSHIFT_BINARY);
-  const fs::path log = work_folder() / (log_name + ".log");
-  ChildProcess child(args, log);
-  const auto status = child.wait_exit(std::chrono::minutes(5));
-  REQUIRE(status.has_value());
-  return {*status, child.log_text()};
-}
-
-// The ellipsoid case folder with model.bsm, made on first use.
-const fs::path& phantom_case() {
-  static const fs::path dir = [] {
-    const fs::path d = work_folder() / "case";
-    fs::create_directories(work_folder());
-    REQUIRE(brainshift({"phantom", "ellipsoid", "--seed", "1", "--out", d.string()}, "phantom").status == 0);
-    REQUIRE(brainshift({"build-model", "--case", d.string()}, "build").status == 0);
-    return d;
-  }();
-  return dir;
-}
+using namespace brainshift::cli_testing;
 
 std::string path_of(const std::string& name) { return (phantom_case() / name).string(); }
 
@@ -74,7 +35,7 @@ void check_refused(const std::vector<std::string>& inputs, const std::string& re
   std::ofstream(out / "provenance.json") << "earlier result\n";
   std::vector<std::string> args = {"register", "--out", out.string()};
   args.insert(args.end(), inputs.begin(), inputs.end());
-  const Outcome r = brainshift(args, name);
+  const Outcome r = run_brainshift(args, name);
   INFO(r.log);
   CHECK(r.status != 0);
   CHECK_THAT(r.log, Catch::Contains(reason));

@@ -1,0 +1,47 @@
+#include "tests/cli/cli_fixture.h"
+
+#include "tests/support/child_process.h"
+
+#include <catch2/catch.hpp>
+
+#include <unistd.h>
+
+#include <chrono>
+
+namespace brainshift::cli_testing {
+
+namespace fs = std::filesystem;
+
+const fs::path& work_folder() {
+  static const fs::path dir = fs::temp_directory_path() / ("brainshift-cli-test-" + std::to_string(::getpid()));
+  static const struct RemovedAtExit {  // destroyed before dir
+    ~RemovedAtExit() {
+      std::error_code ignored;
+      fs::remove_all(dir, ignored);
+    }
+  } removed_at_exit;
+  return dir;
+}
+
+Outcome run_brainshift(std::vector<std::string> args, const std::string& log_name) {
+  args.insert(args.begin(), BRAINSHIFT_BINARY);
+  const fs::path log = work_folder() / (log_name + ".log");
+  brainshift::testing::ChildProcess child(args, log);
+  const auto status = child.wait_exit(std::chrono::minutes(5));
+  REQUIRE(status.has_value());
+  return {*status, child.log_text()};
+}
+
+// The ellipsoid case folder with model.bsm, made on first use.
+const fs::path& phantom_case() {
+  static const fs::path dir = [] {
+    const fs::path d = work_folder() / "case";
+    fs::create_directories(work_folder());
+    REQUIRE(run_brainshift({"phantom", "ellipsoid", "--seed", "1", "--out", d.string()}, "phantom").status == 0);
+    REQUIRE(run_brainshift({"build-model", "--case", d.string()}, "build").status == 0);
+    return d;
+  }();
+  return dir;
+}
+
+}  // namespace brainshift::cli_testing
