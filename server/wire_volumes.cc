@@ -61,6 +61,19 @@ Volume<T> geometry_of(const protocol::ImageVolume& image) {
   return v;
 }
 
+// An IMAGE body holding a volume's voxels as they are in memory (i fastest).
+template <typename T>
+protocol::ImageVolume image_of(const Volume<T>& volume, int components, ScalarType type) {
+  protocol::ImageVolume image;
+  image.dims_ijk = volume.size;
+  image.components = components;
+  image.scalar_type = type;
+  image.X_ras_ijk = volume.X_ras_ijk;
+  image.voxels.resize(volume.voxels.size() * sizeof(T));
+  std::memcpy(image.voxels.data(), volume.voxels.data(), image.voxels.size());
+  return image;
+}
+
 }  // namespace
 
 ScalarVolume to_scalar_volume(const protocol::ImageVolume& image, const std::string& device, std::uint64_t max_voxels) {
@@ -88,36 +101,15 @@ LabelVolume to_label_volume(const protocol::ImageVolume& image, const std::strin
 }
 
 protocol::ImageVolume from_scalar_volume(const ScalarVolume& volume) {
-  protocol::ImageVolume image;
-  image.dims_ijk = volume.size;
-  image.components = 1;
-  image.scalar_type = ScalarType::kFloat32;
-  image.X_ras_ijk = volume.X_ras_ijk;
-  image.voxels.resize(volume.voxels.size() * sizeof(float));
-  std::memcpy(image.voxels.data(), volume.voxels.data(), image.voxels.size());
-  return image;
+  return image_of(volume, 1, ScalarType::kFloat32);
 }
 
 protocol::ImageVolume from_label_volume(const LabelVolume& volume) {
-  protocol::ImageVolume image;
-  image.dims_ijk = volume.size;
-  image.components = 1;
-  image.scalar_type = ScalarType::kUint16;
-  image.X_ras_ijk = volume.X_ras_ijk;
-  image.voxels.resize(volume.voxels.size() * sizeof(std::uint16_t));
-  std::memcpy(image.voxels.data(), volume.voxels.data(), image.voxels.size());
-  return image;
+  return image_of(volume, 1, ScalarType::kUint16);
 }
 
 protocol::ImageVolume from_vector_volume(const VectorVolume& volume) {
-  protocol::ImageVolume image;
-  image.dims_ijk = volume.size;
-  image.components = 3;
-  image.scalar_type = ScalarType::kFloat32;
-  image.X_ras_ijk = volume.X_ras_ijk;
-  image.voxels.resize(volume.voxels.size() * 3 * sizeof(float));
-  std::memcpy(image.voxels.data(), volume.voxels.data(), image.voxels.size());
-  return image;
+  return image_of(volume, 3, ScalarType::kFloat32);
 }
 
 protocol::PolyMesh skeleton_to_mesh(const SkeletonGraph& skeleton) {

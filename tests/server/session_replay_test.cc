@@ -24,6 +24,16 @@ Volume<T> grid(int n, std::array<double, 3> origin, T fill) {
   return make_volume<T>({n, n, n}, {2, 0, 0, origin[0], 0, 2, 0, origin[1], 0, 0, 2, origin[2], 0, 0, 0, 1}, fill);
 }
 
+// Case "c" with a 4^3 MRI (also the MRA) and labels, no acquisition yet.
+SessionSpec preop_only_spec() {
+  SessionSpec spec;
+  spec.case_id = "c";
+  spec.mri = grid<float>(4, {0, 0, 0}, 1.0f);
+  spec.labels = grid<std::uint16_t>(4, {0, 0, 0}, 1);
+  spec.mra = spec.mri;
+  return spec;
+}
+
 class CollectingWriter : public ResultWriter {
  public:
   void write_job(const ReplayJob& job) override { jobs.push_back(job); }
@@ -72,11 +82,7 @@ TEST_CASE("a built session replays offline: build, then registrations continuing
 
 TEST_CASE("a real-speed replay gives the same results as a fast one", "[replay]") {
   TempDir dir("session");
-  SessionSpec spec;
-  spec.case_id = "c";
-  spec.mri = grid<float>(4, {0, 0, 0}, 1.0f);
-  spec.labels = grid<std::uint16_t>(4, {0, 0, 0}, 1);
-  spec.mra = spec.mri;
+  SessionSpec spec = preop_only_spec();
   spec.acquisitions.emplace_back(grid<float>(3, {1, 0, 0}, 1.0f), grid<float>(3, {0, 0, 0}, 1.0f));
   write_session_recording(dir.path() / "s", spec);
   std::vector<std::vector<std::byte>> bodies;
@@ -99,11 +105,7 @@ TEST_CASE("a real-speed replay gives the same results as a fast one", "[replay]"
 
 TEST_CASE("the same spec writes the same recording bytes", "[replay]") {
   TempDir dir("session");
-  SessionSpec spec;
-  spec.case_id = "c";
-  spec.mri = grid<float>(4, {0, 0, 0}, 1.0f);
-  spec.labels = grid<std::uint16_t>(4, {0, 0, 0}, 1);
-  spec.mra = spec.mri;
+  SessionSpec spec = preop_only_spec();
   write_session_recording(dir.path() / "a", spec);
   write_session_recording(dir.path() / "b", spec);
   CHECK(std::filesystem::file_size(dir.path() / "a") == std::filesystem::file_size(dir.path() / "b"));
