@@ -24,6 +24,19 @@ protocol::Envelope env(const std::string& device, HeaderVersion v = HeaderVersio
   return protocol::Envelope{v, device, 0, 0, {}};
 }
 
+// A larger MRI and label map (10^3 voxels) for the case, so that a rebuild changes the model.
+void upload_larger_preop(Client& c) {
+  CHECK(c.upload_image("MRI", test_volume(10, {-8, -8, -8})).code == 1);
+  CHECK(c.upload_image("LABELS", test_labels(10, {-8, -8, -8})).code == 1);
+}
+
+// No temporary (dot) file is left in a case folder.
+void check_no_leftovers(const std::filesystem::path& case_dir) {
+  for (const auto& e : std::filesystem::directory_iterator(case_dir)) {
+    CHECK_FALSE(e.path().filename().string().starts_with("."));
+  }
+}
+
 }  // namespace
 
 TEST_CASE("GET_STATUS is answered by a STATUS OK with the daemon state as JSON", "[daemon]") {
@@ -407,14 +420,11 @@ TEST_CASE("a second build of the same case replaces the model atomically", "[dae
   upload_and_build(c, "case1");
   const std::uint64_t before = std::filesystem::file_size(store.path() / "cases/case1/model.bundle");
   // Upload a larger MRI (and labels) and rebuild: the model grows, nothing else is left.
-  CHECK(c.upload_image("MRI", test_volume(10, {-8, -8, -8})).code == 1);
-  CHECK(c.upload_image("LABELS", test_labels(10, {-8, -8, -8})).code == 1);
+  upload_larger_preop(c);
   c.command("BuildModel");
   c.wait_job("Done");
   CHECK(std::filesystem::file_size(store.path() / "cases/case1/model.bundle") > before);
-  for (const auto& e : std::filesystem::directory_iterator(store.path() / "cases/case1")) {
-    CHECK_FALSE(e.path().filename().string().starts_with("."));
-  }
+  check_no_leftovers(store.path() / "cases/case1");
 }
 
 TEST_CASE("a cancelled build leaves the previous model untouched", "[daemon]") {
@@ -424,17 +434,14 @@ TEST_CASE("a cancelled build leaves the previous model untouched", "[daemon]") {
   upload_and_build(c, "case1");
   const auto path = store.path() / "cases/case1/model.bundle";
   const auto before = std::filesystem::file_size(path);
-  CHECK(c.upload_image("MRI", test_volume(10, {-8, -8, -8})).code == 1);
-  CHECK(c.upload_image("LABELS", test_labels(10, {-8, -8, -8})).code == 1);
+  upload_larger_preop(c);
   d.pipeline().build_gate.close();
   c.command("BuildModel");
   REQUIRE(d.pipeline().build_gate.wait_entered(kWait));
   c.command("Cancel");
   c.wait_job("Cancelled");
   CHECK(std::filesystem::file_size(path) == before);
-  for (const auto& e : std::filesystem::directory_iterator(store.path() / "cases/case1")) {
-    CHECK_FALSE(e.path().filename().string().starts_with("."));
-  }
+  check_no_leftovers(store.path() / "cases/case1");
 }
 
 TEST_CASE("stopping the daemon cancels running jobs with ShuttingDown and closes sessions", "[daemon]") {
