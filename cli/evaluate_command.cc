@@ -144,12 +144,16 @@ int run_phantom_chain(const Arguments& args) {
     reg.insert(reg.end(), {"--us-vessels", write_noisy_vessels(manifest, args.get_double("removed", 0),
                                                                args.get_double("added", 0), std::stoull(seed))});
   }
-  run_register(Arguments(reg));
+  // Evaluated whatever the solve's status (it is in provenance.json and printed below).
+  std::vector<std::string> biomechanical = reg;
+  biomechanical.push_back("--accept-unconverged");
+  const bool unconverged = run_register(Arguments(biomechanical)) == kExitUnconverged;
   reg.insert(reg.end(), {"--method", "rigid"});
   run_register(Arguments(reg));
   std::vector<std::string> eval = {"--case", dir.string()};
   if (args.has("json")) eval.push_back("--json");
   const int rc = run_evaluate(Arguments(eval));
+  if (unconverged) spdlog::warn("the biomechanical solve did not converge: its figures are not an equilibrium's");
   if (!args.has("keep")) std::filesystem::remove_all(dir);
   return rc;
 }

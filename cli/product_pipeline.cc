@@ -105,6 +105,12 @@ class ProductPipeline final : public server::Pipeline {
     const IntraopResult result =
         register_intraop(*model->engine, extraction.data, parameters, RegistrationMethod::kBiomechanical, start);
     cancel.throw_if_stopped();
+    if (!result.solve.converged()) {
+      // No field is sent as if it were a correction, and the "continue" start stays the
+      // last converged result (server/README.md: the job fails with NotConverged).
+      throw server::NotConverged("the registration did not converge (" + to_string(result.solve.status) + "): " +
+                                 result.solve.message);
+    }
     progress("warp", 0.8, result.stages.back().summary);
     const IntraopOutputs outputs = compute_intraop_outputs(*model->bundle, extraction, result, parameters);
     {
@@ -125,7 +131,7 @@ class ProductPipeline final : public server::Pipeline {
     inputs.bundle_sha256 = model->sha256;
     nlohmann::json provenance = nlohmann::json::parse(provenance_json(inputs, parameters, extraction, result, outputs));
     std::ostringstream summary;
-    summary << to_string(result.method) << " " << (result.fell_back_to_preop ? "diverged, no correction" : to_string(result.solve.status))
+    summary << to_string(result.method) << " " << to_string(result.solve.status)
             << " in " << result.solve.steps << " steps, " << extraction.data.vessel_points_mm.rows() << " vessel and "
             << extraction.data.footprint_mm.rows() << " footprint points, "
             << provenance["intraop_seconds"].get<double>() << " s";

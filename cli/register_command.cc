@@ -32,7 +32,9 @@ components LPS, as ITK writes them), grid_transform.nii (the same deformation as
 grid transform: put the preop MRI or markups under it), warped_mri.nii, warped_labels.nii,
 warped_<NAME>.nii for each --warp, deformed_mesh.vtu, deformed_surface.vtp,
 deformed_vessels.vtp, deformed_tumor.vtp (RAS), and provenance.json (checksums,
-parameters, stage timings, solve report, warnings). Nothing is written when it fails.
+parameters, stage timings, solve report, warnings). Nothing is written when it fails, nor
+when the solve does not converge (exit code 1 with the solver's reason) unless
+--accept-unconverged asks for the outputs anyway (exit code 3, the status in provenance.json).
 
 Options:
   --case DIR          case folder (case.json with roles doppler, bmode); bundle DIR/model.bsm,
@@ -47,6 +49,7 @@ Options:
   --us-vessels FILE   US vessel centrelines given instead of the Doppler extraction, as JSON
                       {"points_after": [[r, a, s], ...], "edges": [[i, j], ...]} (RAS mm; the
                       format of a phantom's vessel_tree.json); --doppler is then not needed
+  --accept-unconverged  write the outputs of a solve that did not converge (exit code 3)
   --json              print a summary as JSON on stdout
   --config FILE       parameter file (default config/brainshift.yaml)
   --set KEY=VALUE     override one parameter, e.g. --set intraop.doppler_threshold=40
@@ -62,7 +65,8 @@ double seconds_since(Clock::time_point t) { return std::chrono::duration<double>
 }  // namespace
 
 int run_register(const Arguments& args) {
-  args.check_known({"case", "bundle", "doppler", "bmode", "out", "method", "warp", "us-vessels", "json", "config", "set"});
+  args.check_known({"case", "bundle", "doppler", "bmode", "out", "method", "warp", "us-vessels", "accept-unconverged",
+                    "json", "config", "set"});
   const auto load_start = Clock::now();
   Parameters parameters = load_parameters(args);
   const RegistrationMethod method = registration_method_from_string(args.get("method", "biomechanical"));
@@ -125,6 +129,11 @@ int run_register(const Arguments& args) {
   const IntraopResult result = register_intraop(engine, extraction.data, parameters, method);
   for (const TimedStage& s : result.stages) spdlog::info("{:<11} {:6.3f} s  {}", s.name, s.seconds, s.summary);
   for (const std::string& w : result.warnings) spdlog::warn("{}", w);
+  const bool unconverged = method == RegistrationMethod::kBiomechanical && !result.solve.converged();
+  if (unconverged && !args.has("accept-unconverged")) {
+    throw std::runtime_error("the registration did not converge (" + to_string(result.solve.status) + ": " +
+                             result.solve.message + "); nothing written (--accept-unconverged writes the outputs)");
+  }
   const IntraopOutputs outputs = compute_intraop_outputs(bundle, extraction, result, parameters, extra);
   for (const TimedStage& s : outputs.stages) spdlog::info("{:<11} {:6.3f} s  {}", s.name, s.seconds, s.summary);
   const auto write_start = Clock::now();
@@ -147,7 +156,8 @@ int run_register(const Arguments& args) {
     if (method == RegistrationMethod::kBiomechanical) j["status"] = to_string(result.solve.status);
     std::printf("%s\n", j.dump(2).c_str());
   }
-  return 0;
+  if (unconverged) spdlog::warn("outputs of an unconverged solve written on request (--accept-unconverged)");
+  return unconverged ? kExitUnconverged : 0;
 }
 
 }  // namespace brainshift::cli

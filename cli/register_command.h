@@ -8,6 +8,10 @@
 namespace brainshift::cli {
 
 extern const char* const kRegisterHelp;
+// Exit code of a run whose solve did not converge and whose outputs were written on
+// request (--accept-unconverged); without that flag such a run throws (exit code 1).
+inline constexpr int kExitUnconverged = 3;
+// Returns 0, or kExitUnconverged; throws on every failure.
 int run_register(const Arguments& args);
 
 }  // namespace brainshift::cli

@@ -85,7 +85,7 @@ Run run_configuration(const CaseManifest& manifest, const fs::path& bundle, cons
                       const std::vector<std::string>& overrides, const std::vector<std::string>& pass,
                       const std::string& method) {
   std::vector<std::string> reg = {"--case", manifest.folder, "--bundle", bundle.string(), "--out", out.string(),
-                                  "--method", method};
+                                  "--method", method, "--accept-unconverged"};
   reg.insert(reg.end(), pass.begin(), pass.end());
   for (const std::string& o : overrides) reg.insert(reg.end(), {"--set", o});
   run_register(Arguments(reg));

@@ -4,6 +4,7 @@ add_library(brainshift_core STATIC
   collision_models.cc
   compliance.cc
   constraint_detection.cc
+  contact_force_bound.cc
   constraints.cc
   dense_cholesky.cc
   corotational_fem.cc

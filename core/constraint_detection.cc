@@ -68,6 +68,13 @@ bool line_hits_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& n, cons
   return true;
 }
 
+// Median of a non-empty list.
+double median_of(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
 }  // namespace
 
 Positions probe_beam_directions(const Positions& footprint, const Eigen::Vector3d& interior, double radius_mm) {
@@ -87,17 +94,27 @@ Positions probe_beam_directions(const Positions& footprint, const Eigen::Vector3
   return directions;
 }
 
-void detect_probe_contacts(const Triangles& triangles, const Positions& x, const Positions& footprint,
-                           const Positions& beams, std::vector<ConstraintRow>& rows) {
-  if (footprint.rows() == 0) return;
+ProbeFilterReport detect_probe_contacts(const Triangles& triangles, const Positions& x, const Positions& footprint,
+                                        const Positions& beams, const ProbeRowOptions& options,
+                                        std::vector<ConstraintRow>& rows) {
+  ProbeFilterReport report;
+  report.candidates = static_cast<int>(footprint.rows());
+  if (footprint.rows() == 0) return report;
   if (beams.rows() != footprint.rows()) {
     throw std::invalid_argument("probe contacts: " + std::to_string(beams.rows()) + " beam directions for " +
                                 std::to_string(footprint.rows()) + " footprint points");
   }
+  if (!(options.max_force_n > 0) || !(options.outlier_threshold_mm > 0)) {
+    throw std::invalid_argument("probe contacts: force bound " + std::to_string(options.max_force_n) +
+                                " N and outlier threshold " + std::to_string(options.outlier_threshold_mm) +
+                                " mm must be > 0");
+  }
   const TriangleSetIndex index(x, triangles);
+  // The deepest row per triangle (ties: lowest footprint index).
+  std::map<int, ConstraintRow> per_triangle;
   for (Eigen::Index i = 0; i < footprint.rows(); ++i) {
     const Eigen::Vector3d p = footprint.row(i).transpose();
-    const Eigen::Vector3d n = beams.row(i).transpose();
+    const Eigen::Vector3d beam = beams.row(i).transpose();
     // The beam line meets the surface in a triangle near p: within the nearest
     // distance plus kBeamSearchMarginMm.
     TriangleHit hit = index.closest(p);
@@ -106,13 +123,13 @@ void detect_probe_contacts(const Triangles& triangles, const Positions& x, const
       const int f = candidate.triangle;
       double t = 0;
       Eigen::Vector3d w;
-      if (line_hits_triangle(p, n, x.row(triangles(f, 0)).transpose(), x.row(triangles(f, 1)).transpose(),
+      if (line_hits_triangle(p, beam, x.row(triangles(f, 0)).transpose(), x.row(triangles(f, 1)).transpose(),
                              x.row(triangles(f, 2)).transpose(), &t, &w) &&
           std::abs(t) < std::abs(best_t)) {
         best_t = t;
         hit.triangle = f;
         hit.barycentric = w;
-        hit.point = p + t * n;
+        hit.point = p + t * beam;
       }
     }
     ConstraintRow row;
@@ -122,12 +139,33 @@ void detect_probe_contacts(const Triangles& triangles, const Positions& x, const
       row.vertices[a] = triangles(hit.triangle, a);
       row.weights[a] = hit.barycentric[a];
     }
-    row.normal = n;
-    row.violation_mm = n.dot(hit.point - p);
+    row.normal = beam;
+    row.violation_mm = row.normal.dot(hit.point - p);
     row.lower_force_n = 0;
+    row.upper_force_n = options.max_force_n;
     row.source = static_cast<int>(i);
-    rows.push_back(row);
+    auto [it, inserted] = per_triangle.emplace(hit.triangle, row);
+    if (!inserted) {
+      ++report.merged_same_triangle;
+      if (row.violation_mm < it->second.violation_mm) it->second = row;
+    }
   }
+  std::vector<double> depths, deviations;
+  for (const auto& [f, row] : per_triangle) depths.push_back(row.violation_mm);
+  report.median_depth_mm = median_of(depths);
+  for (double d : depths) deviations.push_back(std::abs(d - report.median_depth_mm));
+  const double window_mm = std::max(options.outlier_threshold_mm, 3 * 1.4826 * median_of(deviations));
+  std::vector<ConstraintRow> kept;
+  for (const auto& [f, row] : per_triangle) {
+    if (std::abs(row.violation_mm - report.median_depth_mm) <= window_mm) {
+      kept.push_back(row);
+    } else {
+      ++report.rejected_outliers;
+    }
+  }
+  std::sort(kept.begin(), kept.end(), [](const ConstraintRow& a, const ConstraintRow& b) { return a.source < b.source; });
+  rows.insert(rows.end(), kept.begin(), kept.end());
+  return report;
 }
 
 std::vector<VesselPairing> filter_vessel_pairings(std::vector<VesselPairing> pairings, double threshold_mm,
@@ -152,9 +190,7 @@ std::vector<VesselPairing> filter_vessel_pairings(std::vector<VesselPairing> pai
   if (!unique.empty()) {
     std::vector<double> d(unique.size());
     for (std::size_t i = 0; i < unique.size(); ++i) d[i] = unique[i].distance_mm;
-    std::sort(d.begin(), d.end());
-    const std::size_t n = d.size();
-    r.median_distance_mm = n % 2 ? d[n / 2] : 0.5 * (d[n / 2 - 1] + d[n / 2]);
+    r.median_distance_mm = median_of(std::move(d));
     for (const VesselPairing& p : unique) {
       if (p.distance_mm >= r.median_distance_mm - threshold_mm && p.distance_mm <= r.median_distance_mm + threshold_mm) {
         kept.push_back(p);

@@ -6,16 +6,20 @@
 //   Omega / Psi (§6.2.1-2): each active dura vertex x_j is projected on the smooth
 //     dura surface (PN triangles over the fixed rest surface): p_j, outward normal m;
 //     n_j = -m (into the brain, the free side); delta_j = n_j . (x_j - p_j)   (eq. 21)
-//   beta (§6.2.3): each footprint point p_j has a fixed push direction n_j, the probe
-//     beam there (the normal of the footprint patch around p_j, into the brain); q_j is
-//     where the line p_j + t n_j meets the current brain-surface triangles (the hit
-//     nearest p_j; the nearest surface point when the line misses);
-//     delta_j = n_j . (q_j - p_j) >= 0 keeps the brain under the probe     (eq. 22)
-//     The paper pushes along the normal of q_j's triangle instead, which turns as the
-//     gyral surface dents under the load. Measured on 5 colin27 phantom cases (issue 5):
-//     the beam corrects 84.7% of the tumor shift and 66.1% of the vessel shift on
-//     average, the triangle normal 82.4% and 64.3% (on 3 ellipsoid cases 79.2/68.3%
-//     against 82.0/69.5%).
+//   beta (§6.2.3): each footprint point p_j is carried along its probe beam n_j (the
+//     normal of the footprint patch around p_j, into the brain) to where the line
+//     p_j + t n_j meets the current brain-surface triangles, q_j (the hit nearest p_j;
+//     the nearest surface point when the line misses). Depth and force are both along
+//     the beam: delta_j = n_j . (q_j - p_j) >= 0 keeps the brain under the probe (eq. 22).
+//     The paper (and issue 12) push along the normal of q_j's triangle instead; measured
+//     (registration_engine_test, one point pressed 5 mm): that normal turns as the surface
+//     dents and jumps when the hit changes triangle, so the residual + violation jumps from
+//     0.36 to 1.44 mm for a 0.007 mm step and the line search stops unconverged; with
+//     the fixed beam the same press converges. Then at most one row per triangle (the
+//     deepest), the median rule |delta_j - median| <= max(d_t, 3 sigma),
+//     sigma = 1.4826 MAD (eq. 24 with a robust width: the indentation varies across a
+//     tilted footprint), and the force bound 0 <= lambda_j <= f_beta
+//     (contact_force_bound.h).
 //   Phi (§6.2.4-5): each US vessel point p_j -> its nearest current MRA segment
 //     point q_j; two normals orthogonal to the segment (the first along q_j - p_j);
 //     delta_jk = n_jk . (q_j - p_j)                                           (eq. 23)
@@ -41,10 +45,24 @@ void detect_dura_contacts(const PnTriangleSurface& dura, const Positions& surfac
 Positions probe_beam_directions(const Positions& footprint_points_mm, const Eigen::Vector3d& interior_mm,
                                 double radius_mm);
 
-// beta rows, one per footprint point, pushing along its beam direction.
-void detect_probe_contacts(const Triangles& surface_triangles, const Positions& surface_positions_mm,
-                           const Positions& footprint_points_mm, const Positions& beam_directions,
-                           std::vector<ConstraintRow>& rows);
+struct ProbeRowOptions {
+  double max_force_n = 0;             // f_beta, per row (contact_force_bound.h); > 0
+  double outlier_threshold_mm = 1.5;  // d_t of the median rule; > 0
+};
+
+struct ProbeFilterReport {
+  int candidates = 0;            // footprint points
+  int merged_same_triangle = 0;  // a deeper row hit the same surface triangle
+  int rejected_outliers = 0;     // depth outside the median window
+  double median_depth_mm = 0;    // median delta over the one-per-triangle rows
+  int kept() const { return candidates - merged_same_triangle - rejected_outliers; }
+};
+
+// beta rows, at most one per surface triangle, pushing along the beam at its hit. Rows are ordered by footprint point. Throws std::invalid_argument when the
+// beam count differs from the footprint's or the options are out of range.
+ProbeFilterReport detect_probe_contacts(const Triangles& surface_triangles, const Positions& surface_positions_mm,
+                                        const Positions& footprint_points_mm, const Positions& beam_directions,
+                                        const ProbeRowOptions& options, std::vector<ConstraintRow>& rows);
 
 // A candidate pairing of a US vessel point with its nearest MRA segment.
 struct VesselPairing {

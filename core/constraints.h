@@ -10,6 +10,7 @@
 //   bilateral   (Omega, dura folds):  delta_j = 0, lambda_j free;
 //   unilateral  (Psi dura, beta probe, Signorini): delta_j >= 0, lambda_j >= 0,
 //               lambda_j delta_j = 0 (the paper writes lambda < 0 for the same contact);
+//               beta rows also have an upper force bound (delta_j < 0 allowed there);
 //   bounded     (Phi vessels, eq. 25): delta_j = 0 unless |lambda_j| = f_max.
 // Phi puts two rows per US point (two normals orthogonal to the MRA segment).
 #pragma once
@@ -38,8 +39,12 @@ struct ConstraintRow {
   double upper_force_n = std::numeric_limits<double>::infinity();   // lambda_j <= upper
   int source = -1;                    // the dura vertex, footprint point or US point it came from
 
-  bool is_unilateral() const { return lower_force_n == 0 && upper_force_n == std::numeric_limits<double>::infinity(); }
-  bool is_bounded() const { return std::isfinite(lower_force_n) && std::isfinite(upper_force_n); }
+  bool is_unilateral() const { return lower_force_n == 0; }  // Signorini, maybe with an upper force bound
+  bool is_bounded() const { return std::isfinite(upper_force_n); }  // an upper force bound (Phi, beta)
+  // lambda at the bound that limits it (|lambda| = f_max for Phi, lambda = f_beta for beta).
+  bool at_force_bound(double lambda_n) const {
+    return is_bounded() && std::abs(lambda_n) >= upper_force_n * (1 - 1e-9);
+  }
   // h_j . u for collision displacements u (#3P, 3 * vertex + axis).
   double dot(const Eigen::VectorXd& collision_vector) const;
   // Adds h_j^T lambda to collision forces f (#3P).

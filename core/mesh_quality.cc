@@ -36,7 +36,18 @@ double radius_ratio(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Ei
   return 3.0 * r_in / o.norm();
 }
 
+constexpr std::array<std::array<int, 4>, 6> kEdges = {
+    {{0, 1, 2, 3}, {0, 2, 1, 3}, {0, 3, 1, 2}, {1, 2, 0, 3}, {1, 3, 0, 2}, {2, 3, 0, 1}}};
+
 }  // namespace
+
+double min_dihedral_deg(const TetMesh& mesh, int t) {
+  std::array<Eigen::Vector3d, 4> p;
+  for (int c = 0; c < 4; ++c) p[c] = mesh.rest_positions_mm.row(mesh.tets(t, c)).transpose();
+  double angle = 180;
+  for (const auto& e : kEdges) angle = std::min(angle, dihedral(p[e[0]], p[e[1]], p[e[2]], p[e[3]]) * 180.0 / kPi);
+  return angle;
+}
 
 MeshQuality mesh_quality(const TetMesh& mesh) {
   MeshQuality q;
@@ -47,8 +58,6 @@ MeshQuality mesh_quality(const TetMesh& mesh) {
   q.min_radius_ratio = std::numeric_limits<double>::infinity();
   q.min_edge_mm = std::numeric_limits<double>::infinity();
   double edge_sum = 0, ratio_sum = 0;
-  static constexpr std::array<std::array<int, 4>, 6> kEdges = {
-      {{0, 1, 2, 3}, {0, 2, 1, 3}, {0, 3, 1, 2}, {1, 2, 0, 3}, {1, 3, 0, 2}, {2, 3, 0, 1}}};
   for (int t = 0; t < q.tets; ++t) {
     std::array<Eigen::Vector3d, 4> p;
     for (int c = 0; c < 4; ++c) p[c] = mesh.rest_positions_mm.row(mesh.tets(t, c)).transpose();

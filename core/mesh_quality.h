@@ -28,6 +28,9 @@ struct MeshQuality {
 
 MeshQuality mesh_quality(const TetMesh& mesh);
 
+// The smallest of the 6 dihedral angles of tet t at rest, degrees.
+double min_dihedral_deg(const TetMesh& mesh, int t);
+
 // One line, e.g. "3612 nodes, 17044 tets, dihedral 9.8-160.1 deg, radius ratio min 0.21 mean 0.72, ...".
 std::string to_string(const MeshQuality& quality);
 

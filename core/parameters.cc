@@ -63,9 +63,11 @@ const std::vector<Entry>& entries() {
        [](Parameters& p) -> double& { return p.constraints.outlier_threshold_mm; }, {}},
       {"constraints.max_vessel_force_n", "f_max of eq. 25, N per vessel row",
        [](Parameters& p) -> double& { return p.constraints.max_vessel_force_n; }, {}},
+      {"constraints.probe_max_indentation_mm", "deepest local dent of one probe row (sets its force bound), mm",
+       [](Parameters& p) -> double& { return p.constraints.probe_max_indentation_mm; }, {}},
       {"solver.max_steps", "linearized static steps, count",
        {}, [](Parameters& p) -> int& { return p.solver.max_steps; }},
-      {"solver.step_tolerance_mm", "stop when max nodal increment < this, mm",
+      {"solver.step_tolerance_mm", "stop when residual and violation < this, mm",
        [](Parameters& p) -> double& { return p.solver.step_tolerance_mm; }, {}},
       {"solver.pgs_max_iterations", "Gauss-Seidel sweeps per step, count",
        {}, [](Parameters& p) -> int& { return p.solver.pgs_max_iterations; }},
@@ -167,6 +169,8 @@ void Parameters::validate() const {
           c.footprint_decimation_mm, "> 0");
   require(c.outlier_threshold_mm > 0, "constraints.outlier_threshold_mm", c.outlier_threshold_mm, "> 0");
   require(c.max_vessel_force_n > 0, "constraints.max_vessel_force_n", c.max_vessel_force_n, "> 0");
+  require(in(c.probe_max_indentation_mm, 1e-9, 20), "constraints.probe_max_indentation_mm",
+          c.probe_max_indentation_mm, "in (0, 20]");
   const auto& s = solver;
   require(s.max_steps >= 1, "solver.max_steps", s.max_steps, ">= 1");
   require(s.step_tolerance_mm > 0, "solver.step_tolerance_mm", s.step_tolerance_mm, "> 0");

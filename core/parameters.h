@@ -25,12 +25,14 @@ struct ConstraintParameters {
   double footprint_decimation_mm = 5.0;   // footprint sampling (paper §5.2.3: 10 mm; 5 measured better); > 0
   double outlier_threshold_mm = 1.5;      // d_t of eq. 24; > 0
   double max_vessel_force_n = 1.0e-3;     // f_max of eq. 25, per Phi row; > 0
+  double probe_max_indentation_mm = 2.0;  // d_max: deepest local dent one probe row may make on its own; its
+                                          // force bound f_beta follows (core/contact_force_bound.h); in (0, 20]
 };
 
 struct SolverParameters {
-  int max_steps = 3;                   // linearized static steps (§4.3), >= 1 (3: issue 5 speed-accuracy knee)
-  double step_tolerance_mm = 0.1;      // stop when max_i |du_i| < this, > 0 (US voxels are 0.3-0.5 mm;
-                                       // 0.05 took 8 steps instead of 6 for the same vessel error)
+  int max_steps = 20;                  // linearized static steps (§4.3), >= 1
+  double step_tolerance_mm = 0.1;      // stop when the residual and the violation are below this (mm, the
+                                       // stopping test of core/registration_engine.h), > 0
   int pgs_max_iterations = 2000;       // projected Gauss-Seidel sweeps per step, >= 1
   double pgs_tolerance_mm = 1.0e-5;    // floor of a step's PGS residual (the natural-map residual of
                                        // projected_gauss_seidel.h; a step stops at 0.1 x the last increment)

@@ -1,5 +1,6 @@
 #include "core/registration_engine.h"
 
+#include "core/contact_force_bound.h"
 #include "core/projected_gauss_seidel.h"
 
 #include <algorithm>
@@ -29,8 +30,11 @@ void check_vertex_set(const std::vector<int>& vertices, Eigen::Index count, cons
 }
 
 constexpr double kMinRelaxation = 0.125;
-// A step this many times larger than the one before ends the solve.
-constexpr double kMaxStepGrowth = 2.0;
+// The line search rejects a trial state whose merit is more than this many times the
+// current one (a modified Newton iteration with re-detected contacts is not monotone).
+constexpr double kMaxMeritGrowth = 2.0;
+// Step-length halvings tried before the solve stops (alpha down to 1/16 of the relaxation).
+constexpr int kMaxBacktracks = 4;
 // Footprint points within this radius give the local plane of the probe face (mm).
 constexpr double kBeamFitRadiusMm = 15.0;
 
@@ -99,7 +103,7 @@ std::string to_string(SolveStatus status) {
   switch (status) {
     case SolveStatus::kConverged: return "converged";
     case SolveStatus::kMaxSteps: return "max_steps";
-    case SolveStatus::kStoppedGrowing: return "stopped_growing";
+    case SolveStatus::kStopped: return "stopped";
     case SolveStatus::kDiverged: return "diverged";
   }
   return "unknown";
@@ -142,166 +146,257 @@ RegistrationEngine::RegistrationEngine(BrainModel model, Compliance* precomputed
   timings_.dura_surface_s = seconds_since(t);
 }
 
-SolveResult RegistrationEngine::solve(const IntraopTargets& targets, const Parameters& parameters) const {
-  parameters.validate();
-  const auto start = Clock::now();
-  const int n = model_.mesh.node_count();
-  const int surface_count = static_cast<int>(model_.surface.vertices_mm.rows());
-  if (targets.external_forces_n.size() != 0 && targets.external_forces_n.size() != 3 * n) {
+struct RegistrationEngine::StepSetup {
+  std::vector<int> omega, psi;  // active dura vertices (the craniotomy opens the dura, §5.2.4)
+  Positions footprint_mm, beams, us_vessel_points_mm;
+  ProbeRowOptions probe;
+  double vessel_threshold_mm = 0, vessel_force_n = 0;
+  Eigen::VectorXd f_ext;        // #3N, N
+  PgsOptions pgs;
+};
+
+struct RegistrationEngine::StepEvaluation {
+  bool finite = true;              // elastic forces and the step finite
+  std::vector<ConstraintRow> rows;
+  PgsResult pgs;
+  Eigen::VectorXd dx;              // #3N, the full step asked for at x
+  double residual_mm = 0;          // max_i |dx_i| = max_i |K0^-1 r(x, lambda)|_i
+  double violation_mm = 0;         // rows not at their force bound, at x
+  VesselFilterReport vessel_filter;
+  ProbeFilterReport probe_filter;
+  ElementStateReport elements;
+  double merit() const { return residual_mm + violation_mm; }
+};
+
+namespace {
+
+void validate_targets(const IntraopTargets& targets, int node_count, int surface_count) {
+  if (targets.external_forces_n.size() != 0 && targets.external_forces_n.size() != 3 * node_count) {
     throw std::invalid_argument("external forces have " + std::to_string(targets.external_forces_n.size()) +
-                                " entries, expected 3 x " + std::to_string(n) + " nodes");
+                                " entries, expected 3 x " + std::to_string(node_count) + " nodes");
   }
   check_vertex_set(targets.deactivated_dura_vertices, surface_count, "deactivated dura vertex set");
   if (targets.initial_positions_mm.rows() != 0 &&
-      (targets.initial_positions_mm.rows() != n || !targets.initial_positions_mm.allFinite())) {
+      (targets.initial_positions_mm.rows() != node_count || !targets.initial_positions_mm.allFinite())) {
     throw std::invalid_argument("initial positions have " + std::to_string(targets.initial_positions_mm.rows()) +
-                                " rows (or non-finite values), expected " + std::to_string(n) + " finite nodes");
+                                " rows (or non-finite values), expected " + std::to_string(node_count) +
+                                " finite nodes");
   }
-  if (!targets.footprint_mm.allFinite() || !targets.us_vessel_points_mm.allFinite()) {
-    throw std::invalid_argument("intraop targets contain non-finite coordinates");
+  if (!targets.footprint_mm.allFinite() || !targets.us_vessel_points_mm.allFinite() ||
+      !targets.external_forces_n.allFinite()) {
+    throw std::invalid_argument("intraop targets contain non-finite coordinates or forces");
   }
+}
 
-  // Active dura vertices: the craniotomy opens the dura (§5.2.4).
+// The largest violation at the rows' state of the rows not at their force bound: |delta|
+// for bilateral rows, the penetration max(-delta, 0) for unilateral ones.
+double max_violation(const std::vector<ConstraintRow>& rows, const Eigen::VectorXd& lambda) {
+  double v = 0;
+  for (std::size_t j = 0; j < rows.size(); ++j) {
+    if (rows[j].at_force_bound(lambda[j])) continue;
+    v = std::max(v, rows[j].is_unilateral() ? -rows[j].violation_mm : std::abs(rows[j].violation_mm));
+  }
+  return v;
+}
+
+// Per-kind statistics of the rows at their own state with their forces.
+std::array<ConstraintKindStats, kConstraintKindCount> kind_statistics(const std::vector<ConstraintRow>& rows,
+                                                                      const Eigen::VectorXd& lambda) {
+  std::array<ConstraintKindStats, kConstraintKindCount> by_kind{};
+  for (std::size_t j = 0; j < rows.size(); ++j) {
+    const ConstraintRow& row = rows[j];
+    ConstraintKindStats& s = by_kind[static_cast<int>(row.kind)];
+    const double delta = row.violation_mm;
+    ++s.rows;
+    const bool at_bound = row.at_force_bound(lambda[j]);
+    s.at_force_bound += at_bound;
+    if (row.is_unilateral()) s.max_complementarity = std::max(s.max_complementarity, std::abs(lambda[j] * delta));
+    if (!at_bound) s.max_violation_mm = std::max(s.max_violation_mm, row.is_unilateral() ? -delta : std::abs(delta));
+  }
+  return by_kind;
+}
+
+}  // namespace
+
+RegistrationEngine::StepSetup RegistrationEngine::make_setup(const IntraopTargets& targets,
+                                                             const Parameters& parameters) const {
+  const int n = model_.mesh.node_count();
+  StepSetup setup;
   const std::set<int> open(targets.deactivated_dura_vertices.begin(), targets.deactivated_dura_vertices.end());
-  std::vector<int> omega, psi;
-  for (int v : model_.omega_vertices) if (!open.count(v)) omega.push_back(v);
-  for (int v : model_.psi_vertices) if (!open.count(v)) psi.push_back(v);
-
+  for (int v : model_.omega_vertices) if (!open.count(v)) setup.omega.push_back(v);
+  for (int v : model_.psi_vertices) if (!open.count(v)) setup.psi.push_back(v);
   // The probe beam at each footprint point, fixed for the solve (constraint_detection.h).
   const Eigen::Vector3d interior = model_.mesh.rest_positions_mm.colwise().mean().transpose();
-  const Positions beams = probe_beam_directions(targets.footprint_mm, interior, kBeamFitRadiusMm);
-
-  const Eigen::VectorXd f_ext =
-      targets.external_forces_n.size() ? targets.external_forces_n : Eigen::VectorXd::Zero(3 * n);
+  setup.footprint_mm = targets.footprint_mm;
+  setup.beams = probe_beam_directions(targets.footprint_mm, interior, kBeamFitRadiusMm);
+  setup.us_vessel_points_mm = targets.us_vessel_points_mm;
   const auto& cp = parameters.constraints;
-  PgsOptions pgs_options;
-  pgs_options.max_iterations = parameters.solver.pgs_max_iterations;
+  const auto& mp = parameters.material;
+  setup.probe.max_force_n = contact_force_bound_n(mp.youngs_modulus_brain_n_per_mm2, mp.poisson_ratio,
+                                                  cp.footprint_decimation_mm, cp.probe_max_indentation_mm);
+  setup.probe.outlier_threshold_mm = cp.outlier_threshold_mm;
+  setup.vessel_threshold_mm = cp.outlier_threshold_mm;
+  setup.vessel_force_n = cp.max_vessel_force_n;
+  setup.f_ext = targets.external_forces_n.size() ? targets.external_forces_n : Eigen::VectorXd::Zero(3 * n);
+  setup.pgs.max_iterations = parameters.solver.pgs_max_iterations;
+  return setup;
+}
 
-  SolveResult result;
-  SolveReport& report = result.report;
-  Positions x = targets.initial_positions_mm.rows() ? targets.initial_positions_mm : model_.mesh.rest_positions_mm;
-  std::vector<Eigen::Matrix3d> rotations;
+RegistrationEngine::StepEvaluation RegistrationEngine::evaluate_step(const Positions& x, const StepSetup& setup,
+                                                                     const StepEvaluation* previous,
+                                                                     double pgs_tolerance_mm,
+                                                                     SolveReport& report) const {
+  const int surface_count = static_cast<int>(model_.surface.vertices_mm.rows());
+  StepEvaluation e;
+  auto t = Clock::now();
   Eigen::VectorXd f_el;
-  PgsResult pgs;
-  std::map<RowKey, double> previous_forces;
-  double relaxation = 1.0, previous_increment = 0;
+  std::vector<Eigen::Matrix3d> rotations;
+  e.elements = fem_.elastic_forces(x, f_el, rotations);
+  report.timings.forces_s += seconds_since(t);
+  if (!e.elements.finite) {
+    e.finite = false;
+    return e;
+  }
+
+  t = Clock::now();
+  const Eigen::VectorXd x_free = k0_->solve(Eigen::VectorXd(f_el + setup.f_ext));
+  const Eigen::VectorXd collision_free = jacobian_ * x_free;
+  report.timings.free_motion_s += seconds_since(t);
+
+  t = Clock::now();
+  const Positions collision_x = mapping_.apply(x);
+  const Positions surface_x = collision_x.topRows(surface_count);
+  const Positions vessels_x = collision_x.bottomRows(collision_x.rows() - surface_count);
+  detect_dura_contacts(*dura_, surface_x, setup.omega, ConstraintKind::kDuraBilateral, e.rows);
+  detect_dura_contacts(*dura_, surface_x, setup.psi, ConstraintKind::kDuraUnilateral, e.rows);
+  e.probe_filter =
+      detect_probe_contacts(model_.surface.triangles, surface_x, setup.footprint_mm, setup.beams, setup.probe, e.rows);
+  e.vessel_filter = detect_vessel_contacts(model_.vessels, vessels_x, surface_count, setup.us_vessel_points_mm,
+                                           setup.vessel_threshold_mm, setup.vessel_force_n, e.rows);
+  Eigen::VectorXd delta_free(e.rows.size());
+  for (std::size_t j = 0; j < e.rows.size(); ++j) delta_free[j] = e.rows[j].violation_mm + e.rows[j].dot(collision_free);
+  report.timings.detection_s += seconds_since(t);
+
+  t = Clock::now();
+  DelassusOperator w(compliance_, e.rows);
+  report.timings.compliance_s += seconds_since(t);
+  t = Clock::now();
+  PgsOptions options = setup.pgs;
+  options.tolerance_mm = pgs_tolerance_mm;
+  const Eigen::VectorXd initial_lambda =
+      previous ? warm_start(keyed_forces(previous->rows, previous->pgs.lambda_n), e.rows) : Eigen::VectorXd();
+  e.pgs = solve_projected_gauss_seidel(w, e.rows, delta_free, options, initial_lambda);
+  report.timings.pgs_s += seconds_since(t);
+  report.pgs_iterations += e.pgs.iterations;
+  report.pgs_unconverged_steps += !e.pgs.converged;
+  report.pgs_columns_built += w.columns_built();
+
+  t = Clock::now();
+  Eigen::VectorXd collision_forces = Eigen::VectorXd::Zero(3 * collision_x.rows());
+  for (std::size_t j = 0; j < e.rows.size(); ++j) e.rows[j].add_force(e.pgs.lambda_n[j], collision_forces);
+  e.dx = x_free;
+  if (!e.rows.empty()) e.dx += k0_->solve(Eigen::VectorXd(jacobian_.transpose() * collision_forces));
+  report.timings.corrective_s += seconds_since(t);
+  e.residual_mm = unflatten(e.dx).rowwise().norm().maxCoeff();
+  e.finite = std::isfinite(e.residual_mm);
+  e.violation_mm = max_violation(e.rows, e.pgs.lambda_n);
+  return e;
+}
+
+SolveResult RegistrationEngine::solve(const IntraopTargets& targets, const Parameters& parameters) const {
+  parameters.validate();
+  const auto start = Clock::now();
+  validate_targets(targets, model_.mesh.node_count(), static_cast<int>(model_.surface.vertices_mm.rows()));
+  const StepSetup setup = make_setup(targets, parameters);
+  const double tolerance_mm = parameters.solver.step_tolerance_mm;
+  const double pgs_floor_mm = parameters.solver.pgs_tolerance_mm;
   // No step of a brain-shift registration moves a node by half the model's size.
   const double max_increment_mm =
       0.5 * (model_.mesh.rest_positions_mm.colwise().maxCoeff() - model_.mesh.rest_positions_mm.colwise().minCoeff()).norm();
 
-  for (int step = 1; step <= parameters.solver.max_steps; ++step) {
-    report.steps = step;
-    auto t = Clock::now();
-    const ElementStateReport state = fem_.elastic_forces(x, f_el, rotations);
-    report.timings.forces_s += seconds_since(t);
-    if (!state.finite) {
-      report.status = SolveStatus::kDiverged;
-      report.message = "elastic forces became non-finite at step " + std::to_string(step);
+  SolveResult result;
+  SolveReport& report = result.report;
+  Positions x = targets.initial_positions_mm.rows() ? targets.initial_positions_mm : model_.mesh.rest_positions_mm;
+  StepEvaluation current = evaluate_step(x, setup, nullptr, pgs_floor_mm, report);
+  double relaxation = 1.0;
+  const auto stop = [&](SolveStatus status, const std::string& message) {
+    report.status = status;
+    report.message = message;
+  };
+  for (;;) {
+    if (!current.finite) {
+      stop(SolveStatus::kDiverged, "the elastic forces or the step are not finite at the start state");
       break;
     }
-
-    t = Clock::now();
-    const Eigen::VectorXd x_free = k0_->solve(Eigen::VectorXd(f_el + f_ext));
-    const Eigen::VectorXd collision_free = jacobian_ * x_free;
-    report.timings.free_motion_s += seconds_since(t);
-
-    t = Clock::now();
-    const Positions collision_x = mapping_.apply(x);
-    const Positions surface_x = collision_x.topRows(surface_count);
-    const Positions vessels_x = collision_x.bottomRows(collision_x.rows() - surface_count);
-    std::vector<ConstraintRow> rows;
-    detect_dura_contacts(*dura_, surface_x, omega, ConstraintKind::kDuraBilateral, rows);
-    detect_dura_contacts(*dura_, surface_x, psi, ConstraintKind::kDuraUnilateral, rows);
-    detect_probe_contacts(model_.surface.triangles, surface_x, targets.footprint_mm, beams, rows);
-    report.vessel_filter = detect_vessel_contacts(model_.vessels, vessels_x, surface_count,
-                                                  targets.us_vessel_points_mm, cp.outlier_threshold_mm,
-                                                  cp.max_vessel_force_n, rows);
-    Eigen::VectorXd delta_free(rows.size());
-    for (std::size_t j = 0; j < rows.size(); ++j) delta_free[j] = rows[j].violation_mm + rows[j].dot(collision_free);
-    report.timings.detection_s += seconds_since(t);
-
-    t = Clock::now();
-    DelassusOperator w(compliance_, rows);
-    report.timings.compliance_s += seconds_since(t);
-    t = Clock::now();
-    // Inexact steps: each step's constraint problem is solved to a tenth of the last
-    // increment (never looser than needed, never tighter than solver.pgs_tolerance_mm),
-    // since a step that will move the nodes by millimetres needs no micrometre forces.
-    pgs_options.tolerance_mm = std::max(parameters.solver.pgs_tolerance_mm, 0.1 * report.last_increment_mm);
-    pgs = solve_projected_gauss_seidel(w, rows, delta_free, pgs_options, warm_start(previous_forces, rows));
-    report.pgs_residual_mm = pgs.residual_mm;
-    report.timings.pgs_s += seconds_since(t);
-    report.pgs_iterations += pgs.iterations;
-    report.pgs_unconverged_steps += !pgs.converged;
-    report.pgs_columns_built += w.columns_built();
-
-    t = Clock::now();
-    Eigen::VectorXd collision_forces = Eigen::VectorXd::Zero(3 * collision_x.rows());
-    for (std::size_t j = 0; j < rows.size(); ++j) rows[j].add_force(pgs.lambda_n[j], collision_forces);
-    Eigen::VectorXd dx = x_free;
-    if (!rows.empty()) dx += k0_->solve(Eigen::VectorXd(jacobian_.transpose() * collision_forces));
-    report.timings.corrective_s += seconds_since(t);
-
-    const Positions dx_nodes = unflatten(dx);
-    const double increment = dx_nodes.rowwise().norm().maxCoeff();
-    // A step more than kMaxStepGrowth times the one before means the modified Newton
-    // iteration has started to run away (K0 is far from the tangent of elements
-    // crushed under a point load, issue 5): the solve ends with the positions before it.
-    if (step > 1 && std::isfinite(increment) && increment > kMaxStepGrowth * previous_increment) {
-      report.status = SolveStatus::kStoppedGrowing;
-      report.message = "the step increment grew from " + std::to_string(previous_increment) + " mm to " +
-                       std::to_string(increment) + " mm at step " + std::to_string(step) +
-                       " (the steps started to run away); positions of step " + std::to_string(step - 1) + " kept";
+    const std::string state = "residual " + std::to_string(current.residual_mm) + " mm and violation " +
+                              std::to_string(current.violation_mm) + " mm";
+    if (current.residual_mm < tolerance_mm && current.violation_mm < tolerance_mm) {
+      stop(SolveStatus::kConverged, state + " < " + std::to_string(tolerance_mm) + " mm after " +
+                                        std::to_string(report.steps) + " steps");
       break;
     }
-    if (!std::isfinite(increment) || increment > max_increment_mm) {
-      report.status = SolveStatus::kDiverged;
-      report.message = "the step increment (" + std::to_string(increment) + " mm) at step " + std::to_string(step) +
-                       " is not finite or exceeds half the model size; positions of the previous step kept";
+    if (report.steps == parameters.solver.max_steps) {
+      stop(SolveStatus::kMaxSteps, "stopped at solver.max_steps = " + std::to_string(report.steps) + " with " + state);
       break;
     }
-    // Contacts re-detected every step can chatter (a pairing or a force at its bound
-    // flipping side); when a step is not smaller than the one before, the following
-    // ones are under-relaxed. The fixed point (dx = 0) is unchanged.
-    if (step > 1 && increment > previous_increment) relaxation = std::max(0.5 * relaxation, kMinRelaxation);
-    previous_increment = increment;
-    report.last_increment_mm = relaxation * increment;
-    report.relaxation = relaxation;
-    previous_forces = keyed_forces(rows, pgs.lambda_n);
-    result.rows = std::move(rows);
-    result.lambda_n = pgs.lambda_n;
-    x += relaxation * dx_nodes;
-    if (report.last_increment_mm < parameters.solver.step_tolerance_mm) {
-      report.status = SolveStatus::kConverged;
-      report.message = "max nodal increment " + std::to_string(report.last_increment_mm) + " mm < " +
-                       std::to_string(parameters.solver.step_tolerance_mm) + " mm after " + std::to_string(step) +
-                       " steps";
+    // Line search on the merit residual + violation that rejects new inversions.
+    const double pgs_tolerance = std::max(pgs_floor_mm, 0.1 * current.residual_mm);
+    double alpha = relaxation;
+    std::string rejection;
+    bool accepted = false, diverged = false;
+    for (int attempt = 0; attempt <= kMaxBacktracks && !accepted; ++attempt, alpha *= 0.5) {
+      const double increment_mm = alpha * current.residual_mm;
+      if (increment_mm > max_increment_mm) {
+        rejection = "a step of " + std::to_string(increment_mm) + " mm exceeds half the model size";
+        diverged = true;
+        continue;
+      }
+      const Positions trial_x = x + alpha * unflatten(current.dx);
+      StepEvaluation trial = evaluate_step(trial_x, setup, &current, pgs_tolerance, report);
+      if (!trial.finite) {
+        rejection = "the forces are not finite after a step of " + std::to_string(increment_mm) + " mm";
+        diverged = true;
+      } else if (trial.elements.inverted_elements > current.elements.inverted_elements) {
+        rejection = "a step of " + std::to_string(increment_mm) + " mm inverts " +
+                    std::to_string(trial.elements.inverted_elements - current.elements.inverted_elements) +
+                    " more elements";
+        diverged = false;
+      } else if (trial.merit() > kMaxMeritGrowth * current.merit()) {
+        rejection = "a step of " + std::to_string(increment_mm) + " mm raises the residual + violation from " +
+                    std::to_string(current.merit()) + " to " + std::to_string(trial.merit()) + " mm";
+        diverged = false;
+      } else {
+        // Chattering contacts: a step whose merit did not decrease damps the next ones.
+        if (trial.merit() >= current.merit()) relaxation = std::max(0.5 * relaxation, kMinRelaxation);
+        x = trial_x;
+        current = std::move(trial);
+        ++report.steps;
+        report.last_increment_mm = increment_mm;
+        report.largest_increment_mm = std::max(report.largest_increment_mm, increment_mm);
+        accepted = true;
+        break;
+      }
+      ++report.line_search_backtracks;
+    }
+    if (!accepted) {
+      stop(diverged ? SolveStatus::kDiverged : SolveStatus::kStopped,
+           "no step length accepted at step " + std::to_string(report.steps + 1) + " (" + rejection + "); the state of step " +
+               std::to_string(report.steps) + " is returned with " + state);
       break;
     }
   }
-  if (report.status == SolveStatus::kMaxSteps) {
-    report.message = "stopped at solver.max_steps = " + std::to_string(parameters.solver.max_steps) +
-                     " with max nodal increment " + std::to_string(report.last_increment_mm) + " mm";
-  }
-
-  // Per-kind statistics of the last step (linearized violations after its solve).
-  for (std::size_t j = 0; j < result.rows.size(); ++j) {
-    const ConstraintRow& row = result.rows[j];
-    ConstraintKindStats& s = report.by_kind[static_cast<int>(row.kind)];
-    const double delta = pgs.delta_mm[j], lambda = pgs.lambda_n[j];
-    ++s.rows;
-    if (row.is_unilateral()) {
-      s.max_violation_mm = std::max(s.max_violation_mm, -delta);
-      s.max_complementarity = std::max(s.max_complementarity, std::abs(lambda * delta));
-    } else {
-      const bool at_bound = row.is_bounded() && std::abs(lambda) >= row.upper_force_n * (1 - 1e-12);
-      s.at_force_bound += at_bound;
-      if (!at_bound) s.max_violation_mm = std::max(s.max_violation_mm, std::abs(delta));
-    }
-  }
-  const ElementStateReport final_state = fem_.elastic_forces(x, f_el, rotations);
-  report.inverted_elements = final_state.inverted_elements;
-  report.degenerate_rotations = final_state.degenerate_rotations;
+  report.relaxation = relaxation;
+  // The report describes the returned state x: its rows, forces, filters and residual.
+  report.residual_mm = current.residual_mm;
+  report.violation_mm = current.violation_mm;
+  report.pgs_residual_mm = current.pgs.residual_mm;
+  report.vessel_filter = current.vessel_filter;
+  report.probe_filter = current.probe_filter;
+  if (current.finite) report.by_kind = kind_statistics(current.rows, current.pgs.lambda_n);
+  report.inverted_elements = current.elements.inverted_elements;
+  report.degenerate_rotations = current.elements.degenerate_rotations;
+  result.rows = std::move(current.rows);
+  result.lambda_n = current.pgs.lambda_n;
   result.node_positions_mm = x;
   result.collision_positions_mm = mapping_.apply(x);
   report.timings.total_s = seconds_since(start);

@@ -3,27 +3,36 @@
 // Preop (constructor): K0 assembled and factorized (CHOLMOD), the collision vertices
 // (brain surface, then MRA skeleton) attached to the tets (eq. 4-6), their compliance
 // C = J K0^-1 J^T precomputed, the smooth dura surface built.
-// Intraop (solve): repeated linearized static steps (§4.3, eq. 14). Each step:
-//   1. free motion        x_free = K0^-1 b,  b = f_el(u) + f_ext            (§4.4.1)
-//   2. collision detection on the current collision vertices: Omega, Psi, beta, Phi
-//      rows with their violations; delta_free = delta + H J x_free         (§4.4.2)
+// Intraop (solve): repeated linearized static steps (§4.3, eq. 14). A step at state x:
+//   1. free motion        x_free = K0^-1 b,  b = f_el(x) + f_ext            (§4.4.1)
+//   2. collision detection at x: Omega, Psi, beta, Phi rows with their violations
+//      delta(x); delta_free = delta + H J x_free                           (§4.4.2)
 //   3. compliance         W = H C H^T, built lazily                         (§4.4.3)
 //   4. constraint solving W lambda = delta - delta_free by projected Gauss-Seidel
 //      with bilateral, unilateral and bounded rows                           (§4.4.4)
 //   5. corrective motion  dx = x_free + K0^-1 J^T H^T lambda                 (§4.4.5)
-// until max_i |dx_i| < solver.step_tolerance_mm.
-// K0 stands in for the step's tangent K(u) in all three solves (the paper uses K0 in W
-// only): the steps are then a modified Newton iteration whose fixed point is still the
-// exact corotational equilibrium f_el(u) + f_ext + J^T H^T lambda = 0 with the
-// constraints met, and every step costs two back-substitutions, not a factorization.
-// lambda of a step is the total constraint force (lambda^i = 0 at the start of each
-// step, eq. 9), so f_max bounds the total force on each vessel row.
+// K0 stands in for the tangent K(x) in all three solves (the paper uses K0 in W only):
+// a modified Newton iteration whose fixed point dx = 0 is the exact corotational
+// equilibrium f_el(x) + f_ext + J^T H^T lambda = 0 with the constraints met, at two
+// back-substitutions a step. Since dx = K0^-1 r(x, lambda), the out-of-balance force r
+// of state x under the step's forces, measured in mm, is
+//     residual(x) = max_i |dx_i|                                              (mm)
+// and the violation at x is the largest |delta_j| (bilateral) or penetration -delta_j
+// (unilateral) over the rows not at their force bound. Stopping test, at the state that
+// is returned:
+//     residual(x) < solver.step_tolerance_mm  and  violation(x) < solver.step_tolerance_mm.
+// Steps are taken as x <- x + alpha dx. alpha starts at the relaxation (1, halved down
+// to 1/8 after a step whose merit residual + violation did not decrease: contact rows
+// re-detected every step can chatter) and is halved (line search, at most
+// kMaxBacktracks times) while the trial state inverts more elements than x or its merit
+// is more than twice x's. The report always describes the returned state: its rows,
+// forces, filter counts, residual and violation.
+// Statuses: converged (the test above), max_steps (solver.max_steps steps taken),
+// stopped (no step length passed the line search), diverged (non-finite forces or a
+// step longer than half the model). Only converged is a usable equilibrium.
 // Each step's Gauss-Seidel starts from the previous step's forces (rows matched by
-// kind and source) and stops at a tenth of the last increment (inexact steps; never
-// below solver.pgs_tolerance_mm). A step not smaller than the one before halves the
-// relaxation of the following steps (down to 1/8): this damps contact chattering
-// without moving the fixed point; a step more than twice the one before ends the solve
-// with the positions before it (a local instability running away).
+// kind and source) and stops at a tenth of the last residual (never below
+// solver.pgs_tolerance_mm).
 //
 // Frames: all positions in patient RAS mm; forces in N.
 #pragma once
@@ -69,16 +78,17 @@ struct IntraopTargets {
   Positions initial_positions_mm;              // #N x 3 start of the steps (a previous result), or empty: rest
 };
 
-// kStoppedGrowing: a step grew past twice the one before; the positions before it are
-// the result (a usable, not converged, solution).
-enum class SolveStatus { kConverged, kMaxSteps, kStoppedGrowing, kDiverged };
+// Only kConverged is an equilibrium; the others return the last state reached, described
+// as it is (registration_engine.h header).
+enum class SolveStatus { kConverged, kMaxSteps, kStopped, kDiverged };
 std::string to_string(SolveStatus status);
 
 struct ConstraintKindStats {
   int rows = 0;
-  double max_violation_mm = 0;   // bilateral: max |delta|; unilateral: max penetration max(-delta, 0)
+  double max_violation_mm = 0;   // at the returned state, rows not at their force bound: bilateral
+                                 // max |delta|, unilateral max penetration max(-delta, 0)
   double max_complementarity = 0;  // unilateral: max |lambda * delta| (N mm)
-  int at_force_bound = 0;        // bounded rows with |lambda| = f_max
+  int at_force_bound = 0;        // bounded rows with |lambda| = their bound (f_max, f_beta)
 };
 
 struct SolveTimings {
@@ -89,17 +99,24 @@ struct SolveTimings {
 struct SolveReport {
   SolveStatus status = SolveStatus::kMaxSteps;
   std::string message;
-  int steps = 0;
-  int pgs_iterations = 0;          // summed over steps
-  int pgs_unconverged_steps = 0;   // steps whose PGS hit its iteration cap
-  double pgs_residual_mm = 0;      // natural-map residual of the last step's PGS
-  int pgs_columns_built = 0;       // W columns formed, summed over steps
-  double last_increment_mm = 0;    // max_i |dx_i| of the last step (as applied)
-  double relaxation = 1.0;         // step scaling in force at the end (1: none)
+  int steps = 0;                   // steps applied
+  int line_search_backtracks = 0;  // trial step lengths rejected, summed over steps
+  int pgs_iterations = 0;          // summed over every step evaluated
+  int pgs_unconverged_steps = 0;   // evaluations whose PGS hit its iteration cap
+  int pgs_columns_built = 0;       // W columns formed, summed
+  // At the returned state (registration_engine.h header):
+  double residual_mm = 0;          // max_i |K0^-1 r(x, lambda)|_i
+  double violation_mm = 0;         // max violation of the rows not at their force bound
+  double pgs_residual_mm = 0;      // natural-map residual of its Gauss-Seidel
   std::array<ConstraintKindStats, kConstraintKindCount> by_kind;  // indexed by ConstraintKind
-  VesselFilterReport vessel_filter;  // of the last step
-  int inverted_elements = 0;       // at the final positions
+  VesselFilterReport vessel_filter;
+  ProbeFilterReport probe_filter;
+  int inverted_elements = 0;
   int degenerate_rotations = 0;
+  // Over the steps:
+  double last_increment_mm = 0;     // max_i |alpha dx_i| of the last step applied
+  double largest_increment_mm = 0;  // the largest of those over all steps
+  double relaxation = 1.0;          // step scaling in force at the end (1: none)
   SolveTimings timings;
   bool converged() const { return status == SolveStatus::kConverged; }
 };
@@ -107,8 +124,8 @@ struct SolveReport {
 struct SolveResult {
   Positions node_positions_mm;       // #N x 3, deformed FE nodes
   Positions collision_positions_mm;  // #P x 3, deformed surface vertices then MRA points
-  std::vector<ConstraintRow> rows;   // of the last step
-  Eigen::VectorXd lambda_n;          // forces of the last step's rows
+  std::vector<ConstraintRow> rows;   // detected at the returned state
+  Eigen::VectorXd lambda_n;          // their forces
   SolveReport report;
 };
 
@@ -137,6 +154,12 @@ class RegistrationEngine {
 
  private:
   RegistrationEngine(BrainModel model, Compliance* precomputed);  // nullptr: compute C
+  struct StepSetup;       // what every step of one solve shares
+  struct StepEvaluation;  // one linearized step at a state, before it is applied
+  StepSetup make_setup(const IntraopTargets& targets, const Parameters& parameters) const;
+  // The Gauss-Seidel starts from the forces of `previous` (rows matched by kind and source).
+  StepEvaluation evaluate_step(const Positions& x, const StepSetup& setup, const StepEvaluation* previous,
+                               double pgs_tolerance_mm, SolveReport& report) const;
   BrainModel model_;
   CorotationalFem fem_;
   PrecomputeTimings timings_;

@@ -149,7 +149,11 @@ IntraopResult register_intraop(const RegistrationEngine& engine, const UsData& d
       << r.solve.by_kind[static_cast<int>(ConstraintKind::kVessel)].rows << " (" << r.solve.vessel_filter.rejected_distance
       << " outliers, " << r.solve.vessel_filter.rejected_same_segment << " duplicates rejected, "
       << r.solve.by_kind[static_cast<int>(ConstraintKind::kVessel)].at_force_bound << " at f_max), beta rows "
-      << r.solve.by_kind[static_cast<int>(ConstraintKind::kProbe)].rows;
+      << r.solve.by_kind[static_cast<int>(ConstraintKind::kProbe)].rows << " (" << r.solve.probe_filter.merged_same_triangle
+      << " merged on a triangle, " << r.solve.probe_filter.rejected_outliers << " outliers, "
+      << r.solve.by_kind[static_cast<int>(ConstraintKind::kProbe)].at_force_bound << " at f_beta); residual "
+      << r.solve.residual_mm << " mm, violation " << r.solve.violation_mm << " mm, " << r.solve.inverted_elements
+      << " inverted elements";
     watch.end("solve", s.str());
   }
 
@@ -163,11 +167,8 @@ IntraopResult register_intraop(const RegistrationEngine& engine, const UsData& d
     r.fell_back_to_preop = true;
     move_rigidly(engine, r.rigid, r);
     watch.end("fallback", r.warnings.back());
-  } else if (r.solve.status == SolveStatus::kMaxSteps) {
-    r.warnings.push_back("the solve stopped at solver.max_steps = " + std::to_string(parameters.solver.max_steps) +
-                         " with a last increment of " + std::to_string(r.solve.last_increment_mm) + " mm");
-  } else if (r.solve.status == SolveStatus::kStoppedGrowing) {
-    r.warnings.push_back("the solve did not converge: " + r.solve.message);
+  } else if (!r.solve.converged()) {
+    r.warnings.push_back("the solve did not converge (" + to_string(r.solve.status) + "): " + r.solve.message);
   }
   if (r.solve.inverted_elements > 0 && !r.fell_back_to_preop) {
     r.warnings.push_back(std::to_string(r.solve.inverted_elements) + " elements inverted in the deformed mesh");

@@ -8,9 +8,11 @@
 // not the model, onto the model (footprint to the brain surface, vessels to the MRA
 // skeleton), so that the precomputed compliance stays valid; its inverse is composed into
 // the result, so node positions are always in the intraop (US) frame.
-// Graceful degradation: too few vessel points, a solve that diverges or leaves inverted
-// elements are reported as warnings; a solve that diverges is redone without the probe
-// rows (beta), and if that diverges too the preop model is returned unchanged.
+// Graceful degradation: too few vessel points, a solve that does not converge or leaves
+// inverted elements are reported as warnings; a solve that diverges is redone without the
+// probe rows (beta), and if that diverges too the preop model is returned unchanged. The
+// result's solve.status says whether it is an equilibrium: callers refuse to present an
+// unconverged result as a correction (brainshift register, the daemon's pipeline).
 // Positions in patient RAS mm; times in s.
 #pragma once
 

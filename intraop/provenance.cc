@@ -72,7 +72,11 @@ std::string provenance_json(const ProvenanceInputs& inputs, const Parameters& pa
     reg["converged"] = s.converged();
     reg["message"] = s.message;
     reg["steps"] = s.steps;
+    reg["residual_mm"] = s.residual_mm;
+    reg["violation_mm"] = s.violation_mm;
     reg["last_increment_mm"] = s.last_increment_mm;
+    reg["largest_increment_mm"] = s.largest_increment_mm;
+    reg["line_search_backtracks"] = s.line_search_backtracks;
     reg["pgs_iterations"] = s.pgs_iterations;
     reg["pgs_unconverged_steps"] = s.pgs_unconverged_steps;
     reg["inverted_elements"] = s.inverted_elements;
@@ -93,6 +97,11 @@ std::string provenance_json(const ProvenanceInputs& inputs, const Parameters& pa
                             {"outliers_rejected", s.vessel_filter.rejected_distance},
                             {"duplicates_rejected", s.vessel_filter.rejected_same_segment},
                             {"median_distance_mm", s.vessel_filter.median_distance_mm}};
+    reg["probe_filter"] = {{"candidates", s.probe_filter.candidates},
+                           {"kept", s.probe_filter.kept()},
+                           {"merged_same_triangle", s.probe_filter.merged_same_triangle},
+                           {"outliers_rejected", s.probe_filter.rejected_outliers},
+                           {"median_depth_mm", s.probe_filter.median_depth_mm}};
   }
   j["registration"] = reg;
   j["vacated_voxels"] = outputs.vacated_voxels;

@@ -5,6 +5,7 @@ add_library(brainshift_preop STATIC
   case_manifest.cc
   collision_surface.cc
   label_mesher.cc
+  mesh_gate.cc
   model_builder.cc
   model_bundle.cc
   model_domain.cc

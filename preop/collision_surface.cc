@@ -1,6 +1,7 @@
 #include "preop/collision_surface.h"
 
 #include "core/procedural_mesh.h"
+#include "core/spatial_search.h"
 
 #include <vtkCellArray.h>
 #include <vtkCleanPolyData.h>
@@ -103,6 +104,13 @@ SurfaceMesh make_collision_surface(const TetMesh& mesh, double spacing_mm) {
                              " mm left fewer than 4 triangles");
   }
   if (enclosed_volume_mm3(surface) < 0) surface.triangles.col(1).swap(surface.triangles.col(2));
+  // Decimation moves vertices off the FE boundary; a collision vertex outside the mesh
+  // is attached by extrapolated weights that amplify contact loads on thin boundary tets
+  // (issue 12: weights -0.28 to 1.48). Every vertex goes back onto the FE boundary.
+  const TriangleSetIndex fe_boundary(boundary.vertices_mm, boundary.triangles);
+  for (Eigen::Index v = 0; v < surface.vertices_mm.rows(); ++v) {
+    surface.vertices_mm.row(v) = fe_boundary.closest(surface.vertices_mm.row(v).transpose()).point.transpose();
+  }
   surface.validate();
   return surface;
 }

@@ -1,7 +1,8 @@
 // The brain-surface collision mesh, also the dura mesh (§5.1.3, Fig. 2): the boundary of
 // the FE mesh, decimated with VTK's quadric decimation to a target edge length, cleaned
-// and oriented outward (counter-clockwise seen from outside). Its vertices need not be FE
-// nodes: the engine attaches them to the tets by the barycentric mapping (eq. 4-6).
+// and oriented outward (counter-clockwise seen from outside), then every vertex projected
+// back onto the FE boundary (its closest point there), so that the engine attaches each
+// one to a boundary tet with weights in [0, 1] (barycentric mapping, eq. 4-6).
 // Positions in patient RAS mm.
 #pragma once
 

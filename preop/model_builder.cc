@@ -1,10 +1,12 @@
 #include "preop/model_builder.h"
 
+#include "core/barycentric_mapping.h"
 #include "core/registration_engine.h"
 #include "imaging/mra_vessels.h"
 #include "preop/boundary_conditions.h"
 #include "preop/collision_surface.h"
 #include "preop/label_mesher.h"
+#include "preop/mesh_gate.h"
 #include "preop/model_domain.h"
 
 #include <Eigen/LU>
@@ -43,11 +45,26 @@ Eigen::Matrix4d matrix_of(const std::array<double, 16>& X) {
   return Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(X.data());
 }
 
-// Keeps the skeleton points that fall in a model voxel (and the edges between two kept points).
-SkeletonGraph inside_model(const SkeletonGraph& graph, const Volume<std::uint8_t>& domain) {
-  const Eigen::Matrix4d ijk_from_ras = matrix_of(domain.X_ras_ijk).inverse();
+// The skeleton points flagged in `keep` and the edges between two kept points.
+SkeletonGraph keep_points(const SkeletonGraph& graph, const std::vector<bool>& keep) {
   std::vector<int> new_index(graph.points_ras_mm.size(), -1);
   SkeletonGraph kept;
+  for (std::size_t p = 0; p < graph.points_ras_mm.size(); ++p) {
+    if (!keep[p]) continue;
+    new_index[p] = static_cast<int>(kept.points_ras_mm.size());
+    kept.points_ras_mm.push_back(graph.points_ras_mm[p]);
+    if (!graph.radii_mm.empty()) kept.radii_mm.push_back(graph.radii_mm[p]);
+  }
+  for (const auto& e : graph.edges) {
+    if (new_index[e[0]] >= 0 && new_index[e[1]] >= 0) kept.edges.push_back({new_index[e[0]], new_index[e[1]]});
+  }
+  return kept;
+}
+
+// Keeps the skeleton points that fall in a model voxel.
+SkeletonGraph inside_model(const SkeletonGraph& graph, const Volume<std::uint8_t>& domain) {
+  const Eigen::Matrix4d ijk_from_ras = matrix_of(domain.X_ras_ijk).inverse();
+  std::vector<bool> keep(graph.points_ras_mm.size());
   for (std::size_t p = 0; p < graph.points_ras_mm.size(); ++p) {
     const auto& q = graph.points_ras_mm[p];
     const Eigen::Vector4d ijk = ijk_from_ras * Eigen::Vector4d(q[0], q[1], q[2], 1.0);
@@ -57,15 +74,28 @@ SkeletonGraph inside_model(const SkeletonGraph& graph, const Volume<std::uint8_t
       v[c] = std::llround(ijk(c));
       in = in && v[c] >= 0 && v[c] < domain.size[c];
     }
-    if (!in || domain.at(v[0], v[1], v[2]) == 0) continue;
-    new_index[p] = static_cast<int>(kept.points_ras_mm.size());
-    kept.points_ras_mm.push_back(q);
-    if (!graph.radii_mm.empty()) kept.radii_mm.push_back(graph.radii_mm[p]);
+    keep[p] = in && domain.at(v[0], v[1], v[2]) != 0;
   }
-  for (const auto& e : graph.edges) {
-    if (new_index[e[0]] >= 0 && new_index[e[1]] >= 0) kept.edges.push_back({new_index[e[0]], new_index[e[1]]});
+  return keep_points(graph, keep);
+}
+
+// Keeps the skeleton points inside the FE mesh (barycentric weights >= -kMaxWeightOutside):
+// the mesh approximates the label boundary to model.facet_distance_mm, and a point outside
+// it would be attached by extrapolated weights (issue 12). *dropped counts the others.
+constexpr double kMaxWeightOutside = 0.01;
+SkeletonGraph inside_mesh(const SkeletonGraph& graph, const TetMesh& mesh, int* dropped) {
+  Positions points(static_cast<Eigen::Index>(graph.points_ras_mm.size()), 3);
+  for (std::size_t p = 0; p < graph.points_ras_mm.size(); ++p)
+    for (int c = 0; c < 3; ++c) points(static_cast<Eigen::Index>(p), c) = graph.points_ras_mm[p][c];
+  const BarycentricMapping mapping(mesh, points);
+  std::vector<bool> keep(graph.points_ras_mm.size());
+  *dropped = 0;
+  for (std::size_t p = 0; p < keep.size(); ++p) {
+    const auto& w = mapping.attachment(static_cast<int>(p)).weights;
+    keep[p] = *std::min_element(w.begin(), w.end()) >= -kMaxWeightOutside;
+    *dropped += !keep[p];
   }
-  return kept;
+  return keep_points(graph, keep);
 }
 
 // The MRA with every voxel outside the model (dilated by margin_mm) set to the MRA's
@@ -162,6 +192,13 @@ ModelBundle build_model(const PreopImages& images, const Parameters& parameters,
   meshing.facet_distance_mm = mp.facet_distance_mm;
   meshing.seed = static_cast<std::uint64_t>(mp.mesh_seed);
   LabelMesh meshed = mesh_label_volume(domain.subdomains, meshing);
+  report.mesh_gate = repair_mesh_for_gate(meshed.mesh, meshed.subdomains, MeshGateOptions{});
+  // Refused: a mesh the solver cannot use (detached parts). A mesh short of the degree or
+  // angle targets is used, and the build report says by how much.
+  if (report.mesh_gate.components != 1) {
+    throw std::runtime_error("the FE mesh fails the quality gate after repair: " + to_string(report.mesh_gate) +
+                             " (try another model.mesh_seed or model.cell_size_mm)");
+  }
   ModelBundle bundle;
   bundle.case_id = case_id;
   bundle.parameters = parameters;
@@ -180,7 +217,7 @@ ModelBundle build_model(const PreopImages& images, const Parameters& parameters,
   report.mesh_quality = mesh_quality(model.mesh);
   report.removed_tets = meshed.removed_tets;
   timer.end("mesh", to_string(report.mesh_quality) + "; " + std::to_string(meshed.removed_tets) +
-                        " tets outside the largest face-connected component removed");
+                        " tets outside the largest face-connected component removed; " + to_string(report.mesh_gate));
 
   model.surface = make_collision_surface(model.mesh, mp.surface_spacing_mm);
   {
@@ -208,19 +245,23 @@ ModelBundle build_model(const PreopImages& images, const Parameters& parameters,
   mra.skeleton.resample_spacing_mm = mp.skeleton_spacing_mm;
   MraExtractionReport mra_report;
   const bool given = images.mra.voxel_count() == 0;
-  const SkeletonGraph skeleton =
+  int outside_mesh = 0;
+  const SkeletonGraph skeleton = inside_mesh(
       inside_model(given ? images.given_vessels
                          : extract_mra_vessels(mask_to_model(images.mra, domain.subdomains, kMraMaskMarginMm), mra,
                                                &mra_report),
-                   domain.subdomains);
+                   domain.subdomains),
+      model.mesh, &outside_mesh);
   if (skeleton.points_ras_mm.empty()) {
     throw std::invalid_argument("no MRA vessel found inside the model around the tumor (crop margin " +
                                 std::to_string(mp.mra_crop_margin_mm) + " mm)");
   }
   model.vessels = to_vessel_skeleton(skeleton);
   bundle.vessel_radii_mm = skeleton.radii_mm;
+  report.mra_points_outside_mesh = outside_mesh;
   timer.end("vessels", std::to_string(skeleton.points_ras_mm.size()) + " skeleton points, " +
-                           std::to_string(skeleton.edges.size()) + " edges inside the model" +
+                           std::to_string(skeleton.edges.size()) + " edges inside the model (" +
+                           std::to_string(outside_mesh) + " points outside the FE mesh dropped)" +
                            (given ? std::string(" (given centrelines)")
                                   : " (MIP threshold " + std::to_string(mra_report.threshold) + ")"));
 

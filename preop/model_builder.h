@@ -15,6 +15,7 @@
 #pragma once
 
 #include "core/mesh_quality.h"
+#include "preop/mesh_gate.h"
 #include "core/parameters.h"
 #include "core/skeleton_graph.h"
 #include "core/volume.h"
@@ -43,6 +44,8 @@ struct BuildReport {
   std::vector<BuildStage> stages;
   MeshQuality mesh_quality;
   int removed_tets = 0;  // tets outside the largest face-connected component
+  MeshGateReport mesh_gate;  // after its repair (preop/mesh_gate.h)
+  int mra_points_outside_mesh = 0;  // MRA skeleton points dropped: outside the FE mesh
   double total_seconds = 0;
 };
 

@@ -101,8 +101,29 @@ TEST_CASE("register refuses bad input with a clear error and writes no output", 
     check_refused({"--bundle", (spoiled / "absent.bsm").string(), "--doppler", doppler, "--bmode", bmode},
                   "absent.bsm", "missing-bundle");
   }
+  SECTION("a solve that does not converge (one step allowed)") {
+    check_refused({"--bundle", bundle, "--doppler", doppler, "--bmode", bmode, "--set", "solver.max_steps=1"},
+                  "did not converge (max_steps", "unconverged");
+  }
   SECTION("an out-of-range parameter") {
     check_refused({"--bundle", bundle, "--doppler", doppler, "--bmode", bmode, "--set", "constraints.footprint_decimation_mm=-1"},
                   "constraints.footprint_decimation_mm", "bad-parameter");
   }
+}
+
+TEST_CASE("register --accept-unconverged writes the outputs of an unconverged solve, exit 3, status in provenance",
+          "[cli]") {
+  const fs::path out = work_folder() / "out-accepted";
+  const Outcome r = run_brainshift({"register", "--bundle", path_of("model.bsm"), "--doppler", path_of("us_doppler.nii.gz"),
+                                    "--bmode", path_of("us_bmode.nii.gz"), "--out", out.string(), "--set",
+                                    "solver.max_steps=1", "--accept-unconverged"},
+                                   "accepted");
+  INFO(r.log);
+  CHECK(r.status == 3);
+  CHECK_THAT(r.log, Catch::Contains("did not converge"));
+  REQUIRE(fs::exists(out / "displacement_field.nii"));
+  std::ifstream provenance(out / "provenance.json");
+  const std::string text(std::istreambuf_iterator<char>(provenance), {});
+  CHECK_THAT(text, Catch::Contains("\"status\": \"max_steps\""));
+  CHECK_THAT(text, Catch::Contains("\"converged\": false"));
 }

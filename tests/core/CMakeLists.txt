@@ -3,6 +3,7 @@ add_executable(core_tests
   barycentric_mapping_test.cc
   compliance_test.cc
   constraint_detection_test.cc
+  contact_force_bound_test.cc
   corotational_fem_test.cc
   parameters_test.cc
   pn_triangle_surface_test.cc

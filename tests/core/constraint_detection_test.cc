@@ -26,6 +26,8 @@ SurfaceMesh square_facing_up() {
   return plane;
 }
 
+const ProbeRowOptions kProbeOptions{0.02, 1.5};
+
 }  // namespace
 
 TEST_CASE("outlier filter keeps the nearest pairing per segment, then median +- d_t", "[detection]") {
@@ -81,17 +83,18 @@ TEST_CASE("dura rows: normal into the brain, delta >= 0 inside and < 0 outside",
 TEST_CASE("probe rows: brain under the footprint gives delta >= 0, weights on the triangle", "[detection]") {
   const SurfaceMesh plane = square_facing_up();
   Positions footprint(2, 3);
-  footprint << 7, 2, 0.5,  // above the surface: no contact needed, delta > 0
-      7, 2, -0.5;          // below: the surface must go down, delta < 0
+  footprint << 7, 2, 0.5,  // above the surface (first triangle): no contact needed, delta > 0
+      2, 7, -0.5;          // below it (second triangle): the surface must go down, delta < 0
   std::vector<ConstraintRow> rows;
   const Positions beams = probe_beam_directions(footprint, Eigen::Vector3d(5, 5, -20), 15.0);
-  detect_probe_contacts(plane.triangles, plane.vertices_mm, footprint, beams, rows);
+  detect_probe_contacts(plane.triangles, plane.vertices_mm, footprint, beams, kProbeOptions, rows);
   REQUIRE(rows.size() == 2);
   CHECK(rows[0].normal.z() == Approx(-1));
   CHECK(rows[0].violation_mm == Approx(0.5));
   CHECK(rows[1].violation_mm == Approx(-0.5));
   CHECK(rows[0].weights[0] + rows[0].weights[1] + rows[0].weights[2] == Approx(1));
   CHECK(rows[0].is_unilateral());
+  CHECK(rows[0].upper_force_n == kProbeOptions.max_force_n);
 }
 
 TEST_CASE("beam directions are the footprint plane's normal, turned into the brain", "[detection]") {
@@ -113,7 +116,7 @@ TEST_CASE("probe rows push along the beam, at the beam's hit on the surface", "[
   Positions beam(1, 3);
   beam.row(0) = Eigen::Vector3d(0.6, 0, -0.8).transpose();  // oblique probe
   std::vector<ConstraintRow> rows;
-  detect_probe_contacts(plane.triangles, plane.vertices_mm, footprint, beam, rows);
+  detect_probe_contacts(plane.triangles, plane.vertices_mm, footprint, beam, kProbeOptions, rows);
   REQUIRE(rows.size() == 1);
   CHECK((rows[0].normal - beam.row(0).transpose()).norm() == Approx(0).margin(1e-12));
   // The line (3, 5, -1) + t (0.6, 0, -0.8) meets z = 0 at t = -1.25, at (2.25, 5, 0).
@@ -121,10 +124,59 @@ TEST_CASE("probe rows push along the beam, at the beam's hit on the surface", "[
   for (int a = 0; a < 3; ++a) q += rows[0].weights[a] * plane.vertices_mm.row(rows[0].vertices[a]).transpose();
   CHECK((q - Eigen::Vector3d(2.25, 5, 0)).norm() == Approx(0).margin(1e-9));
   CHECK(rows[0].violation_mm == Approx(-1.25));
-  CHECK_THROWS_WITH(detect_probe_contacts(plane.triangles, plane.vertices_mm, footprint, Positions(0, 3), rows),
+  CHECK_THROWS_WITH(detect_probe_contacts(plane.triangles, plane.vertices_mm, footprint, Positions(0, 3), kProbeOptions, rows),
                     Catch::Contains("beam directions"));
+  CHECK_THROWS_WITH(detect_probe_contacts(plane.triangles, plane.vertices_mm, footprint, beam, {0, 1.5}, rows),
+                    Catch::Contains("force bound"));
 }
 
+TEST_CASE("probe rows: one row per triangle, the deepest; depths far from the median rejected", "[detection]") {
+  const SurfaceMesh plane = square_facing_up();
+  // Four points on the first triangle (x > y), depths 0.5 to 2 mm; one on the second at
+  // 1 mm; one 9 mm deep on the second: an extraction outlier.
+  Positions footprint(6, 3);
+  footprint << 6, 1, -0.5, 7, 2, -2, 8, 3, -1, 9, 4, -1.5, 2, 5, -1, 3, 8, -9;
+  Positions beams(6, 3);
+  beams.rowwise() = Eigen::RowVector3d(0, 0, -1);
+  std::vector<ConstraintRow> rows;
+  const ProbeFilterReport report =
+      detect_probe_contacts(plane.triangles, plane.vertices_mm, footprint, beams, kProbeOptions, rows);
+  CHECK(report.candidates == 6);
+  // Per triangle the deepest: -2 (point 1) on the first; -9 (point 5) beats -1 (point 4)
+  // on the second, then the median of {-2, -9} is -5.5 and both lie 3.5 mm from it,
+  // outside d_t = 1.5 mm but inside 3 sigma = 3 x 1.4826 x 3.5 mm: both kept.
+  CHECK(report.merged_same_triangle == 4);
+  CHECK(report.rejected_outliers == 0);
+  REQUIRE(rows.size() == 2);
+  CHECK(rows[0].source == 1);
+  CHECK(rows[1].source == 5);
+
+  // A finer surface (the square as 8 triangles) puts the rows on more triangles; the one
+  // 9 mm deep is then far outside the median window.
+  SurfaceMesh fine;
+  fine.vertices_mm.resize(9, 3);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) fine.vertices_mm.row(3 * i + j) << 5.0 * j, 5.0 * i, 0;
+  fine.triangles.resize(8, 3);
+  int f = 0;
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 2; ++j) {
+      const int a = 3 * i + j;
+      fine.triangles.row(f++) << a, a + 1, a + 4;
+      fine.triangles.row(f++) << a, a + 4, a + 3;
+    }
+  Positions spread(5, 3);  // one point in each of five triangles, the last the outlier
+  spread << 4, 1, -1, 1, 4, -1.2, 9, 6, -0.8, 6, 9, -1.1, 9, 1, -9;
+  Positions down(5, 3);
+  down.rowwise() = Eigen::RowVector3d(0, 0, -1);
+  rows.clear();
+  const ProbeFilterReport r2 = detect_probe_contacts(fine.triangles, fine.vertices_mm, spread, down, kProbeOptions, rows);
+  CHECK(r2.merged_same_triangle == 0);
+  CHECK(r2.rejected_outliers == 1);
+  CHECK(r2.median_depth_mm == Approx(-1.1));
+  CHECK(rows.size() == 4);
+  for (const ConstraintRow& row : rows) CHECK(row.source != 4);
+}
 TEST_CASE("vessel rows: two normals orthogonal to the segment, bounded by f_max", "[detection]") {
   VesselSkeleton mra;
   mra.points_mm.resize(3, 3);

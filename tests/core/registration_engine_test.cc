@@ -74,7 +74,7 @@ TEST_CASE("registration converges and satisfies every constraint type", "[engine
   for (std::size_t j = 0; j < f.result.rows.size(); ++j) {
     const ConstraintRow& row = f.result.rows[j];
     if (row.is_unilateral()) CHECK(f.result.lambda_n[j] >= 0);
-    if (row.is_bounded()) CHECK(std::abs(f.result.lambda_n[j]) <= f.parameters.constraints.max_vessel_force_n);
+    if (row.is_bounded()) CHECK(std::abs(f.result.lambda_n[j]) <= row.upper_force_n * (1 + 1e-12));
   }
 }
 
@@ -167,5 +167,114 @@ TEST_CASE("bad models and targets are refused with a clear message", "[engine]")
     Parameters p = f.parameters;
     p.constraints.max_vessel_force_n = -1;
     CHECK_THROWS_WITH(f.engine->solve(f.scene.targets, p), Catch::Contains("max_vessel_force_n"));
+  }
+}
+
+namespace {
+
+// A load on the single free node farthest from the fixed base, along -z, of `newtons`.
+IntraopTargets point_load(const SceneFixture& f, double newtons) {
+  const auto& x0 = f.scene.model.mesh.rest_positions_mm;
+  Eigen::Index top = 0;
+  x0.col(2).maxCoeff(&top);
+  IntraopTargets t;
+  t.external_forces_n = Eigen::VectorXd::Zero(3 * x0.rows());
+  t.external_forces_n[3 * top + 2] = -newtons;
+  return t;
+}
+
+// The size (mm) of the first step a unit point load asks for: steps scale linearly with
+// the load at the rest state (K0 is the rest tangent).
+double first_step_per_newton_mm(const SceneFixture& f) {
+  Parameters p = f.parameters;
+  p.solver.max_steps = 1;
+  p.solver.step_tolerance_mm = 1e-12;  // the rest state must not count as converged
+  const SolveResult r = f.engine->solve(point_load(f, 1e-6), p);
+  REQUIRE(r.report.steps == 1);
+  return r.report.largest_increment_mm / 1e-6;
+}
+
+}  // namespace
+
+TEST_CASE("every solve status is reached, and the report describes the state returned", "[engine]") {
+  const SceneFixture& f = fixture();
+  const double per_newton = first_step_per_newton_mm(f);
+  REQUIRE(per_newton > 0);
+  const Positions& rest = f.scene.model.mesh.rest_positions_mm;
+
+  SECTION("max_steps: one step taken, then the report of the state it reached") {
+    Parameters p = f.parameters;
+    p.solver.max_steps = 1;
+    const SolveResult r = f.engine->solve(f.scene.targets, p);
+    CHECK(r.report.status == SolveStatus::kMaxSteps);
+    CHECK(r.report.steps == 1);
+    CHECK_FALSE(r.report.converged());
+    // The residual is that of the returned state: above the tolerance, as the status says.
+    CHECK(r.report.residual_mm + r.report.violation_mm >= p.solver.step_tolerance_mm);
+    REQUIRE(r.lambda_n.size() == static_cast<Eigen::Index>(r.rows.size()));
+    // The rows were detected at the returned positions: a dura row's violation is
+    // recomputed from them.
+    int checked = 0;
+    for (const ConstraintRow& row : r.rows) {
+      if (row.kind != ConstraintKind::kDuraUnilateral) continue;
+      const Eigen::Vector3d xj = r.collision_positions_mm.row(row.vertices[0]).transpose();
+      const Eigen::Vector3d rest_j = f.scene.model.surface.vertices_mm.row(row.vertices[0]).transpose();
+      CHECK(row.normal.dot(xj - rest_j) == Approx(row.violation_mm).margin(0.05));  // dura ~ the rest surface
+      if (++checked == 20) break;
+    }
+    CHECK(checked > 0);
+  }
+  SECTION("stopped: a point load whose steps invert elements at every length tried") {
+    // A first step of 400 mm: the lengths over half the model (about 60 mm) are refused,
+    // the shorter ones crush the tets around the loaded node, at this step or a later one.
+    const SolveResult r = f.engine->solve(point_load(f, 400 / per_newton), f.parameters);
+    CAPTURE(r.report.message, r.report.steps);
+    CHECK(r.report.status == SolveStatus::kStopped);
+    CHECK_THAT(r.report.message, Catch::Contains("inverts"));
+    CHECK(r.report.line_search_backtracks >= 5);
+    CHECK(r.report.inverted_elements == 0);  // no inverting step was taken
+    CHECK(r.report.residual_mm > f.parameters.solver.step_tolerance_mm);
+  }
+  SECTION("diverged: a point load asking for a step longer than half the model at every length") {
+    const SolveResult r = f.engine->solve(point_load(f, 1e4 / per_newton), f.parameters);
+    CAPTURE(r.report.message);
+    CHECK(r.report.status == SolveStatus::kDiverged);
+    CHECK_THAT(r.report.message, Catch::Contains("half the model"));
+    CHECK(r.node_positions_mm == rest);
+  }
+  SECTION("converged: a moderate point load reaches equilibrium in a few steps, no element inverted") {
+    const SolveResult r = f.engine->solve(point_load(f, 3 / per_newton), f.parameters);
+    CAPTURE(r.report.message, r.report.steps);
+    CHECK(r.report.status == SolveStatus::kConverged);
+    CHECK(r.report.residual_mm < f.parameters.solver.step_tolerance_mm);
+    CHECK(r.report.inverted_elements == 0);
+  }
+}
+
+TEST_CASE("a single footprint point pressed 5 mm into the brain reaches equilibrium without inversion", "[engine]") {
+  const SceneFixture& f = fixture();
+  const auto& surface = f.scene.model.surface.vertices_mm;
+  Eigen::Index top = 0;
+  surface.col(2).maxCoeff(&top);
+  IntraopTargets t;
+  t.footprint_mm = surface.row(top) - Eigen::RowVector3d(0, 0, 5);
+  for (const double depth_bound_mm : {2.0, 10.0}) {
+    CAPTURE(depth_bound_mm);
+    Parameters p = f.parameters;
+    p.constraints.probe_max_indentation_mm = depth_bound_mm;
+    const SolveResult r = f.engine->solve(t, p);
+    CAPTURE(r.report.message, r.report.steps);
+    CHECK(r.report.converged());
+    CHECK(r.report.inverted_elements == 0);
+    const auto& beta = r.report.by_kind[static_cast<int>(ConstraintKind::kProbe)];
+    REQUIRE(beta.rows == 1);
+    // The surface point under the probe went down: by the 5 mm asked when the bound lets
+    // the row push that far (violation under the tolerance), less when the row sits at
+    // its bound.
+    const double moved_mm = surface(top, 2) - r.collision_positions_mm(top, 2);
+    CAPTURE(moved_mm);
+    CHECK(moved_mm > 1.0);
+    if (beta.at_force_bound == 0) CHECK(beta.max_violation_mm < p.solver.step_tolerance_mm);
+    CHECK(r.lambda_n.maxCoeff() <= r.rows[0].upper_force_n * (1 + 1e-9));
   }
 }

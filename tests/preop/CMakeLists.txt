@@ -2,6 +2,7 @@
 add_executable(preop_tests
   boundary_conditions_test.cc
   label_mesher_test.cc
+  mesh_gate_test.cc
   model_builder_test.cc
   model_bundle_test.cc
   ../imaging/synthetic_vessels.cc

@@ -74,6 +74,18 @@ TEST_CASE("build_model runs every stage and gives a usable, deterministic bundle
   // The stored compliance fits the model: an engine takes it without recomputing.
   const RegistrationEngine stored(a.model, a.compliance);
   CHECK(stored.collision_vertex_count() == m.surface.vertices_mm.rows() + m.vessels.points_mm.rows());
+  // Collision geometry on the FE mesh (issue 12): every collision vertex, surface and MRA,
+  // is attached with barycentric weights in [-0.01, 1.01]; the mesh passed its gate.
+  double lowest = 1, highest = 0;
+  for (const BarycentricAttachment& at : stored.mapping().attachments()) {
+    lowest = std::min(lowest, *std::min_element(at.weights.begin(), at.weights.end()));
+    highest = std::max(highest, *std::max_element(at.weights.begin(), at.weights.end()));
+  }
+  CAPTURE(lowest, highest, report.mesh_gate.removed_tets, report.mra_points_outside_mesh);
+  CHECK(lowest >= -0.01);
+  CHECK(highest <= 1.01);
+  CHECK(report.mesh_gate.passed);
+  CHECK(check_mesh_gate(m.mesh, MeshGateOptions{}).passed);
 
   const ModelBundle b = build_model(im, coarse(), "synthetic");
   const fs::path dir = fs::temp_directory_path() / ("brainshift_builder_test_" + std::to_string(::getpid()));

@@ -1,0 +1,23 @@
+// Force bound of one contact row in physical units (issue 12; the rule the vessel rows of
+// issue 14 can share).
+//
+// A row stands for the patch of surface around its point, one row per spacing h (mm) of
+// the decimated data: a disk of the same area, radius a = h / sqrt(pi). Pressing a rigid
+// flat disk of radius a into an elastic half-space by a depth d takes the force
+// (Boussinesq; Johnson, Contact Mechanics, eq. 3.35)
+//     F = 2 a E* d,   E* = E / (1 - nu^2)                                  (N)
+// with E in N/mm^2. The bound is that force at the largest local indentation d_max (mm)
+// one row may impose on its own: a row can still follow a uniform shift of the whole
+// footprint of any size (its neighbours carry the load with it), but a single row
+// cannot dent the surface by more than d_max against the surface around it.
+//   E = 1.5e-3 N/mm^2, nu = 0.45, h = 5 mm, d_max = 2 mm: F = 2.12e-2 N.
+#pragma once
+
+namespace brainshift {
+
+// 2 a E / (1 - nu^2) d_max with a = spacing_mm / sqrt(pi). Throws std::invalid_argument
+// naming the value when E <= 0, nu outside (-1, 0.5), spacing or depth <= 0.
+double contact_force_bound_n(double youngs_modulus_n_per_mm2, double poisson_ratio, double spacing_mm,
+                             double max_indentation_mm);
+
+}  // namespace brainshift
