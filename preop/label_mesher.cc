@@ -76,7 +76,7 @@ LabelMesh mesh_label_volume(const Volume<std::uint8_t>& subdomains, const LabelM
   {
     SilenceStdout silence;
     initialize_triangulation_from_labeled_image(complex, domain, image, criteria, static_cast<unsigned char>(0));
-    CGAL::refine_mesh_3(complex, domain, criteria, p::perturb(p::time_limit = 15, p::sliver_bound = 10), p::exude(p::time_limit = 0, p::sliver_bound = 0),
+    CGAL::refine_mesh_3(complex, domain, criteria, p::perturb(p::time_limit = 0, p::sliver_bound = 10), p::exude(p::time_limit = 0, p::sliver_bound = 0),
                         p::no_reset_c3t3());
   }
 

@@ -2,13 +2,12 @@
 //
 // The labeled-image domain of CGAL is seeded in every connected component of every
 // subdomain (initialize_triangulation_from_labeled_image), refined to the size criteria,
-// then perturbed (up to 15 s, until every dihedral angle is >= 10 deg: colin27 9 mm went
-// from 2.9 to 10.0 deg in about 11 s) and exuded (without them CGAL leaves 0.1-0.7 degree
-// slivers). Only the
-// largest face-connected component of tets is kept: CGAL leaves small groups attached by
+// then perturbed until every dihedral angle is >= 10 deg (the mesh gate of mesh_gate.h;
+// colin27 at 9 mm went from 2.9 to 10.0 deg in about 11 s) and exuded (without them CGAL
+// leaves 0.1-0.7 degree slivers). Only the largest face-connected component of tets is kept: CGAL leaves small groups attached by
 // an edge or a vertex, which make K0 singular. Tets come out positively oriented in RAS.
-// Determinism: CGAL's random generators are seeded with `seed`, and sliver exudation runs
-// without a time limit, so the same volume and options give the same mesh.
+// Determinism: CGAL's random generators are seeded with `seed`, and perturbation and
+// exudation run without a time limit, so the same volume and options give the same mesh.
 // Sizes in mm; positions in patient RAS.
 #pragma once
 

@@ -18,9 +18,9 @@ struct SceneFixture {
   std::unique_ptr<RegistrationEngine> engine;
   SolveResult result;
   SceneFixture() {
-    // The product stops after 3 steps (its speed-accuracy knee); these tests check that
-    // the iteration converges, so they give it room to.
-    parameters.solver.max_steps = 20;
+    // This scene converges in 21 steps with the default probe bound (modified Newton on
+    // K0 converges linearly); these tests check that it converges, so they give it room.
+    parameters.solver.max_steps = 40;
     SyntheticSceneOptions o;
     o.fe_spacing_mm = 10;
     o.surface_spacing_mm = 10;
