@@ -16,8 +16,8 @@ namespace brainshift {
 // How far beyond the nearest surface point the beam search looks for triangles (mm).
 constexpr double kBeamSearchMarginMm = 15.0;
 
-void detect_dura_contacts(const PnTriangleSurface& dura, const Positions& x, const std::vector<int>& vertices,
-                          ConstraintKind kind, std::vector<ConstraintRow>& rows) {
+void detect_dura_contacts(const PnTriangleSurface& dura, const Positions& rest_normals, const Positions& x,
+                          const std::vector<int>& vertices, ConstraintKind kind, std::vector<ConstraintRow>& rows) {
   for (int v : vertices) {
     const Eigen::Vector3d xj = x.row(v).transpose();
     const SurfaceProjection proj = dura.project(xj);
@@ -26,7 +26,7 @@ void detect_dura_contacts(const PnTriangleSurface& dura, const Positions& x, con
     row.vertex_count = 1;
     row.vertices = {v, 0, 0};
     row.weights = {1, 0, 0};
-    row.normal = -proj.outward_normal;
+    row.normal = -rest_normals.row(v).transpose();
     row.violation_mm = row.normal.dot(xj - proj.point);
     if (kind == ConstraintKind::kDuraUnilateral) row.lower_force_n = 0;
     row.source = v;

@@ -4,8 +4,15 @@
 // the MRA skeleton points (offset = surface vertex count). Every function takes the
 // current positions of the vertices it needs (mm, RAS) and appends rows.
 //   Omega / Psi (§6.2.1-2): each active dura vertex x_j is projected on the smooth
-//     dura surface (PN triangles over the fixed rest surface): p_j, outward normal m;
-//     n_j = -m (into the brain, the free side); delta_j = n_j . (x_j - p_j)   (eq. 21)
+//     dura surface (PN triangles over the fixed rest surface): p_j; the row's normal is
+//     the vertex's rest normal, n_j = -m_j (m_j its area-weighted outward normal, so n_j
+//     points into the brain, the free side); delta_j = n_j . (x_j - p_j)   (eq. 21).
+//     The patch normal at p_j would jump where the dura folds (the midline face meets
+//     the convexity at about 90 degrees): a vertex there moving 1-2 mm switched its
+//     normal from (0.16, 0.05, 0.99) to (0.83, 0.05, 0.55) and the steps never settled
+//     (ellipsoid phantom, issue 12). With the fixed vertex normal delta_j stays
+//     continuous across the fold (the nearest point jumps between faces where its
+//     distances to both are equal).
 //   beta (§6.2.3): each footprint point p_j is carried along its probe beam n_j (the
 //     normal of the footprint patch around p_j, into the brain) to where the line
 //     p_j + t n_j meets the current brain-surface triangles, q_j (the hit nearest p_j;
@@ -34,10 +41,11 @@
 
 namespace brainshift {
 
-// Omega (bilateral) or Psi (unilateral) rows for the given surface vertices.
-void detect_dura_contacts(const PnTriangleSurface& dura, const Positions& surface_positions_mm,
-                          const std::vector<int>& vertices, ConstraintKind kind,
-                          std::vector<ConstraintRow>& rows);
+// Omega (bilateral) or Psi (unilateral) rows for the given surface vertices;
+// rest_vertex_normals: vertex_normals(dura.mesh()) (#V x 3, outward).
+void detect_dura_contacts(const PnTriangleSurface& dura, const Positions& rest_vertex_normals,
+                          const Positions& surface_positions_mm, const std::vector<int>& vertices,
+                          ConstraintKind kind, std::vector<ConstraintRow>& rows);
 
 // Beam direction at each footprint point (#F x 3, unit): the normal of the least-squares
 // plane through the footprint points within radius_mm (all of them when fewer than 3

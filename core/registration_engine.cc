@@ -29,12 +29,16 @@ void check_vertex_set(const std::vector<int>& vertices, Eigen::Index count, cons
   }
 }
 
+// Range of Aitken's relaxation factor.
 constexpr double kMinRelaxation = 0.125;
+constexpr double kMaxRelaxation = 1.5;
 // The line search rejects a trial state whose merit is more than this many times the
-// current one (a modified Newton iteration with re-detected contacts is not monotone).
+// current one (the modified Newton iteration is not monotone).
 constexpr double kMaxMeritGrowth = 2.0;
 // Step-length halvings tried before the solve stops (alpha down to 1/16 of the relaxation).
 constexpr int kMaxBacktracks = 4;
+// Detections after the first one (registration_engine.h header).
+constexpr int kMaxRedetections = 2;
 // Footprint points within this radius give the local plane of the probe face (mm).
 constexpr double kBeamFitRadiusMm = 15.0;
 
@@ -143,6 +147,7 @@ RegistrationEngine::RegistrationEngine(BrainModel model, Compliance* precomputed
 
   t = Clock::now();
   dura_ = std::make_unique<PnTriangleSurface>(model_.surface);
+  dura_normals_ = vertex_normals(model_.surface);
   timings_.dura_surface_s = seconds_since(t);
 }
 
@@ -166,6 +171,17 @@ struct RegistrationEngine::StepEvaluation {
   ProbeFilterReport probe_filter;
   ElementStateReport elements;
   double merit() const { return residual_mm + violation_mm; }
+};
+
+// The rows of one detection, fixed for the steps that follow it: sources, vertices,
+// weights and normals; the violation at a state x is delta_j = h_j . x - offset_j with
+// offset_j = n_j . p_j, the obstacle point along the normal (the contact linearized at
+// the detection, as a time step of SOFA detects its contacts once).
+struct RegistrationEngine::FrozenContacts {
+  std::vector<ConstraintRow> rows;
+  std::vector<double> offsets_mm;
+  VesselFilterReport vessel_filter;
+  ProbeFilterReport probe_filter;
 };
 
 namespace {
@@ -244,6 +260,7 @@ RegistrationEngine::StepSetup RegistrationEngine::make_setup(const IntraopTarget
 
 RegistrationEngine::StepEvaluation RegistrationEngine::evaluate_step(const Positions& x, const StepSetup& setup,
                                                                      const StepEvaluation* previous,
+                                                                     const FrozenContacts* frozen,
                                                                      double pgs_tolerance_mm,
                                                                      SolveReport& report) const {
   const int surface_count = static_cast<int>(model_.surface.vertices_mm.rows());
@@ -267,12 +284,23 @@ RegistrationEngine::StepEvaluation RegistrationEngine::evaluate_step(const Posit
   const Positions collision_x = mapping_.apply(x);
   const Positions surface_x = collision_x.topRows(surface_count);
   const Positions vessels_x = collision_x.bottomRows(collision_x.rows() - surface_count);
-  detect_dura_contacts(*dura_, surface_x, setup.omega, ConstraintKind::kDuraBilateral, e.rows);
-  detect_dura_contacts(*dura_, surface_x, setup.psi, ConstraintKind::kDuraUnilateral, e.rows);
-  e.probe_filter =
-      detect_probe_contacts(model_.surface.triangles, surface_x, setup.footprint_mm, setup.beams, setup.probe, e.rows);
-  e.vessel_filter = detect_vessel_contacts(model_.vessels, vessels_x, surface_count, setup.us_vessel_points_mm,
-                                           setup.vessel_threshold_mm, setup.vessel_force_n, e.rows);
+  if (frozen) {
+    const Eigen::VectorXd collision_flat = flatten(collision_x);
+    for (std::size_t j = 0; j < frozen->rows.size(); ++j) {
+      ConstraintRow row = frozen->rows[j];
+      row.violation_mm = row.dot(collision_flat) - frozen->offsets_mm[j];
+      e.rows.push_back(row);
+    }
+    e.probe_filter = frozen->probe_filter;
+    e.vessel_filter = frozen->vessel_filter;
+  } else {
+    detect_dura_contacts(*dura_, dura_normals_, surface_x, setup.omega, ConstraintKind::kDuraBilateral, e.rows);
+    detect_dura_contacts(*dura_, dura_normals_, surface_x, setup.psi, ConstraintKind::kDuraUnilateral, e.rows);
+    e.probe_filter =
+        detect_probe_contacts(model_.surface.triangles, surface_x, setup.footprint_mm, setup.beams, setup.probe, e.rows);
+    e.vessel_filter = detect_vessel_contacts(model_.vessels, vessels_x, surface_count, setup.us_vessel_points_mm,
+                                             setup.vessel_threshold_mm, setup.vessel_force_n, e.rows);
+  }
   Eigen::VectorXd delta_free(e.rows.size());
   for (std::size_t j = 0; j < e.rows.size(); ++j) delta_free[j] = e.rows[j].violation_mm + e.rows[j].dot(collision_free);
   report.timings.detection_s += seconds_since(t);
@@ -317,7 +345,27 @@ SolveResult RegistrationEngine::solve(const IntraopTargets& targets, const Param
   SolveResult result;
   SolveReport& report = result.report;
   Positions x = targets.initial_positions_mm.rows() ? targets.initial_positions_mm : model_.mesh.rest_positions_mm;
-  StepEvaluation current = evaluate_step(x, setup, nullptr, pgs_floor_mm, report);
+  // The rows of `e` at collision positions collision_x, frozen (FrozenContacts).
+  const auto freeze = [](const StepEvaluation& e, const Positions& collision_x) {
+    FrozenContacts f;
+    const Eigen::VectorXd flat = flatten(collision_x);
+    for (const ConstraintRow& row : e.rows) {
+      f.rows.push_back(row);
+      f.offsets_mm.push_back(row.dot(flat) - row.violation_mm);
+    }
+    f.probe_filter = e.probe_filter;
+    f.vessel_filter = e.vessel_filter;
+    return f;
+  };
+  const auto passes = [&](const StepEvaluation& e) {
+    return e.finite && e.residual_mm < tolerance_mm && e.violation_mm < tolerance_mm;
+  };
+  const auto describe = [](const StepEvaluation& e) {
+    return "residual " + std::to_string(e.residual_mm) + " mm and violation " + std::to_string(e.violation_mm) + " mm";
+  };
+  StepEvaluation current = evaluate_step(x, setup, nullptr, nullptr, pgs_floor_mm, report);
+  FrozenContacts frozen = freeze(current, mapping_.apply(x));
+  bool current_is_fresh = true;  // current's rows were detected at x
   double relaxation = 1.0;
   const auto stop = [&](SolveStatus status, const std::string& message) {
     report.status = status;
@@ -325,18 +373,38 @@ SolveResult RegistrationEngine::solve(const IntraopTargets& targets, const Param
   };
   for (;;) {
     if (!current.finite) {
-      stop(SolveStatus::kDiverged, "the elastic forces or the step are not finite at the start state");
+      stop(SolveStatus::kDiverged, "the elastic forces or the step are not finite at the state of step " +
+                                       std::to_string(report.steps));
       break;
     }
-    const std::string state = "residual " + std::to_string(current.residual_mm) + " mm and violation " +
-                              std::to_string(current.violation_mm) + " mm";
-    if (current.residual_mm < tolerance_mm && current.violation_mm < tolerance_mm) {
-      stop(SolveStatus::kConverged, state + " < " + std::to_string(tolerance_mm) + " mm after " +
-                                        std::to_string(report.steps) + " steps");
+    if (passes(current) && !current_is_fresh) {
+      // Converged on the frozen rows: detect them anew at x.
+      StepEvaluation fresh = evaluate_step(x, setup, &current, nullptr, pgs_floor_mm, report);
+      report.fresh_residual_mm = fresh.residual_mm;
+      report.fresh_violation_mm = fresh.violation_mm;
+      if (!passes(fresh) && report.redetections == kMaxRedetections) {
+        stop(SolveStatus::kConverged,
+             describe(current) + " < " + std::to_string(tolerance_mm) + " mm after " + std::to_string(report.steps) +
+                 " steps, on the contact rows detected at step " + std::to_string(report.rows_detected_at_step) +
+                 "; detected anew they leave " + describe(fresh));
+        break;
+      }
+      current = std::move(fresh);
+      frozen = freeze(current, mapping_.apply(x));
+      current_is_fresh = true;
+      report.rows_detected_at_step = report.steps;
+      ++report.redetections;
+      relaxation = 1.0;
+      continue;
+    }
+    if (passes(current)) {
+      stop(SolveStatus::kConverged, describe(current) + " < " + std::to_string(tolerance_mm) + " mm after " +
+                                        std::to_string(report.steps) + " steps, rows detected at the returned state");
       break;
     }
     if (report.steps == parameters.solver.max_steps) {
-      stop(SolveStatus::kMaxSteps, "stopped at solver.max_steps = " + std::to_string(report.steps) + " with " + state);
+      stop(SolveStatus::kMaxSteps,
+           "stopped at solver.max_steps = " + std::to_string(report.steps) + " with " + describe(current));
       break;
     }
     // Line search on the merit residual + violation that rejects new inversions.
@@ -349,27 +417,32 @@ SolveResult RegistrationEngine::solve(const IntraopTargets& targets, const Param
       if (increment_mm > max_increment_mm) {
         rejection = "a step of " + std::to_string(increment_mm) + " mm exceeds half the model size";
         diverged = true;
+        ++report.line_search_backtracks;
         continue;
       }
       const Positions trial_x = x + alpha * unflatten(current.dx);
-      StepEvaluation trial = evaluate_step(trial_x, setup, &current, pgs_tolerance, report);
+      StepEvaluation trial = evaluate_step(trial_x, setup, &current, &frozen, pgs_tolerance, report);
+      diverged = !trial.finite;
       if (!trial.finite) {
         rejection = "the forces are not finite after a step of " + std::to_string(increment_mm) + " mm";
-        diverged = true;
       } else if (trial.elements.inverted_elements > current.elements.inverted_elements) {
         rejection = "a step of " + std::to_string(increment_mm) + " mm inverts " +
                     std::to_string(trial.elements.inverted_elements - current.elements.inverted_elements) +
                     " more elements";
-        diverged = false;
       } else if (trial.merit() > kMaxMeritGrowth * current.merit()) {
         rejection = "a step of " + std::to_string(increment_mm) + " mm raises the residual + violation from " +
                     std::to_string(current.merit()) + " to " + std::to_string(trial.merit()) + " mm";
-        diverged = false;
       } else {
-        // Chattering contacts: a step whose merit did not decrease damps the next ones.
-        if (trial.merit() >= current.merit()) relaxation = std::max(0.5 * relaxation, kMinRelaxation);
+        // Aitken's relaxation of the fixed-point iteration x <- x + alpha dx(x) (Irons and
+        // Tuck 1969): alpha' = -alpha (r0 . (r1 - r0)) / |r1 - r0|^2 with r = dx.
+        const Eigen::VectorXd change = trial.dx - current.dx;
+        if (change.squaredNorm() > 0) {
+          relaxation =
+              std::clamp(-alpha * current.dx.dot(change) / change.squaredNorm(), kMinRelaxation, kMaxRelaxation);
+        }
         x = trial_x;
         current = std::move(trial);
+        current_is_fresh = false;
         ++report.steps;
         report.last_increment_mm = increment_mm;
         report.largest_increment_mm = std::max(report.largest_increment_mm, increment_mm);
@@ -380,12 +453,21 @@ SolveResult RegistrationEngine::solve(const IntraopTargets& targets, const Param
     }
     if (!accepted) {
       stop(diverged ? SolveStatus::kDiverged : SolveStatus::kStopped,
-           "no step length accepted at step " + std::to_string(report.steps + 1) + " (" + rejection + "); the state of step " +
-               std::to_string(report.steps) + " is returned with " + state);
+           "no step length accepted at step " + std::to_string(report.steps + 1) + " (" + rejection +
+               "); the state of step " + std::to_string(report.steps) + " is returned with " + describe(current));
       break;
     }
   }
   report.relaxation = relaxation;
+  if (!current_is_fresh && current.finite && report.status != SolveStatus::kConverged) {
+    // How far the frozen rows are from the rows detected anew at the returned state.
+    const StepEvaluation fresh = evaluate_step(x, setup, &current, nullptr, pgs_floor_mm, report);
+    report.fresh_residual_mm = fresh.residual_mm;
+    report.fresh_violation_mm = fresh.violation_mm;
+  } else if (current_is_fresh) {
+    report.fresh_residual_mm = current.residual_mm;
+    report.fresh_violation_mm = current.violation_mm;
+  }
   // The report describes the returned state x: its rows, forces, filters and residual.
   report.residual_mm = current.residual_mm;
   report.violation_mm = current.violation_mm;

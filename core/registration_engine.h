@@ -21,12 +21,21 @@
 // (unilateral) over the rows not at their force bound. Stopping test, at the state that
 // is returned:
 //     residual(x) < solver.step_tolerance_mm  and  violation(x) < solver.step_tolerance_mm.
-// Steps are taken as x <- x + alpha dx. alpha starts at the relaxation (1, halved down
-// to 1/8 after a step whose merit residual + violation did not decrease: contact rows
-// re-detected every step can chatter) and is halved (line search, at most
-// kMaxBacktracks times) while the trial state inverts more elements than x or its merit
-// is more than twice x's. The report always describes the returned state: its rows,
-// forces, filter counts, residual and violation.
+// Contacts are detected at the start state and kept for the steps that follow
+// (FrozenContacts: each row's vertices, weights and normal fixed, its violation
+// delta_j = h_j . x - n_j . p_j taken at each state, the contact linearized as SOFA does
+// once per time step). When those steps meet the stopping test the rows are detected
+// anew at x; the solve goes on from them, at most kMaxRedetections = 2 times, then ends
+// converged on the rows of the last detection, and the report gives the residual and
+// violation of rows detected anew at the returned state (fresh_*): the contacts'
+// linearization error. Re-detecting at every step does not settle: vessel pairings,
+// probe triangles and dura projections switch and the steps chatter (measured on the
+// ellipsoid phantom, issue 12: 1 of 3 cases converged in 20 steps, 3 of 3 this way).
+// Steps are taken as x <- x + alpha dx with Aitken's relaxation (Irons and Tuck 1969),
+// alpha halved by a line search (at most kMaxBacktracks times) while the trial state
+// inverts more elements than x or its merit residual + violation is more than twice x's.
+// The report always describes the returned state: its rows, forces, filter counts,
+// residual and violation.
 // Statuses: converged (the test above), max_steps (solver.max_steps steps taken),
 // stopped (no step length passed the line search), diverged (non-finite forces or a
 // step longer than half the model). Only converged is a usable equilibrium.
@@ -101,6 +110,10 @@ struct SolveReport {
   std::string message;
   int steps = 0;                   // steps applied
   int line_search_backtracks = 0;  // trial step lengths rejected, summed over steps
+  int rows_detected_at_step = 0;   // the step at whose state the rows in use were detected
+  int redetections = 0;            // detections after the first (at most 2)
+  double fresh_residual_mm = 0;    // residual and violation at the returned state with the rows
+  double fresh_violation_mm = 0;   // detected there anew (the contacts' linearization error)
   int pgs_iterations = 0;          // summed over every step evaluated
   int pgs_unconverged_steps = 0;   // evaluations whose PGS hit its iteration cap
   int pgs_columns_built = 0;       // W columns formed, summed
@@ -156,10 +169,13 @@ class RegistrationEngine {
   RegistrationEngine(BrainModel model, Compliance* precomputed);  // nullptr: compute C
   struct StepSetup;       // what every step of one solve shares
   struct StepEvaluation;  // one linearized step at a state, before it is applied
+  struct FrozenContacts;  // probe and vessel rows kept fixed for the last steps
   StepSetup make_setup(const IntraopTargets& targets, const Parameters& parameters) const;
   // The Gauss-Seidel starts from the forces of `previous` (rows matched by kind and source).
+  // With `frozen`, the probe and vessel rows are those, their violations taken at x; else
+  // they are detected at x.
   StepEvaluation evaluate_step(const Positions& x, const StepSetup& setup, const StepEvaluation* previous,
-                               double pgs_tolerance_mm, SolveReport& report) const;
+                               const FrozenContacts* frozen, double pgs_tolerance_mm, SolveReport& report) const;
   BrainModel model_;
   CorotationalFem fem_;
   PrecomputeTimings timings_;
@@ -168,6 +184,7 @@ class RegistrationEngine {
   Eigen::SparseMatrix<double> jacobian_;
   Compliance compliance_;
   std::unique_ptr<PnTriangleSurface> dura_;
+  Positions dura_normals_;  // rest outward vertex normals of the dura (#V x 3)
 };
 
 }  // namespace brainshift

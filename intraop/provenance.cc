@@ -77,6 +77,10 @@ std::string provenance_json(const ProvenanceInputs& inputs, const Parameters& pa
     reg["last_increment_mm"] = s.last_increment_mm;
     reg["largest_increment_mm"] = s.largest_increment_mm;
     reg["line_search_backtracks"] = s.line_search_backtracks;
+    reg["rows_detected_at_step"] = s.rows_detected_at_step;
+    reg["redetections"] = s.redetections;
+    reg["fresh_residual_mm"] = s.fresh_residual_mm;
+    reg["fresh_violation_mm"] = s.fresh_violation_mm;
     reg["pgs_iterations"] = s.pgs_iterations;
     reg["pgs_unconverged_steps"] = s.pgs_unconverged_steps;
     reg["inverted_elements"] = s.inverted_elements;

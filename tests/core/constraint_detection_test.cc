@@ -68,9 +68,10 @@ TEST_CASE("dura rows: normal into the brain, delta >= 0 inside and < 0 outside",
   for (int v = 0; v < x.rows(); ++v) if (x(v, 2) > x(top, 2)) top = v;  // the pole (0, 0, 30)
   std::vector<ConstraintRow> rows;
   x(top, 2) -= 1.0;  // 1 mm inside
-  detect_dura_contacts(pn, x, {top}, ConstraintKind::kDuraUnilateral, rows);
+  const Positions normals = vertex_normals(dura);
+  detect_dura_contacts(pn, normals, x, {top}, ConstraintKind::kDuraUnilateral, rows);
   x(top, 2) += 2.0;  // 1 mm outside
-  detect_dura_contacts(pn, x, {top}, ConstraintKind::kDuraBilateral, rows);
+  detect_dura_contacts(pn, normals, x, {top}, ConstraintKind::kDuraBilateral, rows);
   REQUIRE(rows.size() == 2);
   CHECK(rows[0].normal.z() == Approx(-1).margin(1e-6));
   CHECK(rows[0].violation_mm == Approx(1.0).margin(1e-6));

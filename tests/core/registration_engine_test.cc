@@ -18,9 +18,6 @@ struct SceneFixture {
   std::unique_ptr<RegistrationEngine> engine;
   SolveResult result;
   SceneFixture() {
-    // This scene converges in 21 steps with the default probe bound (modified Newton on
-    // K0 converges linearly); these tests check that it converges, so they give it room.
-    parameters.solver.max_steps = 40;
     SyntheticSceneOptions o;
     o.fe_spacing_mm = 10;
     o.surface_spacing_mm = 10;

@@ -47,24 +47,15 @@ double mean_vessel_error_mm(const Fixture& f, const Positions& collision_positio
 
 TEST_CASE("the biomechanical registration reduces the vessel error and opens the dura at the craniotomy", "[intraop]") {
   const Fixture& f = fixture();
-  Parameters converging;  // room for the linear convergence of the K0 iteration
-  converging.solver.max_steps = 40;
-  const IntraopResult r = register_intraop(f.engine, f.data, converging, RegistrationMethod::kBiomechanical);
+  const IntraopResult r = register_intraop(f.engine, f.data, Parameters{}, RegistrationMethod::kBiomechanical);
   const double before = (f.scene.model.vessels.points_mm - f.scene.true_vessel_positions_mm).rowwise().norm().mean();
   const double after = mean_vessel_error_mm(f, r.collision_positions_mm);
   INFO("vessel error before " << before << " mm, after " << after << " mm");
   CHECK(after < 0.5 * before);
   CAPTURE(r.solve.message);
-  // Known shortfall (issue 12, open): on this scene the iteration cycles at a residual of
-  // 0.18 mm (100 steps give the same), above the 0.1 mm tolerance; the status says so and
-  // so does a warning, and no element inverts.
+  CHECK(r.solve.converged());
   CHECK(r.solve.inverted_elements == 0);
-  if (!r.solve.converged()) {
-    REQUIRE(r.warnings.size() == 1);
-    CHECK_THAT(r.warnings[0], Catch::Contains("did not converge"));
-  } else {
-    CHECK(r.warnings.empty());
-  }
+  CHECK(r.warnings.empty());
   REQUIRE_FALSE(r.craniotomy.deactivated_dura_vertices.empty());
   for (int v : r.craniotomy.deactivated_dura_vertices) {
     const Eigen::Vector3d p = f.scene.model.surface.vertices_mm.row(v);
