@@ -9,6 +9,8 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
+#include <cmath>
+#include <fstream>
 #include <string>
 
 using namespace brainshift::cli_testing;
@@ -28,4 +30,53 @@ TEST_CASE("register corrects the ellipsoid phantom's shift and beats the rigid b
   CHECK(j["vessel_after_mm"].get<double>() < 0.75 * j["vessel_before_mm"].get<double>());
   CHECK(j["tumor_after_mm"].get<double>() < j["tumor_rigid_mm"].get<double>());
   CHECK(j["vessel_after_mm"].get<double>() < j["vessel_rigid_mm"].get<double>());
+}
+
+namespace {
+
+nlohmann::json json_in(const std::string& log) {
+  const auto begin = log.find('{'), end = log.rfind('}');
+  REQUIRE(begin != std::string::npos);
+  return nlohmann::json::parse(log.substr(begin, end - begin + 1));
+}
+
+nlohmann::json provenance_of(const std::string& out) {
+  std::ifstream in(out + "/provenance.json");
+  return nlohmann::json::parse(in);
+}
+
+}  // namespace
+
+TEST_CASE("register on the ellipsoid phantom reaches a converged equilibrium, stable in its tolerance", "[cli]") {
+  // The convergence targets of issue 12 on the phantom case (seed 1, defaults), and the
+  // tumor error moving by less than 0.3 mm when the tolerance goes from 0.1 to 0.01 mm
+  // (measured: 1.94 and 1.94 mm).
+  const std::string case_dir = phantom_case().string();
+  double tumor_after_mm[2] = {0, 0};
+  const std::string tolerances[2] = {"0.1", "0.01"};
+  for (int k = 0; k < 2; ++k) {
+    const std::string out = (work_folder() / ("converged-" + tolerances[k])).string();
+    const Outcome r = run_brainshift({"register", "--case", case_dir, "--out", out, "--set",
+                                      "solver.step_tolerance_mm=" + tolerances[k], "--set", "solver.max_steps=60"},
+                                     "converged-" + tolerances[k]);
+    INFO(r.log);
+    REQUIRE(r.status == 0);
+    const nlohmann::json reg = provenance_of(out)["registration"];
+    INFO(reg.dump(2));
+    const double tolerance = std::stod(tolerances[k]);
+    CHECK(reg["status"] == "converged");
+    CHECK(reg["residual_mm"].get<double>() < tolerance);
+    CHECK(reg["violation_mm"].get<double>() < tolerance);
+    CHECK(reg["inverted_elements"] == 0);
+    const auto& beta = reg["constraints"]["beta_probe_unilateral"];
+    REQUIRE(beta["rows"].get<int>() > 0);
+    CHECK(beta["at_force_bound"].get<int>() * 4 <= beta["rows"].get<int>());
+    const Outcome scored =
+        run_brainshift({"evaluate", "--case", case_dir, "--field", out + "/displacement_field.nii", "--json"},
+                       "evaluate-" + tolerances[k]);
+    REQUIRE(scored.status == 0);
+    tumor_after_mm[k] = json_in(scored.log)["tumor_after_mm"].get<double>();
+  }
+  CAPTURE(tumor_after_mm[0], tumor_after_mm[1]);
+  CHECK(std::abs(tumor_after_mm[0] - tumor_after_mm[1]) < 0.3);
 }
