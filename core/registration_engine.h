@@ -129,7 +129,7 @@ struct SolveReport {
   // Over the steps:
   double last_increment_mm = 0;     // max_i |alpha dx_i| of the last step applied
   double largest_increment_mm = 0;  // the largest of those over all steps
-  double relaxation = 1.0;          // step scaling in force at the end (1: none)
+  double relaxation = 1.0;          // Aitken relaxation factor at the end
   SolveTimings timings;
   bool converged() const { return status == SolveStatus::kConverged; }
 };
