@@ -29,10 +29,17 @@ for _ in $(seq 50); do
   (exec 3<>"/dev/tcp/127.0.0.1/$port") 2>/dev/null && break
   sleep 0.2
 done
-"$bs" replay "$demo/colin27-s1.session" --to "127.0.0.1:$port" --out "$demo/replay"
+replayed=0
+"$bs" replay "$demo/colin27-s1.session" --to "127.0.0.1:$port" --out "$demo/replay" || replayed=$?
 kill -TERM $daemon
 wait $daemon || true
 trap - EXIT
+if [ "$replayed" -ne 0 ]; then
+  # A registration that did not converge ends its job Failed (NotConverged) and sends no
+  # field: there is no correction to evaluate (the reason is in the replay's lines above).
+  echo "the daemon's registration did not end Done (replay exit $replayed): no correction to evaluate" >&2
+  exit 1
+fi
 # The rigid baseline on the same extracted data, with the bundle the daemon built.
 "$bs" register --case "$case_dir" --bundle "$demo/store/cases/colin27-s1/model.bundle" --method rigid \
   --out "$demo/rigid" > /dev/null
