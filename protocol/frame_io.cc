@@ -25,8 +25,9 @@ std::optional<Frame> receive_frame(TcpStream& stream, FrameReader& reader, ReadT
   return reader.take_frame();
 }
 
-void send_message(TcpStream& stream, const WireMessage& message, Milliseconds timeout) {
-  stream.write_all({message.head, message.bulk, message.tail}, timeout);
+void send_message(TcpStream& stream, const WireMessage& message, Milliseconds timeout,
+                  const std::function<bool()>& keep_waiting) {
+  stream.write_all({message.head, message.bulk, message.tail}, timeout, keep_waiting);
 }
 
 }  // namespace brainshift::protocol

@@ -21,6 +21,8 @@ struct ReadTimeouts {
 
 std::optional<Frame> receive_frame(TcpStream& stream, FrameReader& reader, ReadTimeouts timeouts);
 
-void send_message(TcpStream& stream, const WireMessage& message, Milliseconds timeout);
+// Sends the whole message; see TcpStream::write_all for `timeout` and `keep_waiting`.
+void send_message(TcpStream& stream, const WireMessage& message, Milliseconds timeout,
+                  const std::function<bool()>& keep_waiting = nullptr);
 
 }  // namespace brainshift::protocol

@@ -89,7 +89,8 @@ std::size_t TcpStream::read_some(std::span<std::byte> buffer, Milliseconds timeo
   }
 }
 
-void TcpStream::write_all(std::vector<std::span<const std::byte>> pieces, Milliseconds timeout) {
+void TcpStream::write_all(std::vector<std::span<const std::byte>> pieces, Milliseconds timeout,
+                          const std::function<bool()>& keep_waiting) {
   if (fd_ < 0) throw ProtocolError("write on a closed socket");
   std::vector<iovec> iov;
   for (auto p : pieces) {
@@ -104,7 +105,11 @@ void TcpStream::write_all(std::vector<std::span<const std::byte>> pieces, Millis
     if (n < 0) {
       if (errno == EINTR) continue;
       if (errno == EAGAIN || errno == EWOULDBLOCK) {
-        wait_for(fd_, POLLOUT, timeout, "write");
+        try {
+          wait_for(fd_, POLLOUT, timeout, "write");
+        } catch (const TimeoutError&) {
+          if (!keep_waiting || !keep_waiting()) throw;
+        }
         continue;
       }
       throw ProtocolError("send failed: " + errno_text(errno));

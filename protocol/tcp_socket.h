@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <string>
 #include <vector>
@@ -40,8 +41,12 @@ class TcpStream {
 
   // Reads at most buffer.size() bytes; returns 0 when the peer closed the connection.
   std::size_t read_some(std::span<std::byte> buffer, Milliseconds timeout);
-  // Writes every byte of every piece, in order, each poll waiting at most `timeout`.
-  void write_all(std::vector<std::span<const std::byte>> pieces, Milliseconds timeout);
+  // Writes every byte of every piece, in order, each poll waiting at most `timeout`. When a
+  // poll times out, `keep_waiting` (if given) decides: true polls again, false (or none)
+  // throws TimeoutError. A writer that must not give up on a slow reader, yet must stop on
+  // request, passes a short timeout and a predicate.
+  void write_all(std::vector<std::span<const std::byte>> pieces, Milliseconds timeout,
+                 const std::function<bool()>& keep_waiting = nullptr);
   void shutdown_write();
   bool is_open() const { return fd_ >= 0; }
   void close();

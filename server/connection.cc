@@ -3,7 +3,11 @@
 #include <spdlog/spdlog.h>
 #include <sys/socket.h>
 
+#include <algorithm>
+#include <utility>
+
 #include "protocol/frame_io.h"
+#include "protocol/status_codec.h"
 
 namespace brainshift::server {
 namespace {
@@ -42,18 +46,74 @@ void Connection::post(OutgoingMessage message) {
   {
     std::lock_guard lock(mutex_);
     if (dropped_) return;
+    if (message.result_set != 0) drop_unsent_result_sets_locked(message.result_set);
     queued_bytes_ += message.wire.size();
     if (queued_bytes_ > options_.max_queued_bytes) {
-      queue_.clear();
+      reply_lane_.clear();
+      stream_lane_.clear();
       dropped_ = true;
       spdlog::warn("session {} ({}): more than {} bytes wait for the peer; dropping the connection", session_, peer_,
                    options_.max_queued_bytes);
       ::shutdown(fd_, SHUT_RDWR);
     } else {
-      queue_.push_back(std::move(message));
+      std::deque<OutgoingMessage>& lane = message.lane == Lane::kReply ? reply_lane_ : stream_lane_;
+      const bool small = message.result_set == 0;
+      lane.push_back(std::move(message));
+      if (small) bound_small_messages_locked(lane);
     }
   }
   wake_.notify_one();
+}
+
+void Connection::drop_unsent_result_sets_locked(std::uint64_t newer_set) {
+  std::uint64_t last_dropped = 0;
+  std::erase_if(stream_lane_, [&](const OutgoingMessage& m) {
+    if (m.result_set == 0 || m.result_set == newer_set || m.result_set == sending_set_) return false;
+    if (m.result_set != last_dropped) ++dropped_since_sent_.result_sets;
+    last_dropped = m.result_set;
+    ++dropped_since_sent_.messages;
+    dropped_since_sent_.bytes += m.wire.size();
+    queued_bytes_ -= m.wire.size();
+    return true;
+  });
+  if (last_dropped != 0) {
+    spdlog::info("session {} ({}): the peer is not reading; an unsent older result set gives way to a newer one",
+                 session_, peer_);
+  }
+}
+
+void Connection::bound_small_messages_locked(std::deque<OutgoingMessage>& lane) {
+  const auto small = [](const OutgoingMessage& m) { return m.result_set == 0; };
+  if (static_cast<std::size_t>(std::count_if(lane.begin(), lane.end(), small)) <= options_.max_queued_messages) return;
+  const auto oldest = std::find_if(lane.begin(), lane.end(), small);
+  ++dropped_since_sent_.messages;
+  dropped_since_sent_.bytes += oldest->wire.size();
+  queued_bytes_ -= oldest->wire.size();
+  lane.erase(oldest);
+}
+
+std::optional<OutgoingMessage> Connection::next_message_locked() {
+  if (dropped_) return std::nullopt;
+  // The notice waits for the end of the result set being sent (a set is never split).
+  const bool inside_set = !stream_lane_.empty() && stream_lane_.front().result_set != 0 &&
+                          stream_lane_.front().result_set == sending_set_;
+  if (dropped_since_sent_.any() && !inside_set) {
+    const Dropped d = std::exchange(dropped_since_sent_, Dropped{});
+    protocol::Status status = protocol::status_for(
+        protocol::ErrorKind::kOk, "while this peer was not reading, " + std::to_string(d.messages) + " queued message(s) (" +
+                                      std::to_string(d.bytes) + " bytes) were dropped, of which " +
+                                      std::to_string(d.result_sets) + " whole result set(s); the newest result set is kept");
+    status.error_name = "Dropped";
+    const protocol::Envelope env{protocol::HeaderVersion::kV1, "BRAINSHIFT", 0, 0, {}};
+    return OutgoingMessage{protocol::encode_status(status, env), nullptr};
+  }
+  std::deque<OutgoingMessage>& lane = reply_lane_.empty() ? stream_lane_ : reply_lane_;
+  if (lane.empty()) return std::nullopt;
+  OutgoingMessage message = std::move(lane.front());
+  lane.pop_front();
+  queued_bytes_ -= message.wire.size();
+  if (message.result_set != 0) sending_set_ = message.result_set;
+  return message;
 }
 
 void Connection::drop(const std::string& why) {
@@ -61,7 +121,8 @@ void Connection::drop(const std::string& why) {
     std::lock_guard lock(mutex_);
     if (!dropped_) spdlog::warn("session {} ({}): {}; connection dropped", session_, peer_, why);
     dropped_ = true;
-    queue_.clear();
+    reply_lane_.clear();
+    stream_lane_.clear();
   }
   stop_.store(true);
   ::shutdown(fd_, SHUT_RDWR);
@@ -120,18 +181,26 @@ void Connection::read_loop() {
 }
 
 void Connection::write_loop() {
+  // Waits on a peer that takes no byte for as long as the connection lives; once a stop is
+  // requested, for at most send_timeout.
+  std::optional<Clock::time_point> stop_seen;
+  const auto keep_waiting = [&] {
+    if (!stop_.load()) return true;
+    if (!stop_seen) stop_seen = Clock::now();
+    return Clock::now() - *stop_seen < options_.send_timeout;
+  };
   for (;;) {
-    OutgoingMessage message;
+    std::optional<OutgoingMessage> message;
     {
       std::unique_lock lock(mutex_);
-      wake_.wait(lock, [&] { return !queue_.empty() || no_more_input_ || dropped_; });
-      if (queue_.empty()) break;
-      message = std::move(queue_.front());
-      queue_.pop_front();
-      queued_bytes_ -= message.wire.size();
+      wake_.wait(lock, [&] {
+        return !reply_lane_.empty() || !stream_lane_.empty() || dropped_since_sent_.any() || no_more_input_ || dropped_;
+      });
+      message = next_message_locked();
+      if (!message) break;
     }
     try {
-      protocol::send_message(stream_, message.wire, options_.send_timeout);
+      protocol::send_message(stream_, message->wire, options_.poll_interval, keep_waiting);
     } catch (const protocol::ProtocolError& e) {
       drop(std::string("sending failed: ") + e.what());
       break;

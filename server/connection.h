@@ -2,15 +2,26 @@
 //
 // The reader thread reads with short polls into a FrameReader (ReaderLimits: body sizes are
 // checked before allocating, CRC64 verified) and hands each complete Frame to
-// Service::handle, in order. The writer thread sends the session's outgoing messages in
-// post order, so writes to one peer are serialized and no job or other session ever waits
-// on this socket. Faults, each logged, each ending only this connection:
+// Service::handle, in order. It never waits on the writer, so a peer that only sends (a
+// tracker, a US source) keeps streaming whatever the daemon sends it.
+//
+// The writer thread sends the session's outgoing messages (outbox.h): the reply lane first,
+// then the stream lane in post order, switching only at message boundaries. A peer that
+// does not read is never closed for it: the writer waits on the socket for as long as the
+// connection lives, and the queue stays bounded instead:
+//   - a result set that has not begun to be sent is dropped when a newer one is posted
+//     (the peer keeps the newest);
+//   - each lane holds at most max_queued_messages small messages, dropping its oldest;
+//   - when the writer can send again, a STATUS (device BRAINSHIFT, code OK, error name
+//     "Dropped") says what was dropped, after the result set being sent, if any.
+// Faults, each logged, each ending only this connection:
 //   malformed header, CRC mismatch, body over the limit  -> STATUS error, then close
 //   silence inside a message longer than stall_timeout, or a message not complete within
 //   message_timeout (slow loris)                          -> STATUS Timeout, then close
 //   peer closes inside a message, reset                   -> close
-//   peer accepts no byte for send_timeout, or more than max_queued_bytes wait for it -> close
-// Silence between messages is normal (a console idles) and never closes a connection.
+//   more than max_queued_bytes wait even after dropping   -> close
+// On request_stop the writer sends what is queued, giving up on a peer that takes no byte
+// for send_timeout.
 #pragma once
 
 #include <atomic>
@@ -20,6 +31,7 @@
 #include <deque>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -34,8 +46,9 @@ struct ConnectionOptions {
   protocol::ReaderLimits limits;
   std::chrono::milliseconds stall_timeout{10000};     // silence tolerated inside a message
   std::chrono::milliseconds message_timeout{300000};  // longest time for one whole message
-  std::chrono::milliseconds send_timeout{10000};      // longest wait for the peer to take bytes
-  std::uint64_t max_queued_bytes = 4ull << 30;        // results waiting for a slow peer
+  std::chrono::milliseconds send_timeout{10000};      // at stop: longest wait for the peer to take bytes
+  std::uint64_t max_queued_bytes = 4ull << 30;        // results waiting for a slow peer, after dropping
+  std::size_t max_queued_messages = 256;              // small messages per lane
   std::chrono::milliseconds poll_interval{100};       // how often the reader checks for stop
 };
 
@@ -57,9 +70,20 @@ class Connection : public Outbox, public std::enable_shared_from_this<Connection
   void post(OutgoingMessage message) override;
 
  private:
+  // What the bounded queue dropped since the peer last took a message.
+  struct Dropped {
+    std::uint64_t result_sets = 0;
+    std::uint64_t messages = 0;
+    std::uint64_t bytes = 0;
+    bool any() const { return messages > 0; }
+  };
+
   void read_loop();
   void write_loop();
   void drop(const std::string& why);  // abandon the queue and wake both threads
+  void drop_unsent_result_sets_locked(std::uint64_t newer_set);
+  void bound_small_messages_locked(std::deque<OutgoingMessage>& lane);
+  std::optional<OutgoingMessage> next_message_locked();
 
   Service& service_;
   protocol::TcpStream stream_;
@@ -73,8 +97,11 @@ class Connection : public Outbox, public std::enable_shared_from_this<Connection
   std::atomic<bool> writer_done_{false};
   std::mutex mutex_;
   std::condition_variable wake_;
-  std::deque<OutgoingMessage> queue_;
+  std::deque<OutgoingMessage> reply_lane_;
+  std::deque<OutgoingMessage> stream_lane_;
   std::uint64_t queued_bytes_ = 0;
+  std::uint64_t sending_set_ = 0;  // result set of the last message taken by the writer
+  Dropped dropped_since_sent_;
   bool no_more_input_ = false;
   bool dropped_ = false;
   std::thread reader_;

@@ -85,7 +85,7 @@ std::string join(const std::vector<std::string>& items, const char* sep) {
 const std::vector<std::string>& known_commands() {
   static const std::vector<std::string> names = {
       "ListCases", "SelectCase", "BuildModel", "StartRegistration", "Cancel", "ContinueFromLast",
-      "ResetToPreop", "GetStatus", "GetParameters", "SetParameters", "SetDeviceRole"};
+      "ResetToPreop", "GetStatus", "GetParameters", "SetParameters", "SetDeviceRole", "Subscribe", "Unsubscribe"};
   return names;
 }
 
@@ -150,7 +150,10 @@ void Service::shutdown() {
 SessionId Service::open_session(std::shared_ptr<Outbox> outbox, const std::string& peer) {
   std::lock_guard lock(mutex_);
   const SessionId id = next_session_++;
-  sessions_[id] = SessionState{std::move(outbox), peer, protocol::HeaderVersion::kV1, std::nullopt};
+  SessionState session;
+  session.outbox = std::move(outbox);
+  session.peer = peer;
+  sessions_[id] = std::move(session);
   spdlog::info("session {} opened ({})", id, peer);
   return id;
 }
@@ -211,7 +214,11 @@ void Service::handle(SessionId id, const protocol::Frame& frame) {
   {
     std::lock_guard lock(mutex_);
     const auto it = sessions_.find(id);
-    if (it != sessions_.end()) it->second.version = protocol::answer_version(frame);
+    if (it != sessions_.end()) {
+      it->second.version = protocol::answer_version(frame);
+      const std::string& type = frame.header.type;
+      if (type == "IMAGE" || type == "POLYDATA" || type == "TRANSFORM") it->second.sent_data = true;
+    }
   }
   try {
     dispatch(id, frame);
@@ -430,8 +437,8 @@ std::uint64_t Service::submit_registration(SessionId id, const std::string& case
   spec.origin_session = id;
   spec.timeout = options_.register_timeout;
   spec.id = job_id;
-  spec.work = [this, id, case_id, acquisition, parameters](const ProgressCallback& progress, const CancelToken& cancel) {
-    register_work(id, case_id, acquisition, parameters, progress, cancel);
+  spec.work = [this, case_id, acquisition, parameters](const ProgressCallback& progress, const CancelToken& cancel) {
+    register_work(case_id, acquisition, parameters, progress, cancel);
   };
   return jobs_->submit(std::move(spec));
 }
@@ -497,7 +504,7 @@ void Service::build_work(const std::string& case_id, const Parameters& parameter
   cs.last_result.reset();  // a result of the previous model cannot be continued from
 }
 
-void Service::register_work(SessionId origin, const std::string& case_id, const StampedAcquisition& acquisition,
+void Service::register_work(const std::string& case_id, const StampedAcquisition& acquisition,
                             const Parameters& parameters, const ProgressCallback& progress, const CancelToken& cancel) {
   std::shared_ptr<const RegistrationOutputs> previous;
   {
@@ -524,20 +531,25 @@ void Service::register_work(SessionId origin, const std::string& case_id, const 
   }
   // The daemon's own last stage: converting, encoding (CRC64 of every body) and queueing.
   progress("send_results", 1.0, "encoding and queueing the results");
-  send_results(origin, case_id, outputs, acquisition.stamp);
+  send_results(case_id, outputs, acquisition.stamp);
+}
+
+bool Service::receives_results_locked(const SessionState& s, const std::string& case_id) const {
+  if (s.selected_case) return *s.selected_case == case_id || s.subscriptions.contains(case_id);
+  if (s.subscriptions.contains(case_id)) return true;
+  return !s.sent_data && active_case_ == case_id;
 }
 
 std::vector<std::pair<std::shared_ptr<Outbox>, protocol::HeaderVersion>> Service::targets_locked(
-    SessionId origin, const std::string& case_id) const {
+    std::optional<SessionId> origin, const std::string& case_id) const {
   std::vector<std::pair<std::shared_ptr<Outbox>, protocol::HeaderVersion>> out;
   for (const auto& [sid, s] : sessions_) {
-    const auto c = s.selected_case ? s.selected_case : active_case_;
-    if (sid == origin || (c && *c == case_id)) out.emplace_back(s.outbox, s.version);
+    if (sid == origin || receives_results_locked(s, case_id)) out.emplace_back(s.outbox, s.version);
   }
   return out;
 }
 
-void Service::send_results(SessionId origin, const std::string& case_id,
+void Service::send_results(const std::string& case_id,
                            std::shared_ptr<const RegistrationOutputs> outputs, std::uint64_t stamp) {
   auto displacement = std::make_shared<protocol::ImageVolume>(from_vector_volume(outputs->forward_displacement_ras_mm));
   auto warped = std::make_shared<protocol::ImageVolume>(from_scalar_volume(outputs->warped_mri));
@@ -553,9 +565,11 @@ void Service::send_results(SessionId origin, const std::string& case_id,
     if (provenance.size() > kMaxStringBytes) provenance = json{{"error", "provenance too large"}}.dump();
   }
   std::vector<std::pair<std::shared_ptr<Outbox>, protocol::HeaderVersion>> targets;
+  std::uint64_t result_set = 0;
   {
     std::lock_guard lock(mutex_);
-    targets = targets_locked(origin, case_id);
+    targets = targets_locked(std::nullopt, case_id);
+    result_set = next_result_set_++;
   }
   // Encoded once per header version (the CRC64 of a large field is the costly part); the
   // sessions of one version share the voxel bytes the messages borrow.
@@ -564,12 +578,15 @@ void Service::send_results(SessionId origin, const std::string& case_id,
     std::vector<OutgoingMessage>& messages = encoded[version];
     if (messages.empty()) {
       auto env = [&](const char* device) { return protocol::Envelope{version, device, stamp, 0, {}}; };
-      messages.push_back({protocol::encode_image(*displacement, env(kDisplacement)), displacement});
-      messages.push_back({protocol::encode_image(*warped, env(kWarpedMri)), warped});
-      messages.push_back({protocol::encode_polydata(outputs->surface, env(kSurface)), outputs});
-      messages.push_back({protocol::encode_polydata(outputs->vessels, env(kVessels)), outputs});
-      messages.push_back({protocol::encode_polydata(outputs->tumor, env(kTumor)), outputs});
-      messages.push_back({protocol::encode_string(protocol::Text{3, provenance}, env(kProvenance)), nullptr});
+      auto add = [&](protocol::WireMessage wire, std::shared_ptr<const void> keep_alive) {
+        messages.push_back({std::move(wire), std::move(keep_alive), Lane::kStream, result_set});
+      };
+      add(protocol::encode_image(*displacement, env(kDisplacement)), displacement);
+      add(protocol::encode_image(*warped, env(kWarpedMri)), warped);
+      add(protocol::encode_polydata(outputs->surface, env(kSurface)), outputs);
+      add(protocol::encode_polydata(outputs->vessels, env(kVessels)), outputs);
+      add(protocol::encode_polydata(outputs->tumor, env(kTumor)), outputs);
+      add(protocol::encode_string(protocol::Text{3, provenance}, env(kProvenance)), nullptr);
     }
     for (const OutgoingMessage& m : messages) outbox->post(m);
   }
@@ -611,7 +628,7 @@ void Service::on_job_event(const JobEvent& e) {
   }
   for (const auto& [outbox, version] : targets) {
     const protocol::Envelope env{version, kJobDevice, now_stamp(), 0, {}};
-    outbox->post({protocol::encode_status(status, env), nullptr});
+    outbox->post({protocol::encode_status(status, env), nullptr, Lane::kStream, 0});
   }
 }
 
@@ -739,6 +756,21 @@ Service::CommandOutcome Service::run_command(SessionId id, const protocol::Comma
     cs.doppler.reset();
     cs.bmode.reset();
     return {true, "case " + c + " returned to the preop model", {}};
+  }
+  if (name == "Subscribe" || name == "Unsubscribe") {
+    const std::string c = require_case(id, x);
+    std::lock_guard lock(mutex_);
+    const auto it = sessions_.find(id);
+    if (it == sessions_.end()) throw std::runtime_error("session " + std::to_string(id) + " is closed");
+    std::set<std::string>& subscriptions = it->second.subscriptions;
+    if (name == "Subscribe") {
+      subscriptions.insert(c);
+    } else {
+      subscriptions.erase(c);
+    }
+    const std::vector<std::string> list(subscriptions.begin(), subscriptions.end());
+    return {true, (name == "Subscribe" ? "this session receives the results of case " : "unsubscribed from case ") + c,
+            {{"Case", c}, {"Subscriptions", join(list, ",")}}};
   }
   if (name == "GetStatus") return {true, status_json(), {}};
   if (name == "GetParameters") {

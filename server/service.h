@@ -20,6 +20,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <string>
 
 #include "core/parameters.h"
@@ -100,6 +101,8 @@ class Service {
     std::string peer;
     protocol::HeaderVersion version = protocol::HeaderVersion::kV1;
     std::optional<std::string> selected_case;
+    std::set<std::string> subscriptions;  // cases whose results it asked for (Subscribe)
+    bool sent_data = false;               // it sent an IMAGE, POLYDATA or TRANSFORM
   };
   struct DeviceRole {
     std::string role;         // MRI, LABELS, MRA, US_DOPPLER, US_BMODE, ...
@@ -121,10 +124,10 @@ class Service {
                                     std::uint64_t job_id = 0);
   void build_work(const std::string& case_id, const Parameters& parameters, const ProgressCallback& progress,
                   const CancelToken& cancel);
-  void register_work(SessionId origin, const std::string& case_id, const StampedAcquisition& acquisition,
+  void register_work(const std::string& case_id, const StampedAcquisition& acquisition,
                      const Parameters& parameters, const ProgressCallback& progress, const CancelToken& cancel);
   void on_job_event(const JobEvent& event);
-  void send_results(SessionId origin, const std::string& case_id, std::shared_ptr<const RegistrationOutputs> outputs,
+  void send_results(const std::string& case_id, std::shared_ptr<const RegistrationOutputs> outputs,
                     std::uint64_t stamp);
 
   // Effective case of a session: its selected case, else the daemon's active case.
@@ -133,8 +136,12 @@ class Service {
   CaseState& case_state_locked(const std::string& case_id);
   // Makes `case_id` the session's case and the daemon's active case.
   void select_locked(SessionId id, const std::string& case_id);
+  // The sessions that receive a case's results (server/README.md, "Who receives results"):
+  // those that selected or subscribed to it, and pure listeners (never sent data, selected
+  // nothing) while it is the active case. Job STATUS goes to these and to the job's origin.
+  bool receives_results_locked(const SessionState& session, const std::string& case_id) const;
   std::vector<std::pair<std::shared_ptr<Outbox>, protocol::HeaderVersion>> targets_locked(
-      SessionId origin, const std::string& case_id) const;
+      std::optional<SessionId> origin, const std::string& case_id) const;
   DeviceRole role_of_locked(const std::string& device_name) const;
 
   void post(SessionId id, OutgoingMessage message);
@@ -151,6 +158,7 @@ class Service {
   mutable std::mutex mutex_;  // everything below, and the states in cases_
   std::map<SessionId, SessionState> sessions_;
   SessionId next_session_ = 1;
+  std::uint64_t next_result_set_ = 1;
   std::optional<std::string> active_case_;
   std::map<std::string, CaseState> cases_;
   std::map<std::string, protocol::Pose> poses_;

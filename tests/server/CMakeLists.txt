@@ -10,6 +10,7 @@ add_executable(brainshift_server_tests
   job_queue_test.cc
   daemon_test.cc
   fault_test.cc
+  outbound_test.cc
   process_test.cc
   session_replay_test.cc
 )

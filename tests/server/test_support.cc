@@ -196,11 +196,11 @@ protocol::ImageVolume test_labels(int n, std::array<double, 3> origin_ras) {
   return v;
 }
 
-void upload_and_build(Client& client, const std::string& case_id) {
+void upload_and_build(Client& client, const std::string& case_id, int n) {
   const auto select = client.command("SelectCase", {{"Case", case_id}});
   if (select.attribute("Status") != "SUCCESS") throw std::runtime_error("SelectCase failed");
   for (const char* device : {"MRI", "LABELS", "MRA"}) {
-    const auto image = std::string(device) == "LABELS" ? test_labels(8, {-8, -8, -8}) : test_volume(8, {-8, -8, -8});
+    const auto image = std::string(device) == "LABELS" ? test_labels(n, {-8, -8, -8}) : test_volume(n, {-8, -8, -8});
     const protocol::Status s = client.upload_image(device, image);
     if (s.code != 1) throw std::runtime_error(std::string("upload of ") + device + " failed: " + s.message);
   }

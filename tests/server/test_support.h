@@ -113,8 +113,8 @@ protocol::ImageVolume test_volume(int n, std::array<double, 3> origin_ras);
 // The same grid with uint8 labels: 1 everywhere, 2 in the centre voxel.
 protocol::ImageVolume test_labels(int n, std::array<double, 3> origin_ras);
 
-// SelectCase + MRI + LABELS + MRA uploads + BuildModel, waits for the build's Done.
-void upload_and_build(Client& client, const std::string& case_id);
+// SelectCase + MRI + LABELS + MRA uploads (n^3 voxels) + BuildModel, waits for the build's Done.
+void upload_and_build(Client& client, const std::string& case_id, int n = 8);
 // US_DOPPLER then US_BMODE (the pair starts a registration); returns after both are sent.
 void send_acquisition(Client& client, std::array<double, 3> doppler_origin, std::array<double, 3> bmode_origin,
                       std::uint64_t timestamp = 0);
