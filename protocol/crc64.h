@@ -1,9 +1,10 @@
 // CRC-64 of OpenIGTLink bodies (ECMA-182 polynomial 0x42F0E1EBA9EA3693, initial value 0, no
 // reflection, no final xor; check value of "123456789" is 0x6C40DF5F0B497347).
 //
-// Computed by the OpenIGTLink library's crc64(); this wrapper takes const spans and can be
-// continued over several pieces (`crc64_update(crc64_update(0, a), b)` equals the CRC of a
-// followed by b), which lets an IMAGE be checksummed without concatenating its parts.
+// Slice-by-16: sixteen 256-entry tables (32 KiB) built at compile time, 16 input bytes per step
+// (bit for bit the OpenIGTLink library's bytewise crc64(), which the tests use as reference).
+// It can be continued over several pieces (`crc64_update(crc64_update(0, a), b)` equals the
+// CRC of a followed by b), which lets an IMAGE be checksummed without concatenating its parts.
 #pragma once
 
 #include <cstddef>

@@ -1,13 +1,17 @@
 // brainshift_protocol_bench: encode and decode throughput of the protocol layer (in memory,
 // no sockets). Prints MB/s for a 256^3 float32 IMAGE (64 MiB of voxels; encode = IMAGE
 // header + CRC64 over the body, voxels borrowed; decode = FrameReader incl. CRC check +
-// decode_image incl. the one voxel copy) and messages/s for a stream of 100000 TRANSFORM
-// messages (encode through igtl::TransformMessage, decode through the reader and the
-// library). Best of 3 runs. Benchmarks report figures; they never pass or fail.
+// decode_image incl. the one voxel copy), MB/s of CRC64 alone over those voxels (ours,
+// slice-by-16, and the OpenIGTLink library's bytewise crc64()) and messages/s for a stream of
+// 100000 TRANSFORM messages (encode through igtl::TransformMessage, decode through the
+// reader and the library). Best of 3 runs. Benchmarks report figures; they never pass or fail.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 
+#include <igtl_util.h>
+
+#include "protocol/crc64.h"
 #include "protocol/frame_reader.h"
 #include "protocol/image_codec.h"
 #include "protocol/transform_codec.h"
@@ -55,6 +59,24 @@ int main() {
   std::printf("  encode (header + CRC64, zero-copy voxels): %8.1f MB/s\n", mb / best_enc);
   std::printf("  flatten to one buffer (memcpy, for reference): %8.1f MB/s\n", mb / best_flat);
   std::printf("  decode (reader + CRC64 check + decode_image): %8.1f MB/s\n", mb / best_dec);
+
+  double best_crc = 1e30, best_library_crc = 1e30;
+  for (int run = 0; run < 3; ++run) {
+    auto t0 = Clock::now();
+    const std::uint64_t ours = bp::crc64(v.voxels);
+    best_crc = std::min(best_crc, seconds_since(t0));
+    t0 = Clock::now();
+    const std::uint64_t library =
+        ::crc64(reinterpret_cast<unsigned char*>(v.voxels.data()), v.voxels.size(), 0);
+    best_library_crc = std::min(best_library_crc, seconds_since(t0));
+    if (ours != library) {
+      std::fprintf(stderr, "CRC64 mismatch with the library\n");
+      return 1;
+    }
+  }
+  std::printf("CRC64 over the %.1f MB of voxels:\n", mb);
+  std::printf("  crc64 (slice-by-16): %8.1f MB/s\n", mb / best_crc);
+  std::printf("  OpenIGTLink library crc64 (bytewise): %8.1f MB/s\n", mb / best_library_crc);
 
   constexpr int kTransforms = 100000;
   double best_tenc = 1e30, best_tdec = 1e30;

@@ -4,6 +4,7 @@
 
 add_executable(brainshift_protocol_tests
   header_test.cc
+  crc64_test.cc
   frame_reader_test.cc
   image_codec_test.cc
   transform_codec_test.cc

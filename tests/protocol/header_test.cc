@@ -1,18 +1,10 @@
 #include <catch2/catch.hpp>
 
 #include "expected_bytes.h"
-#include "protocol/crc64.h"
 #include "protocol/error.h"
 #include "protocol/header.h"
 
 using namespace brainshift::protocol;
-
-TEST_CASE("crc64 matches the ECMA-182 check value and continues over pieces", "[header]") {
-  const std::string s = "123456789";
-  const auto b = std::as_bytes(std::span<const char>(s.data(), s.size()));
-  CHECK(crc64(b) == 0x6C40DF5F0B497347ull);
-  CHECK(crc64_update(crc64(b.first(4)), b.subspan(4)) == 0x6C40DF5F0B497347ull);
-}
 
 TEST_CASE("header encodes to the 58-byte layout of header.md", "[header]") {
   Header h{HeaderVersion::kV2, "TRANSFORM", "Probe", 0x0102030405060708ull, 48, 0xAABBCCDDEEFF0011ull};
