@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <numbers>
 
 #include <igtl_image.h>
 
@@ -22,6 +24,47 @@ void swap_scalars(std::vector<std::byte>& data, std::size_t width) {
   for (std::size_t i = 0; i + width <= data.size(); i += width) {
     std::reverse(data.begin() + static_cast<std::ptrdiff_t>(i),
                  data.begin() + static_cast<std::ptrdiff_t>(i + width));
+  }
+}
+
+std::string number(double x) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.3g", x);
+  return text;
+}
+
+// Refuses axes that cannot map voxels to RAS (the criteria are in image_codec.h); the
+// matrix is known to be finite.
+void check_axes(const ImageVolume& v, const std::string& what) {
+  constexpr double kMinSpacingMm = 1e-6, kMinUnitDet = 1e-6;
+  constexpr const char* kAxis[3] = {"i", "j", "k"};
+  const std::array<double, 3> spacing = v.spacing_mm();
+  std::array<std::array<double, 3>, 3> u{};  // u[c] = unit direction of the axis of column c
+  for (int c = 0; c < 3; ++c) {
+    if (spacing[c] < kMinSpacingMm) {
+      throw ProtocolError(what + ": matrix column " + std::to_string(c) + " (" + kAxis[c] +
+                          " axis) has norm " + number(spacing[c]) +
+                          " mm (< 1e-6): singular orientation/spacing");
+    }
+    for (int r = 0; r < 3; ++r) u[c][r] = v.X_ras_ijk[4 * r + c] / spacing[c];
+  }
+  const auto cross = [](const std::array<double, 3>& a, const std::array<double, 3>& b) {
+    return std::array<double, 3>{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+  };
+  const auto dot = [](const std::array<double, 3>& a, const std::array<double, 3>& b) {
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+  };
+  const double det = dot(cross(u[0], u[1]), u[2]);
+  if (std::abs(det) < kMinUnitDet) {
+    // The angles between the axes tell which of them are (anti)parallel.
+    const auto degrees = [&](int a, int b) {
+      const auto n = cross(u[a], u[b]);
+      return number(std::atan2(std::sqrt(dot(n, n)), dot(u[a], u[b])) * 180 / std::numbers::pi);
+    };
+    throw ProtocolError(what + ": matrix columns 0, 1, 2 (i, j, k axes) are linearly dependent: " +
+                        "|det| of the unit axes is " + number(std::abs(det)) + " (< 1e-6), angles i-j " +
+                        degrees(0, 1) + ", j-k " + degrees(1, 2) + ", i-k " + degrees(0, 2) +
+                        " degrees: singular orientation");
   }
 }
 
@@ -131,6 +174,7 @@ ImageVolume decode_image(const Frame& frame) {
   for (double x : X) {
     if (!std::isfinite(x)) throw ProtocolError(what + ": matrix has a non-finite value");
   }
+  check_axes(v, what);
   const auto voxels = content.subspan(kImageHeaderSize);
   v.voxels.assign(voxels.begin(), voxels.end());
   if (h.endian != kHostEndian) swap_scalars(v.voxels, scalar_size(v.scalar_type));

@@ -8,6 +8,11 @@
 // We send RAS, host (little-endian) voxel order, the whole volume as one subvolume, voxels
 // borrowed from the ImageVolume without copying. An incoming LPS image is converted to RAS
 // (x and y of t, s, n, p negated); big-endian voxels are swapped; partial subvolumes are refused.
+// Decoding also refuses a matrix that cannot map voxels to RAS: a non-finite value, an axis
+// (column t, s or n) whose norm, the spacing, is below 1e-6 mm, or unit axes that span no
+// volume, |det(t/|t|, s/|s|, n/|n|)| < 1e-6 (1 for orthogonal axes, 0 for parallel ones; it
+// is at most the sine of the angle between any two axes, so axes within 1e-6 rad of each
+// other are refused, while float32 rounding moves an orthonormal det by about 1e-7).
 #pragma once
 
 #include "protocol/frame.h"

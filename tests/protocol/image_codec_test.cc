@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <numbers>
 
 #include "expected_bytes.h"
 #include "protocol/error.h"
@@ -128,6 +129,55 @@ TEST_CASE("IMAGE decoding refuses inconsistent content", "[image]") {
   SECTION("partial subvolume") {
     f.body[67] = std::byte{1};  // subvol_size[0] = 1 instead of 2
     CHECK_THROWS_WITH(decode_image(f), Catch::Contains("partial updates"));
+  }
+}
+
+TEST_CASE("IMAGE decoding refuses a singular matrix and names the column", "[image]") {
+  // The encoder does not check the axes, so it writes the degenerate matrices for us.
+  ImageVolume v = sample(ScalarType::kUint8, 1);
+  auto& X = v.X_ras_ijk;
+  const auto decode = [&] {
+    return decode_image(read_one(encode_image(v, Envelope{HeaderVersion::kV1, "US_DOPPLER", 0, 0, {}})));
+  };
+  SECTION("all-zero axes: the first column is named") {
+    for (int r = 0; r < 3; ++r) X[4 * r] = X[4 * r + 1] = X[4 * r + 2] = 0;
+    CHECK_THROWS_WITH(decode(), Catch::StartsWith("IMAGE 'US_DOPPLER': matrix column 0 (i axis) has norm 0 mm (< 1e-6)"));
+  }
+  SECTION("one zero column") {
+    X[2] = X[6] = X[10] = 0;
+    CHECK_THROWS_WITH(decode(), Catch::Contains("matrix column 2 (k axis) has norm 0 mm (< 1e-6)"));
+  }
+  SECTION("a column of norm 1e-7 mm") {
+    X[1] = 1e-7;  // j axis, was (1, 0, 0)
+    CHECK_THROWS_WITH(decode(), Catch::Contains("matrix column 1 (j axis) has norm 1e-07 mm"));
+  }
+  SECTION("two parallel columns") {
+    // k axis (0, 1.5, 0) = -3 times the i axis (0, -0.5, 0): antiparallel.
+    X[2] = 0;
+    X[6] = 1.5;
+    X[10] = 0;
+    CHECK_THROWS_WITH(decode(), Catch::Contains("linearly dependent") && Catch::Contains("|det| of the unit axes is 0") &&
+                                    Catch::Contains("i-j 90, j-k 90, i-k 180 degrees"));
+  }
+}
+
+TEST_CASE("IMAGE decoding accepts an oblique, anisotropic matrix", "[image]") {
+  // Axes R = Rz(30 degrees) * Rx(20 degrees) (about S, about R), spacing (0.3, 0.7, 1.5) mm.
+  const double a = 30 * std::numbers::pi / 180, b = 20 * std::numbers::pi / 180;
+  const double R[9] = {std::cos(a), -std::sin(a) * std::cos(b), std::sin(a) * std::sin(b),
+                       std::sin(a), std::cos(a) * std::cos(b), -std::cos(a) * std::sin(b),
+                       0, std::sin(b), std::cos(b)};
+  const double spacing[3] = {0.3, 0.7, 1.5};
+  ImageVolume v = sample(ScalarType::kUint8, 1);
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) v.X_ras_ijk[4 * r + c] = R[3 * r + c] * spacing[c];
+  }
+  const ImageVolume back = decode_image(read_one(encode_image(v, Envelope{HeaderVersion::kV1, "US_DOPPLER", 0, 0, {}})));
+  // The matrix travels as float32 (relative rounding 6e-8); the origin is rebuilt from the
+  // centre (about 35 mm, float32 step 4e-6 mm): 1e-5 mm covers both.
+  for (int i = 0; i < 16; ++i) {
+    CAPTURE(i);
+    CHECK(back.X_ras_ijk[i] == Approx(v.X_ras_ijk[i]).margin(1e-5));
   }
 }
 
