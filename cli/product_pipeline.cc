@@ -80,13 +80,18 @@ class ProductPipeline final : public server::Pipeline {
     save_model_bundle(bundle_path.string(), bundle);
   }
 
+  void prepare(const fs::path& bundle_path, const server::CancelToken&) override { load(bundle_path); }
+
   server::RegistrationOutputs register_acquisition(const fs::path& bundle_path, const server::Acquisition& acquisition,
                                                    const Parameters& requested,
                                                    const server::RegistrationOutputs* previous,
                                                    const server::ProgressCallback& progress,
                                                    const server::CancelToken& cancel) override {
-    progress("load_model", 0.0, bundle_path.string());
-    std::shared_ptr<LoadedModel> model = load(bundle_path);
+    std::shared_ptr<LoadedModel> model = cached(bundle_path);
+    if (!model) {
+      progress("load_model", 0.0, "loading and factorizing " + bundle_path.string() + " (not prepared)");
+      model = load(bundle_path);
+    }
     cancel.throw_if_stopped();
     Parameters parameters = requested;
     parameters.labels = model->bundle->parameters.labels;
@@ -144,6 +149,15 @@ class ProductPipeline final : public server::Pipeline {
   }
 
  private:
+  // The engine of the bundle if it is loaded and the file has not changed since, else null.
+  std::shared_ptr<LoadedModel> cached(const fs::path& path) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = cache_.find(path.string());
+    if (it == cache_.end() || !it->second) return nullptr;
+    const bool same = it->second->size == fs::file_size(path) && it->second->mtime == fs::last_write_time(path);
+    return same ? it->second : nullptr;
+  }
+
   std::shared_ptr<LoadedModel> load(const fs::path& path) {
     const std::lock_guard<std::mutex> lock(mutex_);
     const auto size = fs::file_size(path);

@@ -18,6 +18,7 @@ constexpr const char* kModelFile = "model.bundle";
 constexpr const char* kParametersFile = "parameters.yaml";
 constexpr const char* kPreopDir = "preop";
 constexpr const char* kPreopSuffix = ".igtl";
+constexpr const char* kActiveCaseFile = "active_case";
 
 std::vector<char> read_all(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
@@ -147,6 +148,25 @@ std::optional<Parameters> CaseStore::load_parameters(const std::string& id) cons
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) return std::nullopt;
   return load_parameters_yaml(path.string());
+}
+
+void CaseStore::save_active_case(const std::string& id) {
+  check_case_id(id);
+  write_file_atomically(root_ / kActiveCaseFile, {std::as_bytes(std::span<const char>(id.data(), id.size()))});
+}
+
+std::optional<std::string> CaseStore::load_active_case() const {
+  const fs::path path = root_ / kActiveCaseFile;
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) return std::nullopt;
+  const std::vector<char> bytes = read_all(path);
+  const std::string id(bytes.begin(), bytes.end());
+  try {
+    check_case_id(id);
+  } catch (const std::invalid_argument&) {
+    return std::nullopt;
+  }
+  return id;
 }
 
 }  // namespace brainshift::server

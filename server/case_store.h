@@ -4,6 +4,7 @@
 //   <root>/cases/<case id>/parameters.yaml       the case's parameters (core/parameters.h keys)
 //   <root>/cases/<case id>/preop/<NAME>.igtl     uploaded preop messages (MRI, LABELS, MRA,
 //                                                BRAIN_MESH, TUMOR_MESH, MRA_VESSELS), raw
+//   <root>/active_case                           the id of the case last selected
 // Case ids are checked by case_id.h, so a path never leaves the store. Every file is replaced
 // atomically (atomic_file.h): a crash, a SIGKILL or a failed build leaves the previous file
 // intact, and a second upload or build of the same case replaces the old one in one rename.
@@ -59,6 +60,11 @@ class CaseStore {
 
   void save_parameters(const std::string& id, const Parameters& parameters);
   std::optional<Parameters> load_parameters(const std::string& id) const;
+
+  // The daemon's active case, kept across restarts. load_active_case ignores a file that
+  // holds no valid case id.
+  void save_active_case(const std::string& id);
+  std::optional<std::string> load_active_case() const;
 
  private:
   std::filesystem::path case_dir(const std::string& id) const;  // checks the id

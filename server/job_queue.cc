@@ -13,7 +13,14 @@ double seconds_between(Clock::time_point a, Clock::time_point b) {
 
 }  // namespace
 
-std::string job_kind_name(JobKind kind) { return kind == JobKind::kBuild ? "build" : "register"; }
+std::string job_kind_name(JobKind kind) {
+  switch (kind) {
+    case JobKind::kBuild: return "build";
+    case JobKind::kRegister: return "register";
+    case JobKind::kPrepare: return "prepare";
+  }
+  return "unknown";
+}
 
 std::string job_state_name(JobState state) {
   switch (state) {

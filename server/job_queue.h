@@ -1,7 +1,8 @@
 // JobQueue: the daemon's two worker lanes and its job policy (server/README.md, "Jobs").
 //
 //   lane "build"     one worker thread for model builds (minutes);
-//   lane "register"  one worker thread for intraop registrations (seconds),
+//   lane "register"  one worker thread for intraop registrations (seconds), and for
+//                    preparing a case's model for them (load and factorization),
 // so a long build never holds back the registration of another (or the same) case.
 // Within a lane jobs run one at a time, first come first served. Latest-wins per case: a
 // new job of the same kind and case cancels the older one, queued (dropped at once) or
@@ -33,10 +34,10 @@
 
 namespace brainshift::server {
 
-enum class JobKind { kBuild, kRegister };
+enum class JobKind { kBuild, kRegister, kPrepare };
 enum class JobState { kQueued, kRunning, kDone, kFailed, kCancelled, kTimedOut };
 
-std::string job_kind_name(JobKind kind);    // "build", "register"
+std::string job_kind_name(JobKind kind);    // "build", "register", "prepare"
 std::string job_state_name(JobState state);  // "Queued", "Running", "Done", "Failed", ...
 bool is_terminal(JobState state);
 

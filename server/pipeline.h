@@ -124,6 +124,16 @@ class Pipeline {
                            const Parameters& parameters, const std::filesystem::path& bundle_path,
                            const ProgressCallback& progress, const CancelToken& cancel) = 0;
 
+  // Makes the model of the bundle at `bundle_path` ready for registration (loaded, its
+  // stiffness factorized), so that the next register_acquisition of it pays no load. The
+  // daemon calls it on its registration lane when a build ends, when a case with a model is
+  // selected, and at start for the last active case (server/README.md, "Jobs"). An
+  // implementation without a cache does nothing.
+  virtual void prepare(const std::filesystem::path& bundle_path, const CancelToken& cancel) {
+    (void)bundle_path;
+    (void)cancel;
+  }
+
   // Registers one acquisition against the bundle at `bundle_path` (read-only). `previous`
   // is the last result of the case when the console asked to continue from it, else null
   // (start from the preop model). Every acquisition of a case comes with the same path, and

@@ -129,6 +129,12 @@ Service::Service(ServiceOptions options, Pipeline& pipeline, Parameters defaults
     spdlog::info("recording received messages to {}", options_.record_path->string());
   }
   jobs_ = std::make_unique<JobQueue>([this](const JobEvent& e) { on_job_event(e); });
+  // The case in surgery before a restart is the active case again, its model made ready.
+  if (const auto active = store_.load_active_case(); active && store_.find(*active)) {
+    active_case_ = *active;
+    spdlog::info("active case {} (as before the restart)", *active);
+    submit_prepare(*active);
+  }
 }
 
 Service::~Service() { shutdown(); }
@@ -223,8 +229,10 @@ void Service::handle(SessionId id, const protocol::Frame& frame) {
   try {
     dispatch(id, frame);
   } catch (const protocol::ProtocolError& e) {
-    send_error(id, frame.header.device_name, ErrorKind::kInvalidInput,
-               frame.header.type + " '" + frame.header.device_name + "': " + e.what());
+    // Decoders name the message themselves ("IMAGE 'US_DOPPLER': ..."), others may not.
+    const std::string prefix = frame.header.type + " '" + frame.header.device_name + "': ";
+    const std::string what = e.what();
+    send_error(id, frame.header.device_name, ErrorKind::kInvalidInput, what.starts_with(prefix) ? what : prefix + what);
   } catch (const std::invalid_argument& e) {
     send_error(id, frame.header.device_name, ErrorKind::kInvalidInput, e.what());
   } catch (const JobError& e) {
@@ -281,10 +289,21 @@ std::optional<std::string> Service::case_of_locked(SessionId id) const {
   return active_case_;
 }
 
-void Service::select_locked(SessionId id, const std::string& case_id) {
+bool Service::select_locked(SessionId id, const std::string& case_id) {
   const auto it = sessions_.find(id);
   if (it != sessions_.end()) it->second.selected_case = case_id;
+  const bool changed = active_case_ != case_id;
   active_case_ = case_id;
+  return changed;
+}
+
+void Service::on_active_case_changed(const std::string& case_id) {
+  try {
+    store_.save_active_case(case_id);
+  } catch (const std::exception& e) {
+    spdlog::warn("case {}: could not store it as the active case: {}", case_id, e.what());
+  }
+  submit_prepare(case_id);
 }
 
 Service::CaseState& Service::case_state_locked(const std::string& case_id) {
@@ -499,9 +518,30 @@ void Service::build_work(const std::string& case_id, const Parameters& parameter
     throw;
   }
   store_.save_parameters(case_id, parameters);
-  std::lock_guard lock(mutex_);
-  CaseState& cs = case_state_locked(case_id);
-  cs.last_result.reset();  // a result of the previous model cannot be continued from
+  {
+    std::lock_guard lock(mutex_);
+    CaseState& cs = case_state_locked(case_id);
+    cs.last_result.reset();  // a result of the previous model cannot be continued from
+  }
+  submit_prepare(case_id);
+}
+
+void Service::submit_prepare(const std::string& case_id) {
+  if (!store_.has_model(case_id)) return;
+  JobSpec spec;
+  spec.kind = JobKind::kPrepare;
+  spec.case_id = case_id;
+  spec.timeout = options_.register_timeout;
+  spec.work = [this, case_id](const ProgressCallback& progress, const CancelToken& cancel) {
+    progress("prepare", 0.0, "loading the model and factorizing its stiffness");
+    std::shared_lock model_lock(store_.model_lock(case_id));
+    if (store_.has_model(case_id)) pipeline_.prepare(store_.model_path(case_id), cancel);
+  };
+  try {
+    jobs_->submit(std::move(spec));
+  } catch (const std::exception& e) {
+    spdlog::warn("case {}: model not prepared: {}", case_id, e.what());
+  }
 }
 
 void Service::register_work(const std::string& case_id, const StampedAcquisition& acquisition,
@@ -593,6 +633,7 @@ void Service::send_results(const std::string& case_id,
 }
 
 void Service::on_job_event(const JobEvent& e) {
+  if (e.kind == JobKind::kPrepare) return;  // internal: logged by the job queue, listed by GET_STATUS
   json j{{"job", e.job_id},     {"kind", job_kind_name(e.kind)}, {"case", e.case_id},
          {"state", job_state_name(e.state)}, {"queued_s", e.queued_s}, {"elapsed_s", e.elapsed_s}};
   if (e.state == JobState::kRunning && !e.stage.empty()) {
@@ -681,11 +722,13 @@ Service::CommandOutcome Service::run_command(SessionId id, const protocol::Comma
     check_case_id(*c);
     const bool stored = store_.find(*c).has_value();
     const bool has_model = store_.has_model(*c);
+    bool changed = false;
     {
       std::lock_guard lock(mutex_);
-      select_locked(id, *c);
+      changed = select_locked(id, *c);
       case_state_locked(*c);
     }
+    if (changed) on_active_case_changed(*c);
     return {true, (stored ? "selected case " : "selected new case ") + *c,
             {{"Case", *c}, {"HasModel", has_model ? "true" : "false"}}};
   }
@@ -699,10 +742,12 @@ Service::CommandOutcome Service::run_command(SessionId id, const protocol::Comma
       throw JobError(ErrorKind::kNotReady, "case " + c + " needs MRI, LABELS and MRA (or MRA_VESSELS) uploaded; has: " +
                                                (summary ? join(summary->preop, ", ") : std::string("nothing")));
     }
+    bool changed = false;
     {
       std::lock_guard lock(mutex_);
-      select_locked(id, c);
+      changed = select_locked(id, c);
     }
+    if (changed) on_active_case_changed(c);
     const std::uint64_t job = jobs_->reserve_id();
     return {{true, "building the model of case " + c, {{"Case", c}, {"JobId", std::to_string(job)}}},
             [this, id, c, job] { submit_build(id, c, job); }};

@@ -120,6 +120,9 @@ class Service {
 
   // Submit a job under an id from jobs_->reserve_id() (0: a new one).
   std::uint64_t submit_build(SessionId id, const std::string& case_id, std::uint64_t job_id = 0);
+  // Queues a silent job (no STATUS to sessions) that makes the case's model ready for its
+  // first registration (Pipeline::prepare); nothing if the case has no model.
+  void submit_prepare(const std::string& case_id);
   std::uint64_t submit_registration(SessionId id, const std::string& case_id, StampedAcquisition acquisition,
                                     std::uint64_t job_id = 0);
   void build_work(const std::string& case_id, const Parameters& parameters, const ProgressCallback& progress,
@@ -134,8 +137,10 @@ class Service {
   std::optional<std::string> case_of_locked(SessionId id) const;
   std::string require_case(SessionId id, const protocol::XmlElement& command);
   CaseState& case_state_locked(const std::string& case_id);
-  // Makes `case_id` the session's case and the daemon's active case.
-  void select_locked(SessionId id, const std::string& case_id);
+  // Makes `case_id` the session's case and the daemon's active case; returns true if the
+  // active case changed (the caller then stores it and prepares its model).
+  bool select_locked(SessionId id, const std::string& case_id);
+  void on_active_case_changed(const std::string& case_id);
   // The sessions that receive a case's results (server/README.md, "Who receives results"):
   // those that selected or subscribed to it, and pure listeners (never sent data, selected
   // nothing) while it is the active case. Job STATUS goes to these and to the job's origin.

@@ -396,6 +396,26 @@ TEST_CASE("TRANSFORM streaming is handled while a registration runs", "[daemon]"
   receive_results(console);
 }
 
+TEST_CASE("a model is prepared for registration when its build ends and when its case is selected", "[daemon]") {
+  TempDir store("daemon");
+  DaemonFixture d(store.path());
+  Client a(d.port());
+  upload_and_build(a, "case1");
+  upload_and_build(a, "case2");
+  REQUIRE(d.daemon().service().wait_idle(kWait));
+  CHECK(d.pipeline().prepares == 2);
+  a.command("SelectCase", {{"Case", "case1"}});
+  REQUIRE(d.daemon().service().wait_idle(kWait));
+  CHECK(d.pipeline().prepares == 3);
+  // Preparing is internal: no job STATUS reached the console since its SelectCase reply.
+  a.send(protocol::encode_query("GET_STATUS", env("Q")));
+  a.receive_from("STATUS", "Q");
+  for (const auto& f : a.skipped) CHECK(f.header.device_name != "JOB");
+  a.command("SelectCase", {{"Case", "case1"}});  // already active: nothing to prepare
+  REQUIRE(d.daemon().service().wait_idle(kWait));
+  CHECK(d.pipeline().prepares == 3);
+}
+
 TEST_CASE("cases and their models survive a daemon restart", "[daemon]") {
   TempDir store("daemon");
   {

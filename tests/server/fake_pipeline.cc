@@ -119,12 +119,30 @@ std::array<float, 3> expected_displacement(const Acquisition& acquisition, const
           static_cast<float>(s * (cd[2] - cb[2]))};
 }
 
+bool FakePipeline::mark_loaded(const std::filesystem::path& bundle_path) {
+  const auto mtime = std::filesystem::last_write_time(bundle_path);
+  std::lock_guard lock(loaded_mutex_);
+  const auto [it, inserted] = loaded_.try_emplace(bundle_path.string(), mtime);
+  if (inserted || it->second != mtime) {
+    it->second = mtime;
+    return false;
+  }
+  return true;
+}
+
+void FakePipeline::prepare(const std::filesystem::path& bundle_path, const CancelToken&) {
+  ++prepares;
+  read_bundle(bundle_path);
+  mark_loaded(bundle_path);
+}
+
 RegistrationOutputs FakePipeline::register_acquisition(const std::filesystem::path& bundle_path,
                                                        const Acquisition& acquisition, const Parameters& parameters,
                                                        const RegistrationOutputs* previous,
                                                        const ProgressCallback& progress, const CancelToken& cancel) {
   ++registrations_started;
   if (previous) ++registrations_continued;
+  if (!mark_loaded(bundle_path)) progress("load_model", 0.0, "fake load (not prepared)");
   progress("extract_vessels", 0.0, "fake extraction");
   if (acquisition.doppler.voxels.empty() || acquisition.bmode.voxels.empty()) {
     throw std::invalid_argument("empty US volume");

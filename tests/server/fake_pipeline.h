@@ -11,7 +11,9 @@
 // volume's grid, s = constraints.outlier_threshold_mm / 1.5 (so an intraop parameter change
 // shows in the result) and u_previous the previous result's u (0 unless continuing); the
 // warped MRI is the MRI plus u_x; the surface, vessels and tumor are small meshes moved by u.
-// Stages "extract_vessels", "solve", "warp", with the register gate inside "solve".
+// Stages "extract_vessels", "solve", "warp", with the register gate inside "solve", led by
+// "load_model" when the bundle (path and modification time) was not prepared (prepare())
+// or registered before: the cache of a real pipeline, without the cost.
 //
 // Gates let a test hold a job in a known stage without sleeping: close() makes the next
 // jobs wait at the gate (polling their CancelToken every 2 ms, so cancel and timeouts
@@ -23,6 +25,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <filesystem>
+#include <map>
 #include <mutex>
 #include <string>
 
@@ -52,6 +55,7 @@ class FakePipeline : public Pipeline {
   void build_model(const std::string& case_id, const PreopInputs& inputs, const Parameters& parameters,
                    const std::filesystem::path& bundle_path, const ProgressCallback& progress,
                    const CancelToken& cancel) override;
+  void prepare(const std::filesystem::path& bundle_path, const CancelToken& cancel) override;
   RegistrationOutputs register_acquisition(const std::filesystem::path& bundle_path, const Acquisition& acquisition,
                                            const Parameters& parameters, const RegistrationOutputs* previous,
                                            const ProgressCallback& progress, const CancelToken& cancel) override;
@@ -61,11 +65,18 @@ class FakePipeline : public Pipeline {
   std::atomic<int> builds_started{0};
   std::atomic<int> registrations_started{0};
   std::atomic<int> registrations_continued{0};  // calls with a previous result
+  std::atomic<int> prepares{0};
   // A pipeline that ignores the CancelToken for this long inside "solve" (ms; 0 = none):
   // models a solver that checks only between stages.
   std::atomic<int> uninterruptible_solve_ms{0};
   // Bytes of padding added to the provenance JSON (to exceed the 65535-byte STRING limit).
   std::atomic<int> provenance_padding_bytes{0};
+
+ private:
+  // Marks the bundle loaded; true if it already was (same path and modification time).
+  bool mark_loaded(const std::filesystem::path& bundle_path);
+  std::mutex loaded_mutex_;
+  std::map<std::string, std::filesystem::file_time_type> loaded_;
 };
 
 // The displacement FakePipeline returns for an acquisition, without continuing (tests

@@ -9,6 +9,8 @@
 #include <map>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "protocol/image_codec.h"
 #include "protocol/recording_reader.h"
 #include "tests/server/test_support.h"
@@ -17,6 +19,7 @@ using namespace brainshift;
 using namespace brainshift::server;
 using namespace brainshift::server::testing;
 namespace fs = std::filesystem;
+using json = nlohmann::json;
 
 namespace {
 
@@ -124,6 +127,28 @@ TEST_CASE("SIGKILL during a model build: after restart the previous model is int
   send_acquisition(c, {1, 0, 0}, {0, 0, 0});
   CHECK(first_vector(receive_results(c).displacement)[0] == Approx(1.0f));
   for (const auto& e : fs::directory_iterator(store / "cases/case1")) CHECK(e.path().filename().string()[0] != '.');
+}
+
+TEST_CASE("after a restart the last active case is active again and its first registration loads nothing",
+          "[process]") {
+  TempDir dir("process");
+  const fs::path store = dir.path() / "store";
+  {
+    Served first(dir, store, {}, "first");
+    Client c(first.port);
+    upload_and_build(c, "case1");
+    first.child->signal(SIGTERM);
+    CHECK(first.child->wait_exit(kWait) == 0);
+  }
+  Served second(dir, store, {}, "second");
+  Client us_source(second.port);  // selects nothing: works on the active case
+  send_acquisition(us_source, {3, 0, 0}, {0, 0, 0});
+  const protocol::Status done = us_source.wait_job("Done");
+  const json stages = json::parse(done.message)["stages"];
+  std::vector<std::string> names;
+  for (const auto& stage : stages) names.push_back(stage["name"]);
+  CHECK(names == std::vector<std::string>{"extract_vessels", "solve", "warp", "send_results"});
+  CHECK_THAT(second.child->log_text(), Catch::Contains("job 1 (prepare case1) Done"));
 }
 
 TEST_CASE("SIGKILL during an upload: after restart the previous upload and model are intact", "[process]") {
