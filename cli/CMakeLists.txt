@@ -10,6 +10,7 @@ add_executable(brainshift
   replay_command.cc
   serve_command.cc
   session_command.cc
+  status_command.cc
   sweep_command.cc
   speed_accuracy_sweep.cc
 )

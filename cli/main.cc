@@ -10,6 +10,7 @@
 #include "cli/replay_command.h"
 #include "cli/serve_command.h"
 #include "cli/session_command.h"
+#include "cli/status_command.h"
 #include "cli/sweep_command.h"
 
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -30,6 +31,7 @@ Commands:
   serve           run the OpenIGTLink daemon (model upload, registration, results)
   session         write a console session recording for a case folder
   replay FILE     replay a recorded session (--to HOST:PORT or --offline)
+  status          ask a running daemon for its status (--to HOST:PORT)
   phantom         generate a phantom case (colin27 or ellipsoid) with ground truth
   build-model     build a patient model bundle from MRI, labels and MRA (preop)
   register        correct the brain shift from one tracked US acquisition (intraop)
@@ -82,6 +84,7 @@ int main(int argc, char** argv) {
       if (rest.has("help")) return std::fputs(brainshift::cli::kReplayHelp, stdout), 0;
       return brainshift::cli::run_replay(rest, brainshift::cli::make_product_pipeline);
     }
+    if (args[0] == "status") return run(brainshift::cli::kStatusHelp, brainshift::cli::run_status);
     if (args[0] == "sweep") return run(brainshift::cli::kSweepHelp, brainshift::cli::run_sweep);
     if (args[0] == "session") return run(brainshift::cli::kSessionHelp, brainshift::cli::run_session);
     if (args[0] == "phantom") return run(brainshift::cli::kPhantomHelp, brainshift::cli::run_phantom);
