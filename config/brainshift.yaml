@@ -42,3 +42,5 @@ intraop:                         # extraction and registration; settable during 
   background_value: 0            # warped-image value where the brain has left
   probe_face: 1                  # 1: transducer on the k = 0 side of the B-mode grid; 0: unknown
   min_vessel_points: 8           # fewer US vessel points after decimation: flagged too sparse
+  field_spacing_mm: 2.0          # displacement field grid over the MRI box (0: the MRI grid); 2 mm: trilinear
+                                 # resampling error <= 0.1 mm at p99 of brain voxels (field_spacing_bench)

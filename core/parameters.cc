@@ -87,6 +87,8 @@ const std::vector<Entry>& entries() {
        [](Parameters& p) -> int& { return p.intraop.probe_face; }},
       {"intraop.min_vessel_points", "fewer US vessel points: result flagged too sparse, count", {},
        [](Parameters& p) -> int& { return p.intraop.min_vessel_points; }},
+      {"intraop.field_spacing_mm", "grid spacing of the displacement field, mm; 0: the MRI grid",
+       [](Parameters& p) -> double& { return p.intraop.field_spacing_mm; }, {}},
   };
   return table;
 }
@@ -184,6 +186,8 @@ void Parameters::validate() const {
   require(std::isfinite(i.background_value), "intraop.background_value", i.background_value, "finite");
   require(i.probe_face == 0 || i.probe_face == 1, "intraop.probe_face", i.probe_face, "0 or 1");
   require(i.min_vessel_points >= 0, "intraop.min_vessel_points", i.min_vessel_points, ">= 0");
+  require(i.field_spacing_mm == 0 || in(i.field_spacing_mm, 0.5, 10), "intraop.field_spacing_mm", i.field_spacing_mm,
+          "0 or in [0.5, 10]");
 }
 
 Parameters load_parameters_yaml(const std::string& path) {

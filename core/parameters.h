@@ -77,6 +77,10 @@ struct IntraopParameters {
                                         // probe-aligned reconstruction); 0: unknown, the brightest large
                                         // boundary patch is the footprint (§5.2.2); 0 or 1
   int min_vessel_points = 8;            // fewer decimated US vessel points: result flagged as too sparse; >= 0
+  double field_spacing_mm = 2.0;        // grid spacing of the forward displacement field (over the MRI box);
+                                        // 0: the MRI grid. 2 mm keeps the trilinear resampling error at the
+                                        // MRI voxels in the brain <= 0.1 mm at the 99th percentile
+                                        // (tests/intraop/field_spacing_bench.cc); 0 or [0.5, 10]
 };
 
 struct Parameters {

@@ -95,6 +95,45 @@ ForwardDisplacementField forward_displacement_field(const TetMesh& mesh, const P
   return field;
 }
 
+void extend_outside(ForwardDisplacementField& field, int layers) {
+  const auto& size = field.inside.size;
+  std::vector<std::uint8_t> valued(field.inside.voxels.begin(), field.inside.voxels.end());
+  const auto index = [&](std::int64_t i, std::int64_t j, std::int64_t k) { return i + size[0] * (j + size[1] * k); };
+  for (int layer = 0; layer < layers; ++layer) {
+    std::vector<std::pair<std::int64_t, std::array<float, 3>>> added;
+    for (std::int64_t k = 0; k < size[2]; ++k) {
+      for (std::int64_t j = 0; j < size[1]; ++j) {
+        for (std::int64_t i = 0; i < size[0]; ++i) {
+          if (valued[static_cast<std::size_t>(index(i, j, k))]) continue;
+          Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+          int count = 0;
+          for (std::int64_t dk = -1; dk <= 1; ++dk) {
+            for (std::int64_t dj = -1; dj <= 1; ++dj) {
+              for (std::int64_t di = -1; di <= 1; ++di) {
+                const std::int64_t a = i + di, b = j + dj, c = k + dk;
+                if (a < 0 || b < 0 || c < 0 || a >= size[0] || b >= size[1] || c >= size[2]) continue;
+                const auto n = static_cast<std::size_t>(index(a, b, c));
+                if (!valued[n]) continue;
+                const auto& u = field.displacement_mm.voxels[n];
+                sum += Eigen::Vector3d(u[0], u[1], u[2]);
+                ++count;
+              }
+            }
+          }
+          if (count == 0) continue;
+          sum /= count;
+          added.emplace_back(index(i, j, k), std::array<float, 3>{static_cast<float>(sum[0]), static_cast<float>(sum[1]),
+                                                                  static_cast<float>(sum[2])});
+        }
+      }
+    }
+    for (const auto& [v, u] : added) {
+      field.displacement_mm.voxels[static_cast<std::size_t>(v)] = u;
+      valued[static_cast<std::size_t>(v)] = 1;
+    }
+  }
+}
+
 BackwardMap backward_map(const TetMesh& mesh, const Positions& deformed_positions_mm, const VoxelGrid& grid,
                          const ImageUpdateOptions& options) {
   check_inputs(mesh, deformed_positions_mm, options);

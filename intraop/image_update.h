@@ -91,6 +91,14 @@ struct BackwardMap {
 ForwardDisplacementField forward_displacement_field(const TetMesh& mesh, const Positions& deformed_positions_mm,
                                                     const VoxelGrid& grid, const ImageUpdateOptions& options = {});
 
+// Extends u by `layers` voxels beyond the rest mesh: each layer gives every outside voxel
+// with an already valued neighbour (26-connectivity) the mean u of those neighbours, and
+// `inside` is left as it was. A field on a grid coarser than the MRI then samples
+// trilinearly, at the voxels inside the brain near its surface, from values that continue
+// the brain's motion rather than from the zeros outside it (measured: tests/intraop/
+// field_spacing_bench.cc). Points outside the brain within `layers` voxels move with it.
+void extend_outside(ForwardDisplacementField& field, int layers);
+
 // X on `grid` (see the header comment). Same preconditions.
 BackwardMap backward_map(const TetMesh& mesh, const Positions& deformed_positions_mm, const VoxelGrid& grid,
                          const ImageUpdateOptions& options = {});

@@ -17,6 +17,11 @@
 namespace brainshift {
 namespace fs = std::filesystem;
 
+// Layers of extend_outside on a coarse field grid: the trilinear corners of a brain voxel
+// near the surface lie within 2 coarse voxels of the model (field_spacing_bench: 2 mm
+// spacing, p99 error 0.06-0.08 mm with 2 layers against 0.8-1.0 mm with none).
+constexpr int kFieldExtensionVoxels = 2;
+
 void tumor_surface(const TetMesh& mesh, const Positions& positions, Positions* vertices_mm, Triangles* triangles) {
   TetMesh tumor;
   tumor.rest_positions_mm = mesh.rest_positions_mm;
@@ -55,7 +60,14 @@ IntraopOutputs compute_intraop_outputs(const ModelBundle& bundle, const UsExtrac
   const Positions& x = result.node_positions_mm;
   IntraopOutputs o;
   const VoxelGrid grid(bundle.mri);
-  o.forward_displacement_mm = forward_displacement_field(mesh, x, grid).displacement_mm;
+  const double field_spacing_mm = parameters.intraop.field_spacing_mm;
+  if (field_spacing_mm > 0) {
+    ForwardDisplacementField forward = forward_displacement_field(mesh, x, resampled_grid(grid, field_spacing_mm));
+    extend_outside(forward, kFieldExtensionVoxels);
+    o.forward_displacement_mm = std::move(forward.displacement_mm);
+  } else {
+    o.forward_displacement_mm = forward_displacement_field(mesh, x, grid).displacement_mm;
+  }
   const BackwardMap map = backward_map(mesh, x, grid);
   o.grid_transform_offset_mm = backward_displacement_field(map);
   o.vacated_voxels = map.vacated_count;

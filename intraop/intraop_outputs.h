@@ -1,7 +1,10 @@
 // What one registration produces (§6.3; DESIGN.md §4 "Displacement fields"), in memory
 // and as files:
-//   forward field   u(x) on the MRI grid, RAS mm: x + u(x) is the intraop position of the
-//                   preop point x (0 outside the model);
+//   forward field   u(x), RAS mm: x + u(x) is the intraop position of the preop point x, on
+//                   a grid of intraop.field_spacing_mm over the MRI box (2 mm; 0: the MRI
+//                   grid itself), extended 2 voxels beyond the model so that it samples
+//                   trilinearly at the brain's surface (image_update.h, extend_outside),
+//                   0 beyond that;
 //   grid transform  the backward offset X(y) - y on the MRI grid: what 3D Slicer stores
 //                   for a transform (its "FromParent", ITK's resampling convention), so a
 //                   preop volume or markup placed under it shows at its intraop place;
@@ -35,7 +38,7 @@
 namespace brainshift {
 
 struct IntraopOutputs {
-  VectorVolume forward_displacement_mm;   // RAS components, on the MRI grid
+  VectorVolume forward_displacement_mm;   // RAS components, on the field grid (see above)
   VectorVolume grid_transform_offset_mm;  // X(y) - y, RAS components, on the MRI grid
   ScalarVolume warped_mri;
   LabelVolume warped_labels;

@@ -106,4 +106,19 @@ std::optional<std::uint16_t> sample_nearest(const LabelVolume& volume, const Vox
   return sample_nearest_at_index(volume, grid.index_of_ras(p_ras));
 }
 
+VoxelGrid resampled_grid(const VoxelGrid& grid, double spacing_mm) {
+  if (!(spacing_mm > 0) || !std::isfinite(spacing_mm)) {
+    throw std::invalid_argument("resampled grid: spacing " + std::to_string(spacing_mm) + " mm is not positive");
+  }
+  std::array<std::int64_t, 3> size{};
+  std::array<double, 16> X = grid.X_ras_ijk_row_major();
+  for (int a = 0; a < 3; ++a) {
+    const double h = grid.X_ras_ijk().col(a).head<3>().norm();
+    const double extent_mm = static_cast<double>(grid.size()[a] - 1) * h;
+    size[a] = static_cast<std::int64_t>(std::ceil(extent_mm / spacing_mm - 1e-9)) + 1;
+    for (int r = 0; r < 3; ++r) X[4 * r + a] *= spacing_mm / h;
+  }
+  return VoxelGrid(size, X);
+}
+
 }  // namespace brainshift

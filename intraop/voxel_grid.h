@@ -57,6 +57,12 @@ class VoxelGrid {
   Eigen::Matrix4d X_ijk_ras_;
 };
 
+// A grid over the same box as `grid` (same first voxel centre and axis directions) with
+// voxels of spacing_mm along every axis, the last one at or just beyond the box's last
+// centre: n' = ceil((n - 1) h / spacing_mm) + 1 per axis, for the grid's spacing h. Throws
+// std::invalid_argument for a spacing that is not positive and finite.
+VoxelGrid resampled_grid(const VoxelGrid& grid, double spacing_mm);
+
 // Checks that volume.voxels holds size[0] * size[1] * size[2] values; throws
 // std::invalid_argument naming `what` and both counts otherwise.
 template <typename T>

@@ -7,7 +7,8 @@
 //                        MRA skeleton, precomputed compliance, Morin et al. 2017 §5.1, §4.4.3);
 //   register_acquisition intraop (seconds): one tracked US acquisition (Doppler + B-mode,
 //                        §5.2) + the bundle -> the constraint-based solve (§4.4) and its
-//                        outputs on the MRI grid (§6.3).
+//                        outputs (§6.3): the warped MRI on the MRI grid, the displacement
+//                        field on a grid of intraop.field_spacing_mm over the MRI box.
 // Everything here is plain data (core/volume.h, core/skeleton_graph.h, protocol/poly_mesh.h):
 // no ITK, no Eigen. Frames and units: patient RAS millimetres; the forward displacement
 // u(x) carries a preop point x to x + u(x) in the intraop brain (RAS components, mm).
@@ -61,7 +62,7 @@ struct Acquisition {
 
 // What one registration sends back to the console (§6.3).
 struct RegistrationOutputs {
-  VectorVolume forward_displacement_ras_mm;  // on the MRI grid, u(x) in RAS mm
+  VectorVolume forward_displacement_ras_mm;  // u(x) in RAS mm, on the field grid (intraop_outputs.h)
   ScalarVolume warped_mri;                   // the MRI resampled through the backward map
   protocol::PolyMesh surface;                // deformed brain surface, RAS mm
   protocol::PolyMesh vessels;                // deformed MRA vessel centrelines, RAS mm

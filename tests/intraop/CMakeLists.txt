@@ -12,3 +12,6 @@ catch_discover_tests(intraop_tests)
 
 add_executable(image_update_bench image_update_bench.cc)
 target_link_libraries(image_update_bench PRIVATE brainshift_intraop)
+
+add_executable(field_spacing_bench field_spacing_bench.cc)
+target_link_libraries(field_spacing_bench PRIVATE brainshift_intraop)

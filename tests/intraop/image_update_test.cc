@@ -152,6 +152,64 @@ TEST_CASE("forward field of an affine deformation is the affine displacement ins
   CHECK(flagged == field.inside_count);
 }
 
+TEST_CASE("a resampled grid covers the same box with the asked spacing along the same axes", "[image_update]") {
+  const VoxelGrid fine = oblique_grid();
+  const VoxelGrid coarse = resampled_grid(fine, 3.0);
+  CHECK((coarse.ras_of_index(Eigen::Vector3d::Zero()) - fine.ras_of_index(Eigen::Vector3d::Zero())).norm() < 1e-9);
+  for (int a = 0; a < 3; ++a) {
+    const Eigen::Vector3d axis_fine = fine.X_ras_ijk().col(a).head<3>(), axis_coarse = coarse.X_ras_ijk().col(a).head<3>();
+    CHECK(axis_coarse.norm() == Approx(3.0));
+    CHECK(axis_coarse.normalized().dot(axis_fine.normalized()) == Approx(1.0));
+    // The last coarse centre is at or just beyond the last fine one along the axis.
+    const double fine_extent = double(fine.size()[a] - 1) * axis_fine.norm();
+    const double coarse_extent = double(coarse.size()[a] - 1) * 3.0;
+    CHECK(coarse_extent >= fine_extent - 1e-9);
+    CHECK(coarse_extent < fine_extent + 3.0);
+  }
+  CHECK_THROWS_WITH(resampled_grid(fine, 0.0), Catch::Contains("spacing 0"));
+}
+
+TEST_CASE("a coarse field extended beyond the mesh samples the affine displacement near the surface", "[image_update]") {
+  const TetMesh mesh = box_mesh();
+  const Affine affine = test_affine();
+  const VoxelGrid fine = oblique_grid();
+  const VoxelGrid coarse = resampled_grid(fine, 3.0);
+  const ForwardDisplacementField plain = forward_displacement_field(mesh, deform(mesh, affine), coarse);
+  ForwardDisplacementField extended = plain;
+  extend_outside(extended, 2);
+  CHECK(extended.inside.voxels == plain.inside.voxels);
+  std::int64_t valued_outside = 0;
+  for (std::size_t v = 0; v < plain.inside.voxels.size(); ++v) {
+    if (plain.inside.voxels[v]) {
+      CHECK(extended.displacement_mm.voxels[v] == plain.displacement_mm.voxels[v]);
+    } else {
+      const auto& u = extended.displacement_mm.voxels[v];
+      valued_outside += u[0] != 0 || u[1] != 0 || u[2] != 0;
+    }
+  }
+  CHECK(valued_outside > 0);
+  // At the fine voxel centres inside the box: the zeros outside spoil the plain field near
+  // the surface; the extension continues the motion (its values are means of neighbours,
+  // within a few voxels of exact for an affine field).
+  double plain_error = 0, extended_error = 0;
+  for (std::int64_t v = 0; v < fine.voxel_count(); ++v) {
+    const Eigen::Vector3d x = fine.ras_of_index(Eigen::Vector3d(double(v % fine.size()[0]),
+                                                                double((v / fine.size()[0]) % fine.size()[1]),
+                                                                double(v / (fine.size()[0] * fine.size()[1]))));
+    if (depth_in_box(x) <= kBoundaryMargin) continue;
+    const auto a = sample_trilinear(plain.displacement_mm, coarse, x);
+    const auto b = sample_trilinear(extended.displacement_mm, coarse, x);
+    REQUIRE(a);
+    REQUIRE(b);
+    const Eigen::Vector3d u = affine(x) - x;
+    plain_error = std::max(plain_error, (*a - u).norm());
+    extended_error = std::max(extended_error, (*b - u).norm());
+  }
+  CAPTURE(plain_error, extended_error);
+  CHECK(plain_error > 1.0);
+  CHECK(extended_error < 0.2 * plain_error);
+}
+
 TEST_CASE("warped image of an affine deformation matches the analytically warped image", "[image_update]") {
   const TetMesh mesh = box_mesh();
   const Affine affine = test_affine();
