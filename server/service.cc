@@ -82,13 +82,6 @@ std::string join(const std::vector<std::string>& items, const char* sep) {
   return out;
 }
 
-const std::vector<std::string>& known_commands() {
-  static const std::vector<std::string> names = {
-      "ListCases", "SelectCase", "BuildModel", "StartRegistration", "Cancel", "ContinueFromLast",
-      "ResetToPreop", "GetStatus", "GetParameters", "SetParameters", "SetDeviceRole", "Subscribe", "Unsubscribe"};
-  return names;
-}
-
 const std::vector<std::string>& accepted_types() {
   static const std::vector<std::string> types = {"GET_CAPABIL", "GET_STATUS", "IMAGE", "POLYDATA", "TRANSFORM",
                                                  "STRING", "COMMAND", "STATUS"};
@@ -703,186 +696,252 @@ void Service::on_command(SessionId id, const protocol::CommandRequest& request) 
   }
 }
 
+// The command table: every command the daemon takes, with its attributes and effect (the
+// peer-facing documentation is server/README.md, "Commands"; keep the two in step).
+const std::vector<Service::CommandSpec>& Service::commands() {
+  static const std::vector<CommandSpec> table = {
+      {"ListCases", "the stored cases: Cases=\"a,b\", Message = JSON list (id, has_model, model_bytes, preop)",
+       &Service::command_list_cases},
+      {"SelectCase", "Case: sets the session's and the active case (created if new); HasModel",
+       &Service::command_select_case},
+      {"BuildModel", "[Case]: builds the model from the uploaded preop data on the build lane; JobId",
+       &Service::command_build_model},
+      {"StartRegistration", "[Case]: registers the last acquisition again; JobId",
+       &Service::command_start_registration},
+      {"Cancel", "[JobId] or [Case]: cancels one job, or every job of the case and its unpaired US halves",
+       &Service::command_cancel},
+      {"ContinueFromLast", "[Case]: later acquisitions start from the last result; HasResult",
+       &Service::command_continue_or_reset},
+      {"ResetToPreop", "[Case]: later acquisitions start from the preop model again",
+       &Service::command_continue_or_reset},
+      {"Subscribe", "[Case]: this session receives the case's results and job STATUS; Subscriptions",
+       &Service::command_subscription},
+      {"Unsubscribe", "[Case]: undoes Subscribe; Subscriptions", &Service::command_subscription},
+      {"GetStatus", "Message = the GET_STATUS JSON", &Service::command_get_status},
+      {"GetParameters", "[Case]: every parameter as section.key=\"value\", the case's or the daemon defaults",
+       &Service::command_get_parameters},
+      {"SetParameters", "[Case], section.key=\"value\"..., [Rebuild=\"true\"]: all or nothing, saved with the case",
+       &Service::command_set_parameters},
+      {"SetDeviceRole", "Device, Role, [Pose]: maps a third-party device name to a role (empty Role removes)",
+       &Service::command_set_device_role},
+      {"Help", "Message = JSON object: every command and its usage", &Service::command_help},
+  };
+  return table;
+}
+
 Service::CommandOutcome Service::run_command(SessionId id, const protocol::CommandRequest& request) {
-  const protocol::XmlElement& x = request.xml;
-  const std::string& name = request.name;
-  spdlog::info("session {}: command {}", id, name);
-  if (name == "ListCases") {
-    std::vector<std::string> ids;
-    json list = json::array();
-    for (const auto& s : store_.list()) {
-      ids.push_back(s.id);
-      list.push_back(case_json(s));
-    }
-    return {true, list.dump(), {{"Cases", join(ids, ",")}}};
-  }
-  if (name == "SelectCase") {
-    const auto c = x.attribute("Case");
-    if (!c) throw std::invalid_argument("SelectCase needs Case=\"...\"");
-    check_case_id(*c);
-    const bool stored = store_.find(*c).has_value();
-    const bool has_model = store_.has_model(*c);
-    bool changed = false;
-    {
-      std::lock_guard lock(mutex_);
-      changed = select_locked(id, *c);
-      case_state_locked(*c);
-    }
-    if (changed) on_active_case_changed(*c);
-    return {true, (stored ? "selected case " : "selected new case ") + *c,
-            {{"Case", *c}, {"HasModel", has_model ? "true" : "false"}}};
-  }
-  if (name == "BuildModel") {
-    const std::string c = require_case(id, x);
-    const auto summary = store_.find(c);
-    const auto has = [&](const char* n) {
-      return summary && std::find(summary->preop.begin(), summary->preop.end(), n) != summary->preop.end();
-    };
-    if (!has(kMri) || !has(kLabels) || (!has(kMra) && !has(kMraVessels))) {
-      throw JobError(ErrorKind::kNotReady, "case " + c + " needs MRI, LABELS and MRA (or MRA_VESSELS) uploaded; has: " +
-                                               (summary ? join(summary->preop, ", ") : std::string("nothing")));
-    }
-    bool changed = false;
-    {
-      std::lock_guard lock(mutex_);
-      changed = select_locked(id, c);
-    }
-    if (changed) on_active_case_changed(c);
-    const std::uint64_t job = jobs_->reserve_id();
-    return {{true, "building the model of case " + c, {{"Case", c}, {"JobId", std::to_string(job)}}},
-            [this, id, c, job] { submit_build(id, c, job); }};
-  }
-  if (name == "StartRegistration") {
-    const std::string c = require_case(id, x);
-    StampedAcquisition acquisition;
-    {
-      std::lock_guard lock(mutex_);
-      acquisition = case_state_locked(c).last_acquisition;
-    }
-    if (!acquisition.acquisition) throw JobError(ErrorKind::kNotReady, "case " + c + " has no acquisition yet (send US_DOPPLER and US_BMODE)");
-    if (!store_.has_model(c)) throw JobError(ErrorKind::kNotReady, "case " + c + " has no model");
-    const std::uint64_t job = jobs_->reserve_id();
-    return {{true, "registering the last acquisition of case " + c, {{"Case", c}, {"JobId", std::to_string(job)}}},
-            [this, id, c, acquisition, job] { submit_registration(id, c, acquisition, job); }};
-  }
-  if (name == "Cancel") {
-    std::size_t n = 0;
-    const std::string reason = "cancelled by session " + std::to_string(id);
-    if (const auto job = x.attribute("JobId")) {
-      std::uint64_t jid = 0;
-      try {
-        jid = std::stoull(*job);
-      } catch (const std::exception&) {
-        throw std::invalid_argument("JobId '" + *job + "' is not a job number");
-      }
-      n = jobs_->cancel(jid, reason) ? 1 : 0;
-    } else {
-      const std::string c = require_case(id, x);
-      n = jobs_->cancel_case(c, reason);
-      std::lock_guard lock(mutex_);
-      CaseState& cs = case_state_locked(c);
-      cs.doppler.reset();
-      cs.bmode.reset();
-    }
-    return {true, std::to_string(n) + " job(s) cancelled", {{"Cancelled", std::to_string(n)}}};
-  }
-  if (name == "ContinueFromLast" || name == "ResetToPreop") {
-    const std::string c = require_case(id, x);
-    std::lock_guard lock(mutex_);
-    CaseState& cs = case_state_locked(c);
-    if (name == "ContinueFromLast") {
-      cs.continue_from_last = true;
-      return {true, cs.last_result ? "the next acquisition continues from the last result"
-                                   : "no result yet: the next acquisition starts from the preop model, later ones continue",
-              {{"HasResult", cs.last_result ? "true" : "false"}}};
-    }
-    cs.continue_from_last = false;
-    cs.last_result.reset();
-    cs.doppler.reset();
-    cs.bmode.reset();
-    return {true, "case " + c + " returned to the preop model", {}};
-  }
-  if (name == "Subscribe" || name == "Unsubscribe") {
-    const std::string c = require_case(id, x);
-    std::lock_guard lock(mutex_);
-    const auto it = sessions_.find(id);
-    if (it == sessions_.end()) throw std::runtime_error("session " + std::to_string(id) + " is closed");
-    std::set<std::string>& subscriptions = it->second.subscriptions;
-    if (name == "Subscribe") {
-      subscriptions.insert(c);
-    } else {
-      subscriptions.erase(c);
-    }
-    const std::vector<std::string> list(subscriptions.begin(), subscriptions.end());
-    return {true, (name == "Subscribe" ? "this session receives the results of case " : "unsubscribed from case ") + c,
-            {{"Case", c}, {"Subscriptions", join(list, ",")}}};
-  }
-  if (name == "GetStatus") return {true, status_json(), {}};
-  if (name == "GetParameters") {
-    Parameters p = defaults_;
-    std::string whose = "daemon defaults";
-    {
-      std::lock_guard lock(mutex_);
-      std::optional<std::string> c = case_of_locked(id);
-      if (const auto a = x.attribute("Case")) {
-        check_case_id(*a);
-        c = *a;
-      }
-      if (c) {
-        p = case_state_locked(*c).parameters;
-        whose = "case " + *c;
-      }
-    }
-    const ParameterEntries entries = parameter_entries(p);
-    return {true, std::to_string(entries.size()) + " parameters of " + whose, entries};
-  }
-  if (name == "SetParameters") {
-    const std::string c = require_case(id, x);
-    ParameterEntries changes;
-    for (const auto& [key, value] : x.attributes) {
-      if (key != "Name" && key != "Case" && key != "Rebuild") changes.emplace_back(key, value);
-    }
-    if (changes.empty()) throw std::invalid_argument("SetParameters names no parameter (give section.key=\"value\")");
-    const bool rebuild = x.attribute("Rebuild").value_or("false") == "true";
-    // Without a model there is nothing to rebuild: every key is taken for the next build.
-    const bool has_model = store_.has_model(c);
-    ParameterChangeOutcome outcome;
-    {
-      std::lock_guard lock(mutex_);
-      CaseState& cs = case_state_locked(c);
-      outcome = apply_parameter_changes(cs.parameters, changes, rebuild || !has_model);
-      cs.parameters = outcome.parameters;
-    }
-    store_.save_parameters(c, outcome.parameters);
-    std::vector<std::string> keys;
-    for (const auto& [k, v] : changes) keys.push_back(k + "=" + v);
-    if (has_model && !outcome.rebuild_keys.empty()) {
-      const std::uint64_t job = jobs_->reserve_id();
-      return {{true, "case " + c + ": set " + join(keys, ", ") + "; rebuilding the model", {{"JobId", std::to_string(job)}}},
-              [this, id, c, job] { submit_build(id, c, job); }};
-    }
-    return {true, "case " + c + ": set " + join(keys, ", "), {}};
-  }
-  if (name == "SetDeviceRole") {
-    const auto device = x.attribute("Device");
-    if (!device) throw std::invalid_argument("SetDeviceRole needs Device=\"...\"");
-    protocol::check_device_name(*device);
-    const std::string role = x.attribute("Role").value_or("");
-    const std::string pose = x.attribute("Pose").value_or("");
-    std::lock_guard lock(mutex_);
-    if (role.empty()) {
-      aliases_.erase(*device);
-      return {true, "device " + *device + " has no role any more", {}};
-    }
-    if (!is_preop_image(role) && !is_preop_mesh(role) && !is_us(role)) {
-      throw std::invalid_argument("role '" + role + "' is not one of MRI, LABELS, MRA, BRAIN_MESH, TUMOR_MESH, "
-                                  "MRA_VESSELS, US_DOPPLER, US_BMODE");
-    }
-    aliases_[*device] = DeviceRole{role, pose};
-    return {true, "device " + *device + " is " + role + (pose.empty() ? "" : " posed by TRANSFORM " + pose), {}};
+  spdlog::info("session {}: command {}", id, request.name);
+  std::vector<std::string> known;
+  for (const CommandSpec& command : commands()) {
+    if (request.name == command.name) return (this->*command.run)(id, request);
+    known.emplace_back(command.name);
   }
   throw JobError(ErrorKind::kUnknownCommand,
-                 "unknown command '" + name + "' (known: " + join(known_commands(), ", ") + ")");
+                 "unknown command '" + request.name + "' (known: " + join(known, ", ") + ")");
+}
+
+Service::CommandOutcome Service::command_help(SessionId /*id*/, const protocol::CommandRequest& /*request*/) {
+  json usage = json::object();
+  for (const CommandSpec& command : commands()) usage[command.name] = command.usage;
+  return {true, usage.dump(), {}};
+}
+
+Service::CommandOutcome Service::command_list_cases(SessionId /*id*/, const protocol::CommandRequest& /*request*/) {
+  std::vector<std::string> ids;
+  json list = json::array();
+  for (const auto& s : store_.list()) {
+    ids.push_back(s.id);
+    list.push_back(case_json(s));
+  }
+  return {true, list.dump(), {{"Cases", join(ids, ",")}}};
+}
+
+Service::CommandOutcome Service::command_select_case(SessionId id, const protocol::CommandRequest& request) {
+  const protocol::XmlElement& x = request.xml;
+  const auto c = x.attribute("Case");
+  if (!c) throw std::invalid_argument("SelectCase needs Case=\"...\"");
+  check_case_id(*c);
+  const bool stored = store_.find(*c).has_value();
+  const bool has_model = store_.has_model(*c);
+  bool changed = false;
+  {
+    std::lock_guard lock(mutex_);
+    changed = select_locked(id, *c);
+    case_state_locked(*c);
+  }
+  if (changed) on_active_case_changed(*c);
+  return {true, (stored ? "selected case " : "selected new case ") + *c,
+          {{"Case", *c}, {"HasModel", has_model ? "true" : "false"}}};
+}
+
+Service::CommandOutcome Service::command_build_model(SessionId id, const protocol::CommandRequest& request) {
+  const protocol::XmlElement& x = request.xml;
+  const std::string c = require_case(id, x);
+  const auto summary = store_.find(c);
+  const auto has = [&](const char* n) {
+    return summary && std::find(summary->preop.begin(), summary->preop.end(), n) != summary->preop.end();
+  };
+  if (!has(kMri) || !has(kLabels) || (!has(kMra) && !has(kMraVessels))) {
+    throw JobError(ErrorKind::kNotReady, "case " + c + " needs MRI, LABELS and MRA (or MRA_VESSELS) uploaded; has: " +
+                                             (summary ? join(summary->preop, ", ") : std::string("nothing")));
+  }
+  bool changed = false;
+  {
+    std::lock_guard lock(mutex_);
+    changed = select_locked(id, c);
+  }
+  if (changed) on_active_case_changed(c);
+  const std::uint64_t job = jobs_->reserve_id();
+  return {{true, "building the model of case " + c, {{"Case", c}, {"JobId", std::to_string(job)}}},
+          [this, id, c, job] { submit_build(id, c, job); }};
+}
+
+Service::CommandOutcome Service::command_start_registration(SessionId id, const protocol::CommandRequest& request) {
+  const protocol::XmlElement& x = request.xml;
+  const std::string c = require_case(id, x);
+  StampedAcquisition acquisition;
+  {
+    std::lock_guard lock(mutex_);
+    acquisition = case_state_locked(c).last_acquisition;
+  }
+  if (!acquisition.acquisition) throw JobError(ErrorKind::kNotReady, "case " + c + " has no acquisition yet (send US_DOPPLER and US_BMODE)");
+  if (!store_.has_model(c)) throw JobError(ErrorKind::kNotReady, "case " + c + " has no model");
+  const std::uint64_t job = jobs_->reserve_id();
+  return {{true, "registering the last acquisition of case " + c, {{"Case", c}, {"JobId", std::to_string(job)}}},
+          [this, id, c, acquisition, job] { submit_registration(id, c, acquisition, job); }};
+}
+
+Service::CommandOutcome Service::command_cancel(SessionId id, const protocol::CommandRequest& request) {
+  const protocol::XmlElement& x = request.xml;
+  std::size_t n = 0;
+  const std::string reason = "cancelled by session " + std::to_string(id);
+  if (const auto job = x.attribute("JobId")) {
+    std::uint64_t jid = 0;
+    try {
+      jid = std::stoull(*job);
+    } catch (const std::exception&) {
+      throw std::invalid_argument("JobId '" + *job + "' is not a job number");
+    }
+    n = jobs_->cancel(jid, reason) ? 1 : 0;
+  } else {
+    const std::string c = require_case(id, x);
+    n = jobs_->cancel_case(c, reason);
+    std::lock_guard lock(mutex_);
+    CaseState& cs = case_state_locked(c);
+    cs.doppler.reset();
+    cs.bmode.reset();
+  }
+  return {true, std::to_string(n) + " job(s) cancelled", {{"Cancelled", std::to_string(n)}}};
+}
+
+Service::CommandOutcome Service::command_continue_or_reset(SessionId id, const protocol::CommandRequest& request) {
+  const protocol::XmlElement& x = request.xml;
+  const std::string& name = request.name;
+  const std::string c = require_case(id, x);
+  std::lock_guard lock(mutex_);
+  CaseState& cs = case_state_locked(c);
+  if (name == "ContinueFromLast") {
+    cs.continue_from_last = true;
+    return {true, cs.last_result ? "the next acquisition continues from the last result"
+                                 : "no result yet: the next acquisition starts from the preop model, later ones continue",
+            {{"HasResult", cs.last_result ? "true" : "false"}}};
+  }
+  cs.continue_from_last = false;
+  cs.last_result.reset();
+  cs.doppler.reset();
+  cs.bmode.reset();
+  return {true, "case " + c + " returned to the preop model", {}};
+}
+
+Service::CommandOutcome Service::command_subscription(SessionId id, const protocol::CommandRequest& request) {
+  const protocol::XmlElement& x = request.xml;
+  const std::string& name = request.name;
+  const std::string c = require_case(id, x);
+  std::lock_guard lock(mutex_);
+  const auto it = sessions_.find(id);
+  if (it == sessions_.end()) throw std::runtime_error("session " + std::to_string(id) + " is closed");
+  std::set<std::string>& subscriptions = it->second.subscriptions;
+  if (name == "Subscribe") {
+    subscriptions.insert(c);
+  } else {
+    subscriptions.erase(c);
+  }
+  const std::vector<std::string> list(subscriptions.begin(), subscriptions.end());
+  return {true, (name == "Subscribe" ? "this session receives the results of case " : "unsubscribed from case ") + c,
+          {{"Case", c}, {"Subscriptions", join(list, ",")}}};
+}
+
+Service::CommandOutcome Service::command_get_status(SessionId /*id*/, const protocol::CommandRequest& /*request*/) {
+  return {true, status_json(), {}};
+}
+
+Service::CommandOutcome Service::command_get_parameters(SessionId id, const protocol::CommandRequest& request) {
+  const protocol::XmlElement& x = request.xml;
+  Parameters p = defaults_;
+  std::string whose = "daemon defaults";
+  {
+    std::lock_guard lock(mutex_);
+    std::optional<std::string> c = case_of_locked(id);
+    if (const auto a = x.attribute("Case")) {
+      check_case_id(*a);
+      c = *a;
+    }
+    if (c) {
+      p = case_state_locked(*c).parameters;
+      whose = "case " + *c;
+    }
+  }
+  const ParameterEntries entries = parameter_entries(p);
+  return {true, std::to_string(entries.size()) + " parameters of " + whose, entries};
+}
+
+Service::CommandOutcome Service::command_set_parameters(SessionId id, const protocol::CommandRequest& request) {
+  const protocol::XmlElement& x = request.xml;
+  const std::string c = require_case(id, x);
+  ParameterEntries changes;
+  for (const auto& [key, value] : x.attributes) {
+    if (key != "Name" && key != "Case" && key != "Rebuild") changes.emplace_back(key, value);
+  }
+  if (changes.empty()) throw std::invalid_argument("SetParameters names no parameter (give section.key=\"value\")");
+  const bool rebuild = x.attribute("Rebuild").value_or("false") == "true";
+  // Without a model there is nothing to rebuild: every key is taken for the next build.
+  const bool has_model = store_.has_model(c);
+  ParameterChangeOutcome outcome;
+  {
+    std::lock_guard lock(mutex_);
+    CaseState& cs = case_state_locked(c);
+    outcome = apply_parameter_changes(cs.parameters, changes, rebuild || !has_model);
+    cs.parameters = outcome.parameters;
+  }
+  store_.save_parameters(c, outcome.parameters);
+  std::vector<std::string> keys;
+  for (const auto& [k, v] : changes) keys.push_back(k + "=" + v);
+  if (has_model && !outcome.rebuild_keys.empty()) {
+    const std::uint64_t job = jobs_->reserve_id();
+    return {{true, "case " + c + ": set " + join(keys, ", ") + "; rebuilding the model", {{"JobId", std::to_string(job)}}},
+            [this, id, c, job] { submit_build(id, c, job); }};
+  }
+  return {true, "case " + c + ": set " + join(keys, ", "), {}};
+}
+
+Service::CommandOutcome Service::command_set_device_role(SessionId /*id*/, const protocol::CommandRequest& request) {
+  const protocol::XmlElement& x = request.xml;
+  const auto device = x.attribute("Device");
+  if (!device) throw std::invalid_argument("SetDeviceRole needs Device=\"...\"");
+  protocol::check_device_name(*device);
+  const std::string role = x.attribute("Role").value_or("");
+  const std::string pose = x.attribute("Pose").value_or("");
+  std::lock_guard lock(mutex_);
+  if (role.empty()) {
+    aliases_.erase(*device);
+    return {true, "device " + *device + " has no role any more", {}};
+  }
+  if (!is_preop_image(role) && !is_preop_mesh(role) && !is_us(role)) {
+    throw std::invalid_argument("role '" + role + "' is not one of MRI, LABELS, MRA, BRAIN_MESH, TUMOR_MESH, "
+                                "MRA_VESSELS, US_DOPPLER, US_BMODE");
+  }
+  aliases_[*device] = DeviceRole{role, pose};
+  return {true, "device " + *device + " is " + role + (pose.empty() ? "" : " posed by TRANSFORM " + pose), {}};
 }
 
 std::string Service::status_json() const {

@@ -115,6 +115,25 @@ class Service {
   void on_transform(const protocol::Frame& frame);
   void on_command(SessionId id, const protocol::CommandRequest& request);
   CommandOutcome run_command(SessionId id, const protocol::CommandRequest& request);
+  // One command: its name on the wire, its attributes and effect, its handler.
+  struct CommandSpec {
+    const char* name;
+    const char* usage;
+    CommandOutcome (Service::*run)(SessionId id, const protocol::CommandRequest& request);
+  };
+  static const std::vector<CommandSpec>& commands();
+  CommandOutcome command_help(SessionId id, const protocol::CommandRequest& request);
+  CommandOutcome command_list_cases(SessionId id, const protocol::CommandRequest& request);
+  CommandOutcome command_select_case(SessionId id, const protocol::CommandRequest& request);
+  CommandOutcome command_build_model(SessionId id, const protocol::CommandRequest& request);
+  CommandOutcome command_start_registration(SessionId id, const protocol::CommandRequest& request);
+  CommandOutcome command_cancel(SessionId id, const protocol::CommandRequest& request);
+  CommandOutcome command_continue_or_reset(SessionId id, const protocol::CommandRequest& request);
+  CommandOutcome command_subscription(SessionId id, const protocol::CommandRequest& request);
+  CommandOutcome command_get_status(SessionId id, const protocol::CommandRequest& request);
+  CommandOutcome command_get_parameters(SessionId id, const protocol::CommandRequest& request);
+  CommandOutcome command_set_parameters(SessionId id, const protocol::CommandRequest& request);
+  CommandOutcome command_set_device_role(SessionId id, const protocol::CommandRequest& request);
   void on_us_image(SessionId id, const std::string& case_id, const std::string& role,
                    const protocol::Frame& frame, ScalarVolume volume);
 

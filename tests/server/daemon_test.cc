@@ -96,6 +96,26 @@ TEST_CASE("commands work as COMMAND and as legacy CMD_/ACK_ STRING", "[daemon]")
   CHECK_THAT(*unknown.attribute("Message"), Catch::Contains("StartRegistration"));
 }
 
+TEST_CASE("Help lists every command with its usage; an unknown command names the known ones", "[daemon]") {
+  TempDir store("daemon");
+  DaemonFixture d(store.path());
+  Client c(d.port());
+  const auto help = c.command("Help");
+  REQUIRE(help.attribute("Status") == "SUCCESS");
+  const json usage = json::parse(help.attribute("Message").value_or("{}"));
+  for (const char* name : {"ListCases", "SelectCase", "BuildModel", "StartRegistration", "Cancel", "ContinueFromLast",
+                           "ResetToPreop", "Subscribe", "Unsubscribe", "GetStatus", "GetParameters", "SetParameters",
+                           "SetDeviceRole", "Help"}) {
+    CAPTURE(name);
+    REQUIRE(usage.contains(name));
+    CHECK_FALSE(usage[name].get<std::string>().empty());
+  }
+  const auto unknown = c.command("Frobnicate");
+  CHECK(unknown.attribute("Status") == "FAIL");
+  CHECK_THAT(unknown.attribute("Message").value_or(""), Catch::Contains("unknown command 'Frobnicate'") &&
+                                                           Catch::Contains("Subscribe") && Catch::Contains("Help"));
+}
+
 TEST_CASE("upload, build, register: results come back on the MRI grid with the job's STATUS stream", "[daemon]") {
   TempDir store("daemon");
   DaemonFixture d(store.path());
