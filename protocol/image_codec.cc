@@ -33,9 +33,9 @@ std::string number(double x) {
   return text;
 }
 
-// Refuses axes that cannot map voxels to RAS (the criteria are in image_codec.h); the
-// matrix is known to be finite.
-void check_axes(const ImageVolume& v, const std::string& what) {
+}  // namespace
+
+void check_image_axes(const ImageVolume& v, const std::string& what) {
   constexpr double kMinSpacingMm = 1e-6, kMinUnitDet = 1e-6;
   constexpr const char* kAxis[3] = {"i", "j", "k"};
   const std::array<double, 3> spacing = v.spacing_mm();
@@ -67,8 +67,6 @@ void check_axes(const ImageVolume& v, const std::string& what) {
                         " degrees: singular orientation");
   }
 }
-
-}  // namespace
 
 WireMessage encode_image(const ImageVolume& v, const Envelope& envelope) {
   const std::string what = name_of(envelope);
@@ -174,7 +172,7 @@ ImageVolume decode_image(const Frame& frame) {
   for (double x : X) {
     if (!std::isfinite(x)) throw ProtocolError(what + ": matrix has a non-finite value");
   }
-  check_axes(v, what);
+  check_image_axes(v, what);
   const auto voxels = content.subspan(kImageHeaderSize);
   v.voxels.assign(voxels.begin(), voxels.end());
   if (h.endian != kHostEndian) swap_scalars(v.voxels, scalar_size(v.scalar_type));

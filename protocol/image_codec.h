@@ -27,4 +27,9 @@ WireMessage encode_image(const ImageVolume& volume, const Envelope& envelope);
 
 ImageVolume decode_image(const Frame& frame);
 
+// The axis check of decode_image, for a matrix composed after decoding (an IMAGE posed by a
+// TRANSFORM): throws ProtocolError naming `what`, the column and the value. X_ras_ijk must
+// be finite.
+void check_image_axes(const ImageVolume& volume, const std::string& what);
+
 }  // namespace brainshift::protocol

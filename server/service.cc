@@ -343,6 +343,7 @@ void Service::on_image(SessionId id, const protocol::Frame& frame) {
     }
     if (!is_us(role.role)) throw std::invalid_argument("IMAGE '" + device + "': only US volumes may refer to a pose");
     image.X_ras_ijk = compose(pose->X_ras_device, image.X_ras_ijk);
+    protocol::check_image_axes(image, "IMAGE '" + device + "' posed by TRANSFORM '" + role.pose_device + "'");
   }
   if (is_us(role.role)) {
     on_us_image(id, *case_id, role.role, frame, to_scalar_volume(image, device, options_.max_voxels));

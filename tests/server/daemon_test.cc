@@ -247,6 +247,21 @@ TEST_CASE("an IMAGE referring to a TRANSFORM never received is refused with NotF
   CHECK_THAT(s.message, Catch::Contains("'Ghost'"));
 }
 
+TEST_CASE("an IMAGE posed by a singular TRANSFORM is refused naming both", "[daemon]") {
+  TempDir store("daemon");
+  DaemonFixture d(store.path());
+  Client c(d.port());
+  upload_and_build(c, "case1");
+  protocol::Pose flat;  // the probe's z axis collapsed: no volume maps to RAS through it
+  flat.X_ras_device[10] = 0;
+  c.send(protocol::encode_transform(flat, env("Probe")));
+  c.send_image("US_DOPPLER:Probe", test_volume(6, {0, 0, 0}));
+  const protocol::Status s = protocol::decode_status(c.receive_from("STATUS", "US_DOPPLER:Probe"));
+  CHECK(s.code == protocol::status_for(protocol::ErrorKind::kInvalidInput, "").code);
+  CHECK_THAT(s.message, Catch::Contains("TRANSFORM 'Probe'") && Catch::Contains("column 2"));
+  CHECK(c.command("GetStatus").attribute("Status") == "SUCCESS");  // the session goes on
+}
+
 TEST_CASE("SetDeviceRole maps a third-party device name to a role", "[daemon]") {
   TempDir store("daemon");
   DaemonFixture d(store.path());
