@@ -67,6 +67,9 @@ struct RegistrationOutputs {
   protocol::PolyMesh surface;                // deformed brain surface, RAS mm
   protocol::PolyMesh vessels;                // deformed MRA vessel centrelines, RAS mm
   protocol::PolyMesh tumor;                  // deformed tumor surface, RAS mm
+  // The solve's status word ("converged"; a pipeline never returns an unconverged result,
+  // it throws NotConverged): sent with the results (server/README.md, "Result facts").
+  std::string solve_status;
   // Inputs, parameters, solver report, versions, as JSON; a top-level "summary" string (e.g.
   // "vessel error 4.1 -> 1.2 mm, 71% corrected") is printed by `brainshift replay`. Keep it
   // deterministic (no wall-clock times) so that replays reproduce it byte for byte, and

@@ -88,6 +88,17 @@ const std::vector<std::string>& accepted_types() {
   return types;
 }
 
+// What the result IMAGEs are (server/README.md, "Result facts"), per device: sent as the
+// IMAGE's v2 metadata, and to every peer in the registration's Done STATUS.
+std::vector<std::pair<std::string, std::vector<protocol::MetadataEntry>>> result_facts(
+    const RegistrationOutputs& outputs) {
+  const auto entry = [](const char* key, std::string value) { return protocol::MetadataEntry{key, 3, std::move(value)}; };
+  return {{kDisplacement,
+           {entry("Kind", "forward_displacement"), entry("Units", "mm"), entry("ComponentFrame", "RAS"),
+            entry("SolveStatus", outputs.solve_status)}},
+          {kWarpedMri, {entry("Kind", "warped_mri"), entry("Units", "MRI intensity"), entry("SolveStatus", outputs.solve_status)}}};
+}
+
 json case_json(const CaseSummary& s) {
   return json{{"id", s.id}, {"has_model", s.has_model}, {"model_bytes", s.model_bytes}, {"preop", s.preop}};
 }
@@ -574,11 +585,10 @@ bool Service::receives_results_locked(const SessionState& s, const std::string& 
   return !s.sent_data && active_case_ == case_id;
 }
 
-std::vector<std::pair<std::shared_ptr<Outbox>, protocol::HeaderVersion>> Service::targets_locked(
-    std::optional<SessionId> origin, const std::string& case_id) const {
-  std::vector<std::pair<std::shared_ptr<Outbox>, protocol::HeaderVersion>> out;
+std::vector<Service::Target> Service::targets_locked(std::optional<SessionId> origin, const std::string& case_id) const {
+  std::vector<Target> out;
   for (const auto& [sid, s] : sessions_) {
-    if (sid == origin || receives_results_locked(s, case_id)) out.emplace_back(s.outbox, s.version);
+    if (sid == origin || receives_results_locked(s, case_id)) out.push_back({s.outbox, s.version, sid == origin});
   }
   return out;
 }
@@ -598,7 +608,7 @@ void Service::send_results(const std::string& case_id,
     provenance = stand_in.dump();
     if (provenance.size() > kMaxStringBytes) provenance = json{{"error", "provenance too large"}}.dump();
   }
-  std::vector<std::pair<std::shared_ptr<Outbox>, protocol::HeaderVersion>> targets;
+  std::vector<Target> targets;
   std::uint64_t result_set = 0;
   {
     std::lock_guard lock(mutex_);
@@ -608,10 +618,17 @@ void Service::send_results(const std::string& case_id,
   // Encoded once per header version (the CRC64 of a large field is the costly part); the
   // sessions of one version share the voxel bytes the messages borrow.
   std::map<protocol::HeaderVersion, std::vector<OutgoingMessage>> encoded;
-  for (const auto& [outbox, version] : targets) {
+  for (const auto& [outbox, version, origin] : targets) {
     std::vector<OutgoingMessage>& messages = encoded[version];
     if (messages.empty()) {
-      auto env = [&](const char* device) { return protocol::Envelope{version, device, stamp, 0, {}}; };
+      const auto facts = result_facts(*outputs);
+      auto env = [&](const char* device) {
+        protocol::Envelope e{version, device, stamp, 0, {}};
+        for (const auto& [name, entries] : facts) {
+          if (version == protocol::HeaderVersion::kV2 && name == device) e.metadata = entries;
+        }
+        return e;
+      };
       auto add = [&](protocol::WireMessage wire, std::shared_ptr<const void> keep_alive) {
         messages.push_back({std::move(wire), std::move(keep_alive), Lane::kStream, result_set});
       };
@@ -635,6 +652,17 @@ void Service::on_job_event(const JobEvent& e) {
     j["fraction"] = e.fraction;
   }
   if (!e.message.empty()) j["message"] = e.message;
+  if (e.state == JobState::kDone && e.kind == JobKind::kRegister) {
+    std::lock_guard lock(mutex_);
+    const auto c = cases_.find(e.case_id);
+    if (c != cases_.end() && c->second.last_result) {
+      json results = json::object();
+      for (const auto& [device, entries] : result_facts(*c->second.last_result)) {
+        for (const auto& m : entries) results[device][m.key] = m.value;
+      }
+      j["results"] = results;
+    }
+  }
   if (is_terminal(e.state)) {
     json stages = json::array();
     for (const auto& s : e.stages) stages.push_back({{"name", s.name}, {"seconds", s.seconds}});
@@ -656,14 +684,17 @@ void Service::on_job_event(const JobEvent& e) {
   status.subcode = static_cast<std::int64_t>(e.job_id);
   status.error_name = job_state_name(e.state);
   status.message = j.dump();
-  std::vector<std::pair<std::shared_ptr<Outbox>, protocol::HeaderVersion>> targets;
+  std::vector<Target> targets;
   {
     std::lock_guard lock(mutex_);
     targets = targets_locked(e.origin_session, e.case_id);
   }
-  for (const auto& [outbox, version] : targets) {
+  for (const auto& [outbox, version, origin] : targets) {
     const protocol::Envelope env{version, kJobDevice, now_stamp(), 0, {}};
-    outbox->post({protocol::encode_status(status, env), nullptr, Lane::kStream, 0});
+    // Queued is the answer to the origin's message that started the job: it keeps its
+    // place among that session's replies (a later request is answered after it).
+    const Lane lane = origin && e.state == JobState::kQueued ? Lane::kReply : Lane::kStream;
+    outbox->post({protocol::encode_status(status, env), nullptr, lane, 0});
   }
 }
 

@@ -164,8 +164,12 @@ class Service {
   // those that selected or subscribed to it, and pure listeners (never sent data, selected
   // nothing) while it is the active case. Job STATUS goes to these and to the job's origin.
   bool receives_results_locked(const SessionState& session, const std::string& case_id) const;
-  std::vector<std::pair<std::shared_ptr<Outbox>, protocol::HeaderVersion>> targets_locked(
-      std::optional<SessionId> origin, const std::string& case_id) const;
+  struct Target {
+    std::shared_ptr<Outbox> outbox;
+    protocol::HeaderVersion version;
+    bool origin;  // the session that started the job
+  };
+  std::vector<Target> targets_locked(std::optional<SessionId> origin, const std::string& case_id) const;
   DeviceRole role_of_locked(const std::string& device_name) const;
 
   void post(SessionId id, OutgoingMessage message);

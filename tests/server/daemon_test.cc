@@ -5,6 +5,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <map>
+
 #include "protocol/image_codec.h"
 #include "protocol/polydata_codec.h"
 #include "protocol/query_codec.h"
@@ -407,6 +409,29 @@ TEST_CASE("several consoles: results go to every session on the case, not to oth
   other.send(protocol::encode_query("GET_STATUS", env("Q")));
   other.receive_from("STATUS", "Q");
   for (const auto& f : other.skipped) CHECK(f.header.device_name != "DISPLACEMENT");
+}
+
+TEST_CASE("result IMAGEs say what they are: v2 metadata, and the Done STATUS for every peer", "[daemon]") {
+  TempDir store("daemon");
+  DaemonFixture d(store.path());
+  Client v1(d.port());
+  Client v2(d.port(), HeaderVersion::kV2);
+  upload_and_build(v1, "case1");
+  v2.command("SelectCase", {{"Case", "case1"}});
+  send_acquisition(v1, {4, 0, 0}, {0, 0, 0});
+  const protocol::Frame field = v2.receive_from("IMAGE", "DISPLACEMENT");
+  std::map<std::string, std::string> meta;
+  for (const auto& m : field.metadata) meta[m.key] = m.value;
+  CHECK(meta["Kind"] == "forward_displacement");
+  CHECK(meta["Units"] == "mm");
+  CHECK(meta["ComponentFrame"] == "RAS");
+  CHECK(meta["SolveStatus"] == "converged");
+  const protocol::Frame warped = v2.receive_from("IMAGE", "WARPED_MRI");
+  CHECK_FALSE(warped.metadata.empty());
+  const json done = json::parse(v1.wait_job("Done").message);
+  CHECK(done["results"]["DISPLACEMENT"]["ComponentFrame"] == "RAS");
+  CHECK(done["results"]["DISPLACEMENT"]["Units"] == "mm");
+  CHECK(done["results"]["WARPED_MRI"]["SolveStatus"] == "converged");
 }
 
 TEST_CASE("TRANSFORM streaming is handled while a registration runs", "[daemon]") {
