@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <mutex>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <thread>
 #include <vector>
@@ -95,6 +96,48 @@ std::vector<TrackerSample> run_tracker(std::uint16_t port, int burst, double rat
   return samples;
 }
 
+struct ViewerSample {
+  std::uint64_t bytes = 0;
+  std::vector<double> query_rtt_s;  // the querying viewer's GET_STATUS round trips
+};
+
+// A viewer: selects the case and reads until `stop`; if `query`, sends a GET_STATUS every
+// 20 ms and times each answer.
+ViewerSample run_viewer(std::uint16_t port, const std::string& case_id, bool query, const std::atomic<bool>& stop) {
+  ViewerSample sample;
+  protocol::TcpStream stream = protocol::TcpStream::connect("127.0.0.1", port, std::chrono::milliseconds(5000));
+  protocol::FrameReader reader;
+  const auto timeout = std::chrono::milliseconds(60000);
+  protocol::CommandMessage select{1, "SelectCase", 3, "<Command Name=\"SelectCase\" Case=\"" + case_id + "\"/>"};
+  protocol::send_message(stream, protocol::encode_command("COMMAND", select, {protocol::HeaderVersion::kV1, "Viewer", 0, 0, {}}),
+                         timeout);
+  std::optional<Clock::time_point> asked;
+  std::string device;
+  auto last_query = Clock::now();
+  for (int n = 0; !stop.load();) {
+    if (query && !asked && Clock::now() - last_query > std::chrono::milliseconds(20)) {
+      device = "VIEWQ" + std::to_string(n++ % 1000);
+      last_query = Clock::now();
+      asked = last_query;
+      protocol::send_message(stream, protocol::encode_query("GET_STATUS", {protocol::HeaderVersion::kV1, device, 0, 0, {}}),
+                             timeout);
+    }
+    try {
+      auto f = protocol::receive_frame(stream, reader,
+                                       protocol::ReadTimeouts{std::chrono::milliseconds(20), timeout});
+      if (!f) break;
+      sample.bytes += f->raw_header.size() + f->body.size();
+      if (asked && f->header.type == "STATUS" && f->header.device_name == device) {
+        sample.query_rtt_s.push_back(seconds_since(*asked));
+        asked.reset();
+      }
+    } catch (const protocol::TimeoutError&) {
+      // silence between messages: poll the stop flag and the query clock
+    }
+  }
+  return sample;
+}
+
 // Keeps the job records, writes nothing (the benchmark measures the wire, not the disk).
 class DiscardingWriter : public ResultWriter {
  public:
@@ -117,6 +160,12 @@ std::string run_daemon_bench(const DaemonBenchOptions& options, Pipeline& pipeli
   std::vector<TrackerSample> samples;
   std::thread tracker([&] { samples = run_tracker(daemon.port(), options.transform_burst, options.transforms_per_second, stop); });
 
+  std::vector<ViewerSample> viewer_samples(static_cast<std::size_t>(options.viewers));
+  std::vector<std::thread> viewers;
+  for (int v = 0; v < options.viewers; ++v) {
+    viewers.emplace_back([&, v] { viewer_samples[v] = run_viewer(daemon.port(), options.case_id, v == 0, stop); });
+  }
+
   ReplaySummary summary;
   std::string error;
   try {
@@ -128,6 +177,7 @@ std::string run_daemon_bench(const DaemonBenchOptions& options, Pipeline& pipeli
   }
   stop.store(true);
   tracker.join();
+  for (auto& v : viewers) v.join();
   const MemoryUse after = memory_use();
   daemon.request_stop();
   serving.join();
@@ -150,6 +200,18 @@ std::string run_daemon_bench(const DaemonBenchOptions& options, Pipeline& pipeli
               {"rss_kib_after", after.rss_kib},
               {"peak_rss_kib", after.peak_rss_kib},
               {"problems", summary.problems}};
+  if (options.viewers > 0) {
+    std::vector<double> rtt = viewer_samples.front().query_rtt_s;
+    std::sort(rtt.begin(), rtt.end());
+    json bytes = json::array();
+    for (const auto& v : viewer_samples) bytes.push_back(v.bytes);
+    report["viewers"] = json{{"count", options.viewers},
+                             {"bytes_received", bytes},
+                             {"queries", rtt.size()},
+                             {"query_rtt_median_ms", rtt.empty() ? 0 : 1e3 * rtt[rtt.size() / 2]},
+                             {"query_rtt_p99_ms", rtt.empty() ? 0 : 1e3 * rtt[rtt.size() * 99 / 100]},
+                             {"query_rtt_max_ms", rtt.empty() ? 0 : 1e3 * rtt.back()}};
+  }
   if (!error.empty()) report["error"] = error;
   return report.dump(2);
 }

@@ -9,7 +9,11 @@
 //     answer says all were handled), the time from a burst's first TRANSFORM to that answer
 //     (an upper bound of a TRANSFORM's latency) and the GET_STATUS round trip, each split by
 //     whether a registration was running;
-//   - memory: resident and peak of this process (daemon, replay client and tracker).
+//   - with `viewers` > 0, that many viewer sessions on the case that read every result, the
+//     first of which also sends a GET_STATUS every 20 ms: its round trip while results
+//     stream (replies go ahead of queued bulk results, at message boundaries) and the
+//     bytes each viewer received;
+//   - memory: resident and peak of this process (daemon, replay client, tracker, viewers).
 // Figures only: nothing passes or fails on time (DESIGN.md §3).
 #pragma once
 
@@ -27,6 +31,8 @@ struct DaemonBenchOptions {
   std::filesystem::path work_dir;    // case store and results go here (emptied first)
   int transform_burst = 10;          // TRANSFORMs per burst before each GET_STATUS
   double transforms_per_second = 1000;  // pace of the tracker; 0 = as fast as the daemon takes them
+  int viewers = 0;                   // sessions that select the recording's case and read its results
+  std::string case_id;               // the recording's case (for the viewers)
 };
 
 // Returns the report as JSON text (also what the benchmark programs print).

@@ -4,7 +4,9 @@
 // --solve-ms (default 300) so that TRANSFORMs stream while a registration runs. Prints the
 // report JSON. With the real pipeline, call run_daemon_bench with it and the colin27
 // session's recording instead.
-//   brainshift_daemon_bench [--work DIR] [--solve-ms N] [--acquisitions N] [--rate TRANSFORMS_PER_S]
+// --viewers N adds N viewer sessions on the case (the first times GET_STATUS while results
+// stream; server/daemon_bench.h).
+//   brainshift_daemon_bench [--work DIR] [--solve-ms N] [--acquisitions N] [--rate TRANSFORMS_PER_S] [--viewers N]
 #include <cstdio>
 #include <cstring>
 #include <spdlog/spdlog.h>
@@ -44,11 +46,13 @@ int main(int argc, char** argv) {
   int solve_ms = 300;
   int acquisitions = 5;
   double rate = 1000;
+  int viewers = 0;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--work")) work = argv[i + 1];
     else if (!std::strcmp(argv[i], "--solve-ms")) solve_ms = std::stoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--acquisitions")) acquisitions = std::stoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--rate")) rate = std::stod(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--viewers")) viewers = std::stoi(argv[i + 1]);
   }
   spdlog::set_level(spdlog::level::warn);
   const fs::path recording = work.string() + "-session.igtlrec";
@@ -59,6 +63,8 @@ int main(int argc, char** argv) {
   options.recording = recording;
   options.work_dir = work;
   options.transforms_per_second = rate;
+  options.viewers = viewers;
+  options.case_id = "bench";
   std::puts(server::run_daemon_bench(options, pipeline, Parameters{}).c_str());
   fs::remove(recording);
   fs::remove_all(work);
