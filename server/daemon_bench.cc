@@ -55,9 +55,10 @@ json summarize(const std::vector<TrackerSample>& samples) {
 
 // Streams TRANSFORM bursts until `stop`; each burst ends with a GET_STATUS whose answer
 // tells that every TRANSFORM before it was handled and whether a registration is running.
-std::vector<TrackerSample> run_tracker(std::uint16_t port, int burst, double rate, const std::atomic<bool>& stop) {
+std::vector<TrackerSample> run_tracker(const std::string& host, std::uint16_t port, int burst, double rate,
+                                       const std::atomic<bool>& stop) {
   std::vector<TrackerSample> samples;
-  protocol::TcpStream stream = protocol::TcpStream::connect("127.0.0.1", port, std::chrono::milliseconds(5000));
+  protocol::TcpStream stream = protocol::TcpStream::connect(host, port, std::chrono::milliseconds(5000));
   protocol::FrameReader reader;
   protocol::Pose pose;
   const auto timeout = std::chrono::milliseconds(60000);
@@ -103,9 +104,10 @@ struct ViewerSample {
 
 // A viewer: selects the case and reads until `stop`; if `query`, sends a GET_STATUS every
 // 20 ms and times each answer.
-ViewerSample run_viewer(std::uint16_t port, const std::string& case_id, bool query, const std::atomic<bool>& stop) {
+ViewerSample run_viewer(const std::string& host, std::uint16_t port, const std::string& case_id, bool query,
+                        const std::atomic<bool>& stop) {
   ViewerSample sample;
-  protocol::TcpStream stream = protocol::TcpStream::connect("127.0.0.1", port, std::chrono::milliseconds(5000));
+  protocol::TcpStream stream = protocol::TcpStream::connect(host, port, std::chrono::milliseconds(5000));
   protocol::FrameReader reader;
   const auto timeout = std::chrono::milliseconds(60000);
   protocol::CommandMessage select{1, "SelectCase", 3, "<Command Name=\"SelectCase\" Case=\"" + case_id + "\"/>"};
@@ -146,30 +148,39 @@ class DiscardingWriter : public ResultWriter {
 
 }  // namespace
 
-std::string run_daemon_bench(const DaemonBenchOptions& options, Pipeline& pipeline, const Parameters& defaults) {
-  std::filesystem::remove_all(options.work_dir);
-  std::filesystem::create_directories(options.work_dir);
-  DaemonOptions daemon_options;
-  daemon_options.port = 0;
-  daemon_options.service.store_dir = options.work_dir / "store";
-  Daemon daemon(daemon_options, pipeline, defaults);
-  std::thread serving([&] { daemon.run(); });
-  const MemoryUse before = memory_use();
+namespace {
 
+// The daemon's own status JSON, from a GET_STATUS on a fresh connection.
+json daemon_status(const std::string& host, std::uint16_t port) {
+  protocol::TcpStream stream = protocol::TcpStream::connect(host, port, std::chrono::milliseconds(5000));
+  protocol::FrameReader reader;
+  const auto timeout = std::chrono::milliseconds(10000);
+  protocol::send_message(stream, protocol::encode_query("GET_STATUS", {protocol::HeaderVersion::kV1, "BENCH_END", 0, 0, {}}),
+                         timeout);
+  for (;;) {
+    auto f = protocol::receive_frame(stream, reader, protocol::ReadTimeouts{timeout, timeout});
+    if (!f) return json::object();
+    if (f->header.type == "STATUS" && f->header.device_name == "BENCH_END") {
+      return json::parse(protocol::decode_status(*f).message, nullptr, false);
+    }
+  }
+}
+
+// The tracker, the viewers and the replay against the daemon at host:port; the report
+// without its memory figures.
+json run_peers(const DaemonBenchOptions& options, const std::string& host, std::uint16_t port) {
   std::atomic<bool> stop{false};
   std::vector<TrackerSample> samples;
-  std::thread tracker([&] { samples = run_tracker(daemon.port(), options.transform_burst, options.transforms_per_second, stop); });
-
+  std::thread tracker([&] { samples = run_tracker(host, port, options.transform_burst, options.transforms_per_second, stop); });
   std::vector<ViewerSample> viewer_samples(static_cast<std::size_t>(options.viewers));
   std::vector<std::thread> viewers;
   for (int v = 0; v < options.viewers; ++v) {
-    viewers.emplace_back([&, v] { viewer_samples[v] = run_viewer(daemon.port(), options.case_id, v == 0, stop); });
+    viewers.emplace_back([&, v] { viewer_samples[v] = run_viewer(host, port, options.case_id, v == 0, stop); });
   }
-
   ReplaySummary summary;
   std::string error;
   try {
-    TcpReplayTransport transport("127.0.0.1", daemon.port(), std::chrono::milliseconds(5000));
+    TcpReplayTransport transport(host, port, std::chrono::milliseconds(5000));
     DiscardingWriter writer;
     summary = replay_recording(options.recording, transport, writer, ReplayOptions{});
   } catch (const std::exception& e) {
@@ -178,9 +189,6 @@ std::string run_daemon_bench(const DaemonBenchOptions& options, Pipeline& pipeli
   stop.store(true);
   tracker.join();
   for (auto& v : viewers) v.join();
-  const MemoryUse after = memory_use();
-  daemon.request_stop();
-  serving.join();
 
   std::vector<TrackerSample> during, idle;
   for (const auto& s : samples) (s.job_running ? during : idle).push_back(s);
@@ -189,16 +197,12 @@ std::string run_daemon_bench(const DaemonBenchOptions& options, Pipeline& pipeli
     jobs.push_back({{"ordinal", j.ordinal}, {"kind", j.kind}, {"case", j.case_id}, {"state", j.state},
                     {"latency_s", j.latency_s}, {"daemon_status", json::parse(j.final_status_json, nullptr, false)}});
   }
-  json report{{"pipeline", pipeline.name()},
-              {"recording", options.recording.string()},
+  json report{{"recording", options.recording.string()},
               {"messages_sent", summary.messages_sent},
               {"wall_s", summary.wall_s},
               {"jobs", jobs},
               {"transform_while_registering", summarize(during)},
               {"transform_otherwise", summarize(idle)},
-              {"rss_kib_before", before.rss_kib},
-              {"rss_kib_after", after.rss_kib},
-              {"peak_rss_kib", after.peak_rss_kib},
               {"problems", summary.problems}};
   if (options.viewers > 0) {
     std::vector<double> rtt = viewer_samples.front().query_rtt_s;
@@ -213,6 +217,40 @@ std::string run_daemon_bench(const DaemonBenchOptions& options, Pipeline& pipeli
                              {"query_rtt_max_ms", rtt.empty() ? 0 : 1e3 * rtt.back()}};
   }
   if (!error.empty()) report["error"] = error;
+  return report;
+}
+
+}  // namespace
+
+std::string run_daemon_bench(const DaemonBenchOptions& options, Pipeline& pipeline, const Parameters& defaults) {
+  std::filesystem::remove_all(options.work_dir);
+  std::filesystem::create_directories(options.work_dir);
+  DaemonOptions daemon_options;
+  daemon_options.port = 0;
+  daemon_options.service.store_dir = options.work_dir / "store";
+  Daemon daemon(daemon_options, pipeline, defaults);
+  std::thread serving([&] { daemon.run(); });
+  const MemoryUse before = memory_use();
+  json report = run_peers(options, "127.0.0.1", daemon.port());
+  const MemoryUse after = memory_use();
+  daemon.request_stop();
+  serving.join();
+  report["pipeline"] = pipeline.name();
+  report["rss_kib_before"] = before.rss_kib;
+  report["rss_kib_after"] = after.rss_kib;
+  report["peak_rss_kib"] = after.peak_rss_kib;  // daemon and peers: one process
+  return report.dump(2);
+}
+
+std::string run_daemon_bench_against(const DaemonBenchOptions& options, const std::string& host, std::uint16_t port) {
+  const json before = daemon_status(host, port);
+  json report = run_peers(options, host, port);
+  const json after = daemon_status(host, port);
+  report["pipeline"] = after.value("pipeline", "");
+  report["daemon"] = host + ":" + std::to_string(port);
+  report["rss_kib_before"] = before.value("rss_kib", 0);
+  report["rss_kib_after"] = after.value("rss_kib", 0);
+  report["peak_rss_kib"] = after.value("peak_rss_kib", 0);  // the daemon's own, since it started
   return report.dump(2);
 }
 

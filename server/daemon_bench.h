@@ -37,5 +37,9 @@ struct DaemonBenchOptions {
 
 // Returns the report as JSON text (also what the benchmark programs print).
 std::string run_daemon_bench(const DaemonBenchOptions& options, Pipeline& pipeline, const Parameters& defaults);
+// The same against a running daemon (e.g. `brainshift serve` with the product pipeline):
+// the memory figures are the daemon's own, from its GET_STATUS (peak since it started).
+// options.work_dir is not used.
+std::string run_daemon_bench_against(const DaemonBenchOptions& options, const std::string& host, std::uint16_t port);
 
 }  // namespace brainshift::server

@@ -6,7 +6,10 @@
 // session's recording instead.
 // --viewers N adds N viewer sessions on the case (the first times GET_STATUS while results
 // stream; server/daemon_bench.h).
+// --to HOST:PORT --recording FILE --case ID runs the same peers against a running daemon
+// (e.g. `brainshift serve`, the product pipeline) and a recording of one of its sessions.
 //   brainshift_daemon_bench [--work DIR] [--solve-ms N] [--acquisitions N] [--rate TRANSFORMS_PER_S] [--viewers N]
+//                           [--to HOST:PORT --recording FILE --case ID]
 #include <cstdio>
 #include <cstring>
 #include <spdlog/spdlog.h>
@@ -47,14 +50,34 @@ int main(int argc, char** argv) {
   int acquisitions = 5;
   double rate = 1000;
   int viewers = 0;
+  std::string to, given_recording, case_id = "bench";
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--work")) work = argv[i + 1];
     else if (!std::strcmp(argv[i], "--solve-ms")) solve_ms = std::stoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--acquisitions")) acquisitions = std::stoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--rate")) rate = std::stod(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--viewers")) viewers = std::stoi(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--to")) to = argv[i + 1];
+    else if (!std::strcmp(argv[i], "--recording")) given_recording = argv[i + 1];
+    else if (!std::strcmp(argv[i], "--case")) case_id = argv[i + 1];
   }
   spdlog::set_level(spdlog::level::warn);
+  if (!to.empty()) {
+    const auto colon = to.rfind(':');
+    if (colon == std::string::npos || given_recording.empty()) {
+      std::fputs("--to needs HOST:PORT and --recording FILE\n", stderr);
+      return 2;
+    }
+    server::DaemonBenchOptions options;
+    options.recording = given_recording;
+    options.transforms_per_second = rate;
+    options.viewers = viewers;
+    options.case_id = case_id;
+    std::puts(server::run_daemon_bench_against(options, to.substr(0, colon),
+                                               static_cast<std::uint16_t>(std::stoi(to.substr(colon + 1))))
+                  .c_str());
+    return 0;
+  }
   const fs::path recording = work.string() + "-session.igtlrec";
   write_session(recording, acquisitions);
   server::testing::FakePipeline pipeline;
