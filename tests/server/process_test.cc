@@ -1,18 +1,23 @@
 // The daemon as a process (brainshift_fake serve = `brainshift serve` with the FakePipeline):
 // SIGTERM shuts down cleanly, SIGKILL during an upload or a build leaves the previous model
-// intact, and a recorded session replayed against a daemon or --offline gives the same
+// intact, send-only peers (a tracker, a US source) stream through registrations, the first
+// registration after a restart loads nothing, and a recorded session replayed against a daemon or --offline gives the same
 // result files, byte for byte, as the live session.
 #include <catch2/catch.hpp>
 
+#include <atomic>
 #include <csignal>
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <thread>
 
 #include <nlohmann/json.hpp>
 
 #include "protocol/image_codec.h"
 #include "protocol/recording_reader.h"
+#include "protocol/query_codec.h"
+#include "protocol/transform_codec.h"
 #include "tests/server/test_support.h"
 
 using namespace brainshift;
@@ -149,6 +154,52 @@ TEST_CASE("after a restart the last active case is active again and its first re
   for (const auto& stage : stages) names.push_back(stage["name"]);
   CHECK(names == std::vector<std::string>{"extract_vessels", "solve", "warp", "send_results"});
   CHECK_THAT(second.child->log_text(), Catch::Contains("job 1 (prepare case1) Done"));
+}
+
+TEST_CASE("send-only peers, a tracker and a US source, keep streaming through registrations", "[process]") {
+  TempDir dir("process");
+  Served served(dir, dir.path() / "store");
+  Client console(served.port);
+  // A 128^3 MRI: each DISPLACEMENT is 25 MB, more than a peer that never reads can buffer.
+  upload_and_build(console, "case1", 128);
+  // Neither peer reads a byte until the end.
+  Client tracker(served.port);
+  Client us_source(served.port);
+  std::atomic<bool> stop{false};
+  int transforms_sent = 0;
+  std::thread streaming([&] {
+    protocol::Pose pose;
+    while (!stop.load()) {
+      pose.X_ras_device[3] = transforms_sent;
+      tracker.send(protocol::encode_transform(pose, protocol::Envelope{protocol::HeaderVersion::kV1, "ProbeToReference", 0, 0, {}}));
+      ++transforms_sent;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  });
+  std::vector<float> results;
+  for (int k = 1; k <= 3; ++k) {
+    send_acquisition(us_source, {static_cast<double>(k), 0, 0}, {0, 0, 0});
+    results.push_back(first_vector(receive_results(console).displacement)[0]);
+    console.wait_job("Done");
+  }
+  stop.store(true);
+  streaming.join();
+  CHECK(results.size() == 3);
+
+  // Every transform arrived (the tracker's sends return once the kernel took the bytes).
+  const auto deadline = std::chrono::steady_clock::now() + kWait;
+  json status;
+  do {
+    status = json::parse(console.command("GetStatus").attribute("Message").value_or("{}"));
+  } while (status["transforms_received"] != transforms_sent && std::chrono::steady_clock::now() < deadline);
+  CHECK(status["transforms_received"] == transforms_sent);
+
+  // Both connections are open, and neither received a result.
+  for (Client* peer : {&tracker, &us_source}) {
+    peer->send(protocol::encode_query("GET_STATUS", protocol::Envelope{protocol::HeaderVersion::kV1, "Q", 0, 0, {}}));
+    peer->receive_from("STATUS", "Q");
+    for (const auto& f : peer->skipped) CHECK(f.header.type != "IMAGE");
+  }
 }
 
 TEST_CASE("SIGKILL during an upload: after restart the previous upload and model are intact", "[process]") {
