@@ -73,13 +73,13 @@ BrainModel validated(BrainModel model) {
   return model;
 }
 
-Positions stacked_collision_vertices(const BrainModel& m) {
-  Positions p(m.surface.vertices_mm.rows() + m.vessels.points_mm.rows(), 3);
-  p << m.surface.vertices_mm, m.vessels.points_mm;
+}  // namespace
+
+Positions BrainModel::rest_collision_vertices_mm() const {
+  Positions p(surface.vertices_mm.rows() + vessels.points_mm.rows(), 3);
+  p << surface.vertices_mm, vessels.points_mm;
   return p;
 }
-
-}  // namespace
 
 void BrainModel::validate() const {
   mesh.validate();
@@ -129,7 +129,7 @@ RegistrationEngine::RegistrationEngine(BrainModel model, Compliance* precomputed
   timings_.factorization_s = seconds_since(t);
 
   t = Clock::now();
-  mapping_ = BarycentricMapping(model_.mesh, stacked_collision_vertices(model_));
+  mapping_ = BarycentricMapping(model_.mesh, model_.rest_collision_vertices_mm());
   jacobian_ = mapping_.jacobian(model_.mesh.node_count());
   timings_.mapping_s = seconds_since(t);
 

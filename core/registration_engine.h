@@ -74,6 +74,8 @@ struct BrainModel {
   std::vector<int> psi_vertices;    // surface vertices kept inside the dura
   // Throws std::invalid_argument naming the offending index or set.
   void validate() const;
+  // The collision vertices at rest, in the engine's order: surface vertices, then MRA points.
+  Positions rest_collision_vertices_mm() const;
 };
 
 // Sets every tet's material from its label and the material parameters.

@@ -11,7 +11,7 @@ add_library(brainshift_imaging STATIC
   mra_vessels.cc
   probe_footprint.cc
   vessel_skeleton.cc
-  voxel_grid.cc
+  image_grid.cc
 )
 target_include_directories(brainshift_imaging PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(brainshift_imaging SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})

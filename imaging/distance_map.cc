@@ -1,7 +1,7 @@
 // ITK translation unit: includes no core/ header that pulls in Eigen (DESIGN.md section 3).
 #include "imaging/distance_map.h"
 
-#include "imaging/voxel_grid.h"
+#include "imaging/image_grid.h"
 
 #include <itkImage.h>
 #include <itkSignedMaurerDistanceMapImageFilter.h>
@@ -13,7 +13,7 @@
 namespace brainshift {
 
 ScalarVolume distance_from_boundary_mm(const Volume<std::uint8_t>& mask) {
-  const VoxelGrid grid(mask, "vessel mask");
+  const ImageGrid grid(mask, "vessel mask");
   using MaskImage = itk::Image<std::uint8_t, 3>;
   using DistanceImage = itk::Image<float, 3>;
   // The transform runs on the background: for a voxel outside ITK's object, Maurer's signed

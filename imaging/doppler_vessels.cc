@@ -1,7 +1,7 @@
 #include "imaging/doppler_vessels.h"
 
 #include "imaging/intensity_threshold.h"
-#include "imaging/voxel_grid.h"
+#include "imaging/image_grid.h"
 
 #include <cmath>
 #include <sstream>
@@ -11,7 +11,7 @@ namespace brainshift {
 
 SkeletonGraph extract_doppler_vessels(const ScalarVolume& doppler, const DopplerExtractionOptions& options,
                                       DopplerExtractionReport* report) {
-  const VoxelGrid grid(doppler, "Doppler volume");
+  const ImageGrid grid(doppler, "Doppler volume");
   if (options.threshold && !std::isfinite(*options.threshold)) {
     std::ostringstream s;
     s << "Doppler threshold = " << *options.threshold << " (need a finite value)";

@@ -1,7 +1,7 @@
 #include "imaging/mra_vessels.h"
 
 #include "imaging/intensity_threshold.h"
-#include "imaging/voxel_grid.h"
+#include "imaging/image_grid.h"
 
 #include <algorithm>
 #include <cmath>
@@ -30,7 +30,7 @@ void bounds(const std::array<std::array<double, 3>, 8>& corners, std::array<doub
 }
 
 // Step 1: the crop as its own volume (geometry shifted to the first kept voxel).
-ScalarVolume crop(const ScalarVolume& mra, const VoxelGrid& grid, const MraExtractionOptions& o) {
+ScalarVolume crop(const ScalarVolume& mra, const ImageGrid& grid, const MraExtractionOptions& o) {
   std::ostringstream problem;
   for (int d = 0; d < 3; ++d) {
     if (!std::isfinite(o.crop_centre_ras_mm[d])) problem << "crop_centre_ras_mm[" << d << "] = " << o.crop_centre_ras_mm[d] << "; ";
@@ -88,7 +88,7 @@ ScalarVolume crop(const ScalarVolume& mra, const VoxelGrid& grid, const MraExtra
 }  // namespace
 
 SkeletonGraph extract_mra_vessels(const ScalarVolume& mra, const MraExtractionOptions& options, MraExtractionReport* report) {
-  const VoxelGrid full_grid(mra, "MRA volume");
+  const ImageGrid full_grid(mra, "MRA volume");
   for (std::size_t n = 0; n < mra.voxels.size(); ++n)
     if (!std::isfinite(mra.voxels[n])) {
       std::ostringstream s;

@@ -4,7 +4,7 @@
 #include "core/point_decimation.h"
 #include "core/spatial_search.h"
 #include "imaging/intensity_threshold.h"
-#include "imaging/voxel_grid.h"
+#include "imaging/image_grid.h"
 
 #include <Eigen/Eigenvalues>
 
@@ -33,7 +33,7 @@ void check_options(const FootprintOptions& o) {
 
 FootprintResult extract_probe_footprint(const ScalarVolume& bmode, const FootprintOptions& options) {
   check_options(options);
-  const VoxelGrid grid(bmode, "B-mode volume");
+  const ImageGrid grid(bmode, "B-mode volume");
   const auto& X = bmode.X_ras_ijk;
   const auto& s = grid.spacing_mm();
   std::array<std::array<double, 3>, 3> unit{};  // RAS unit vector of each index axis

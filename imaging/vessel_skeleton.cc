@@ -1,7 +1,7 @@
 #include "imaging/vessel_skeleton.h"
 
 #include "imaging/distance_map.h"
-#include "imaging/voxel_grid.h"
+#include "imaging/image_grid.h"
 
 #include <algorithm>
 #include <cmath>
@@ -39,7 +39,7 @@ struct VesselVoxels {
   std::vector<std::vector<std::int32_t>> members;  // per component, increasing ids
 };
 
-VesselVoxels label_vessel_voxels(const Volume<std::uint8_t>& mask, const VoxelGrid& grid, const ScalarVolume& dbf) {
+VesselVoxels label_vessel_voxels(const Volume<std::uint8_t>& mask, const ImageGrid& grid, const ScalarVolume& dbf) {
   VesselVoxels v;
   v.id_of.assign(mask.voxels.size(), -1);
   for (std::size_t n = 0; n < mask.voxels.size(); ++n)
@@ -90,7 +90,7 @@ struct ComponentOutcome {
 // Wan et al. 2002 on one component (header, step 3).
 class ComponentTracer {
  public:
-  ComponentTracer(const VoxelGrid& grid, const VesselVoxels& voxels, const SkeletonParameters& parameters, VoxelTree& tree)
+  ComponentTracer(const ImageGrid& grid, const VesselVoxels& voxels, const SkeletonParameters& parameters, VoxelTree& tree)
       : grid_(grid), v_(voxels), p_(parameters), tree_(tree) {
     const std::size_t n = voxels.linear.size();
     cost_.assign(n, std::numeric_limits<double>::infinity());
@@ -200,7 +200,7 @@ class ComponentTracer {
         }
   }
 
-  const VoxelGrid& grid_;
+  const ImageGrid& grid_;
   const VesselVoxels& v_;
   const SkeletonParameters& p_;
   VoxelTree& tree_;
@@ -212,7 +212,7 @@ class ComponentTracer {
 
 // Step 4: the voxel tree cut into chains between points of degree != 2, each smoothed and
 // resampled; the chain ends are shared points.
-SkeletonGraph smooth_tree(const VoxelGrid& grid, const VesselVoxels& v, const VoxelTree& tree,
+SkeletonGraph smooth_tree(const ImageGrid& grid, const VesselVoxels& v, const VoxelTree& tree,
                           const SkeletonParameters& p, SkeletonGraph& voxel_skeleton) {
   const double half_voxel = 0.5 * grid.min_spacing_mm();
   auto radius_of = [&](std::int32_t a) {
@@ -370,7 +370,7 @@ SkeletonResult skeletonize_block(const Volume<std::uint8_t>& mask, const Skeleto
 
 SkeletonResult skeletonize(const Volume<std::uint8_t>& mask, const SkeletonParameters& parameters) {
   check_parameters(parameters);
-  const VoxelGrid grid(mask, "vessel mask");
+  const ImageGrid grid(mask, "vessel mask");
   if (std::none_of(mask.voxels.begin(), mask.voxels.end(), [](std::uint8_t x) { return x != 0; })) {
     std::ostringstream s;
     s << "vessel mask: empty (none of its " << mask.voxels.size() << " voxels is a vessel voxel)";
@@ -383,7 +383,7 @@ SkeletonResult skeletonize(const Volume<std::uint8_t>& mask, const SkeletonParam
 namespace {
 
 SkeletonResult skeletonize_block(const Volume<std::uint8_t>& mask, const SkeletonParameters& parameters) {
-  const VoxelGrid grid(mask, "vessel mask");
+  const ImageGrid grid(mask, "vessel mask");
   const ScalarVolume dbf = distance_from_boundary_mm(mask);
   const VesselVoxels voxels = label_vessel_voxels(mask, grid, dbf);
 
@@ -420,7 +420,7 @@ SkeletonResult skeletonize_block(const Volume<std::uint8_t>& mask, const Skeleto
 }  // namespace
 
 SkeletonResult skeletonize(const ScalarVolume& volume, float threshold, const SkeletonParameters& parameters) {
-  VoxelGrid(volume, "vessel volume");
+  ImageGrid(volume, "vessel volume");
   Volume<std::uint8_t> mask = make_volume<std::uint8_t>(volume.size, volume.X_ras_ijk);
   for (std::size_t n = 0; n < volume.voxels.size(); ++n) mask.voxels[n] = volume.voxels[n] >= threshold ? 1 : 0;
   return skeletonize(mask, parameters);

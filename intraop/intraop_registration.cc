@@ -10,13 +10,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// Rest positions of the collision vertices in the engine's order: surface, then MRA points.
-Positions rest_collision_positions(const BrainModel& model) {
-  Positions p(model.surface.vertices_mm.rows() + model.vessels.points_mm.rows(), 3);
-  p << model.surface.vertices_mm, model.vessels.points_mm;
-  return p;
-}
-
 IcpResult vessel_icp(const RegistrationEngine& engine, const Positions& vessel_points_mm) {
   if (vessel_points_mm.rows() < 3) {
     throw std::invalid_argument("rigid vessel registration needs at least 3 US vessel points, got " +
@@ -28,7 +21,7 @@ IcpResult vessel_icp(const RegistrationEngine& engine, const Positions& vessel_p
 // The model moved rigidly by `motion` (preop -> intraop).
 void move_rigidly(const RegistrationEngine& engine, const RigidTransform& motion, IntraopResult& r) {
   r.node_positions_mm = motion.apply(engine.model().mesh.rest_positions_mm);
-  r.collision_positions_mm = motion.apply(rest_collision_positions(engine.model()));
+  r.collision_positions_mm = motion.apply(engine.model().rest_collision_vertices_mm());
 }
 
 class Stopwatch {

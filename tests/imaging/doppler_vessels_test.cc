@@ -2,7 +2,7 @@
 // cone, zero outside it, sparse low-level noise inside it.
 #include "imaging/doppler_vessels.h"
 
-#include "imaging/voxel_grid.h"
+#include "imaging/image_grid.h"
 #include "tests/imaging/synthetic_vessels.h"
 
 #include <catch2/catch.hpp>

@@ -4,7 +4,7 @@
 #include "imaging/mra_vessels.h"
 
 #include "imaging/intensity_threshold.h"
-#include "imaging/voxel_grid.h"
+#include "imaging/image_grid.h"
 #include "tests/imaging/synthetic_vessels.h"
 
 #include <catch2/catch.hpp>

@@ -4,7 +4,7 @@
 #include "core/point_decimation.h"
 
 #include "imaging/vessel_skeleton.h"
-#include "imaging/voxel_grid.h"
+#include "imaging/image_grid.h"
 #include "tests/imaging/synthetic_vessels.h"
 
 #include <catch2/catch.hpp>

@@ -5,7 +5,7 @@
 #include "imaging/probe_footprint.h"
 
 #include "core/point_decimation.h"
-#include "imaging/voxel_grid.h"
+#include "imaging/image_grid.h"
 #include "tests/imaging/synthetic_vessels.h"
 
 #include <catch2/catch.hpp>

@@ -1,6 +1,6 @@
 #include "tests/imaging/synthetic_vessels.h"
 
-#include "imaging/voxel_grid.h"
+#include "imaging/image_grid.h"
 
 #include <algorithm>
 #include <cmath>

@@ -2,7 +2,7 @@
 // topology kept by the B-spline smoothing, radii, bad input, determinism.
 #include "imaging/vessel_skeleton.h"
 
-#include "imaging/voxel_grid.h"
+#include "imaging/image_grid.h"
 #include "tests/imaging/synthetic_vessels.h"
 
 #include <catch2/catch.hpp>

@@ -1,4 +1,4 @@
-#include "imaging/voxel_grid.h"
+#include "imaging/image_grid.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 
 namespace brainshift {
 
-VoxelGrid::VoxelGrid(const std::array<std::int64_t, 3>& size, const std::array<double, 16>& X_ras_ijk,
+ImageGrid::ImageGrid(const std::array<std::int64_t, 3>& size, const std::array<double, 16>& X_ras_ijk,
                      const std::string& what)
     : size_(size), X_ras_ijk_(X_ras_ijk) {
   std::ostringstream problem;
@@ -44,7 +44,7 @@ VoxelGrid::VoxelGrid(const std::array<std::int64_t, 3>& size, const std::array<d
       }
 }
 
-void VoxelGrid::check_voxel_count(std::size_t count, const std::string& what) const {
+void ImageGrid::check_voxel_count(std::size_t count, const std::string& what) const {
   if (count != static_cast<std::size_t>(voxel_count())) {
     std::ostringstream s;
     s << what << ": holds " << count << " voxels, its size says " << voxel_count();
@@ -52,20 +52,20 @@ void VoxelGrid::check_voxel_count(std::size_t count, const std::string& what) co
   }
 }
 
-double VoxelGrid::min_spacing_mm() const { return std::min({spacing_mm_[0], spacing_mm_[1], spacing_mm_[2]}); }
+double ImageGrid::min_spacing_mm() const { return std::min({spacing_mm_[0], spacing_mm_[1], spacing_mm_[2]}); }
 
-std::array<std::int64_t, 3> VoxelGrid::ijk(std::int64_t linear) const {
+std::array<std::int64_t, 3> ImageGrid::ijk(std::int64_t linear) const {
   return {linear % size_[0], linear / size_[0] % size_[1], linear / (size_[0] * size_[1])};
 }
 
-std::array<double, 3> VoxelGrid::ras(std::int64_t linear) const {
+std::array<double, 3> ImageGrid::ras(std::int64_t linear) const {
   const auto [i, j, k] = ijk(linear);
   const auto& X = X_ras_ijk_;
   return {X[0] * i + X[1] * j + X[2] * k + X[3], X[4] * i + X[5] * j + X[6] * k + X[7],
           X[8] * i + X[9] * j + X[10] * k + X[11]};
 }
 
-std::array<double, 3> VoxelGrid::continuous_index(const std::array<double, 3>& p_ras) const {
+std::array<double, 3> ImageGrid::continuous_index(const std::array<double, 3>& p_ras) const {
   const double d[3] = {p_ras[0] - X_ras_ijk_[3], p_ras[1] - X_ras_ijk_[7], p_ras[2] - X_ras_ijk_[11]};
   std::array<double, 3> index{};
   for (int r = 0; r < 3; ++r) index[r] = X_ijk_ras_[3 * r] * d[0] + X_ijk_ras_[3 * r + 1] * d[1] + X_ijk_ras_[3 * r + 2] * d[2];

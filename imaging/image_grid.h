@@ -1,8 +1,10 @@
-// Geometry of a voxel grid given by its index-to-RAS matrix (core/volume.h): spacing,
+// ImageGrid: the geometry of an image's voxel grid given by its index-to-RAS matrix
+// (core/volume.h) for the extraction code: spacing,
 // the RAS position of an index and the inverse, and the 26-neighbourhood with its edge
 // lengths in mm. Plain C++ (no ITK, no Eigen), shared by the skeleton, MRA, Doppler and
 // footprint code. The grid must be orthogonal (as every ITK image is): X_ras_ijk's upper
-// 3x3 block = rotation * diag(spacing).
+// 3x3 block = rotation * diag(spacing). (intraop/voxel_grid.h's VoxelGrid is the image
+// update's grid, with Eigen matrices and any affine X_ras_ijk; a different class.)
 #pragma once
 
 #include "core/volume.h"
@@ -13,14 +15,14 @@
 
 namespace brainshift {
 
-class VoxelGrid {
+class ImageGrid {
  public:
   // Throws std::invalid_argument naming `what` for a size < 2 along an axis (a 2D or
   // empty volume), a zero or non-finite spacing, or a sheared or singular matrix.
-  VoxelGrid(const std::array<std::int64_t, 3>& size, const std::array<double, 16>& X_ras_ijk,
+  ImageGrid(const std::array<std::int64_t, 3>& size, const std::array<double, 16>& X_ras_ijk,
             const std::string& what);
   template <typename T>
-  VoxelGrid(const Volume<T>& v, const std::string& what) : VoxelGrid(v.size, v.X_ras_ijk, what) {
+  ImageGrid(const Volume<T>& v, const std::string& what) : ImageGrid(v.size, v.X_ras_ijk, what) {
     check_voxel_count(v.voxels.size(), what);
   }
 
