@@ -1,13 +1,9 @@
 #include "cli/status_command.h"
 
-#include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <stdexcept>
 
-#include "protocol/frame_io.h"
-#include "protocol/query_codec.h"
-#include "protocol/status_codec.h"
+#include "protocol/status_query.h"
 #include "server/replay.h"
 
 namespace brainshift::cli {
@@ -27,41 +23,6 @@ Options:
   --timeout-ms N     longest wait for the connection and the answer together (default 5000)
 )";
 
-namespace {
-
-using Clock = std::chrono::steady_clock;
-using protocol::Milliseconds;
-
-// The device name of our query; the daemon answers on the same name. Daemon-level faults
-// (too many connections, a malformed message) come on "BRAINSHIFT".
-constexpr const char* kQueryDevice = "CLI_STATUS";
-constexpr const char* kDaemonDevice = "BRAINSHIFT";
-
-// The daemon's answer to one GET_STATUS, all within `timeout` of the call (connect included).
-// Throws protocol::ProtocolError (TimeoutError on a timeout) naming what failed.
-protocol::Status query_status(const std::string& ipv4, std::uint16_t port, Milliseconds timeout) {
-  const auto deadline = Clock::now() + timeout;
-  const auto left = [&] {
-    return std::max(Milliseconds(1), std::chrono::duration_cast<Milliseconds>(deadline - Clock::now()));
-  };
-  protocol::TcpStream stream = protocol::TcpStream::connect(ipv4, port, timeout);
-  const protocol::Envelope envelope{protocol::HeaderVersion::kV1, kQueryDevice, 0, 0, {}};
-  protocol::send_message(stream, protocol::encode_query("GET_STATUS", envelope), left());
-  protocol::FrameReader reader;
-  for (;;) {
-    const Milliseconds wait = left();
-    const auto frame = protocol::receive_frame(stream, reader, protocol::ReadTimeouts{wait, wait});
-    if (!frame) throw protocol::ProtocolError("the daemon closed the connection without answering");
-    const std::string& device = frame->header.device_name;
-    if (frame->header.type == "STATUS" && (device == kQueryDevice || device == kDaemonDevice)) {
-      return protocol::decode_status(*frame);
-    }
-    // Job STATUS and results of the active case go to every session that selected none.
-  }
-}
-
-}  // namespace
-
 int run_status(const Arguments& args) {
   args.check_known({"to", "timeout-ms"});
   if (!args.positional().empty()) throw std::invalid_argument("status takes no FILE (see --help)");
@@ -72,7 +33,7 @@ int run_status(const Arguments& args) {
   if (timeout_ms <= 0) throw std::invalid_argument("--timeout-ms: " + std::to_string(timeout_ms) + " is not > 0");
   protocol::Status status;
   try {
-    status = query_status(host == "localhost" ? "127.0.0.1" : host, port, Milliseconds(timeout_ms));
+    status = protocol::query_status(host == "localhost" ? "127.0.0.1" : host, port, protocol::Milliseconds(timeout_ms));
   } catch (const protocol::ProtocolError& e) {
     throw std::runtime_error("no status from the daemon at " + to + ": " + e.what());
   }

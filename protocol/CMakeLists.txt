@@ -22,6 +22,7 @@ add_library(brainshift_protocol STATIC
   frame_reader.cc
   tcp_socket.cc
   frame_io.cc
+  status_query.cc
   image_volume.cc
   library_body.cc
   image_codec.cc

@@ -12,6 +12,7 @@
 #include "protocol/frame_io.h"
 #include "protocol/query_codec.h"
 #include "protocol/status_codec.h"
+#include "protocol/status_query.h"
 #include "protocol/transform_codec.h"
 #include "server/daemon.h"
 #include "server/replay.h"
@@ -152,18 +153,8 @@ namespace {
 
 // The daemon's own status JSON, from a GET_STATUS on a fresh connection.
 json daemon_status(const std::string& host, std::uint16_t port) {
-  protocol::TcpStream stream = protocol::TcpStream::connect(host, port, std::chrono::milliseconds(5000));
-  protocol::FrameReader reader;
-  const auto timeout = std::chrono::milliseconds(10000);
-  protocol::send_message(stream, protocol::encode_query("GET_STATUS", {protocol::HeaderVersion::kV1, "BENCH_END", 0, 0, {}}),
-                         timeout);
-  for (;;) {
-    auto f = protocol::receive_frame(stream, reader, protocol::ReadTimeouts{timeout, timeout});
-    if (!f) return json::object();
-    if (f->header.type == "STATUS" && f->header.device_name == "BENCH_END") {
-      return json::parse(protocol::decode_status(*f).message, nullptr, false);
-    }
-  }
+  return json::parse(protocol::query_status(host, port, std::chrono::milliseconds(10000), "BENCH_END").message, nullptr,
+                     false);
 }
 
 // The tracker, the viewers and the replay against the daemon at host:port; the report

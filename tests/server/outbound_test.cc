@@ -10,6 +10,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <optional>
+
 #include "protocol/image_codec.h"
 #include "protocol/query_codec.h"
 #include "protocol/transform_codec.h"
@@ -38,6 +40,19 @@ std::vector<float> three_registrations(Client& console) {
   }
   return u_x;
 }
+
+// A console that built case1 on the large grid, then a viewer that selected it.
+struct ViewerScene {
+  ViewerScene() {
+    upload_and_build(console, "case1", kLargeGrid);
+    viewer.emplace(daemon.port());
+    viewer->command("SelectCase", {{"Case", "case1"}});
+  }
+  TempDir store{"outbound"};
+  DaemonFixture daemon{store.path()};
+  Client console{daemon.port()};
+  std::optional<Client> viewer;
+};
 
 }  // namespace
 
@@ -77,12 +92,9 @@ TEST_CASE("sessions that sent data receive no results unless they select or subs
 
 TEST_CASE("a viewer that does not read keeps its connection and the newest result set, told what was dropped",
           "[outbound]") {
-  TempDir store("outbound");
-  DaemonFixture d(store.path());
-  Client console(d.port());
-  upload_and_build(console, "case1", kLargeGrid);
-  Client viewer(d.port());
-  viewer.command("SelectCase", {{"Case", "case1"}});
+  ViewerScene scene;
+  Client& console = scene.console;
+  Client& viewer = *scene.viewer;
 
   const std::vector<float> sent = three_registrations(console);  // the viewer reads nothing meanwhile
   REQUIRE(sent.size() == 3);
@@ -104,12 +116,9 @@ TEST_CASE("a viewer that does not read keeps its connection and the newest resul
 }
 
 TEST_CASE("a reply to GET_STATUS is not queued behind bulk results", "[outbound]") {
-  TempDir store("outbound");
-  DaemonFixture d(store.path());
-  Client console(d.port());
-  upload_and_build(console, "case1", kLargeGrid);
-  Client viewer(d.port());
-  viewer.command("SelectCase", {{"Case", "case1"}});
+  ViewerScene scene;
+  Client& console = scene.console;
+  Client& viewer = *scene.viewer;
   send_acquisition(console, {1, 0, 0}, {0, 0, 0});
   receive_results(console);
   console.wait_job("Done");  // the viewer's writer is now inside its 25 MB DISPLACEMENT
