@@ -34,6 +34,7 @@ solver:
   step_tolerance_mm: 0.1         # stop when the residual and the violation < this (core/registration_engine.h)
   pgs_max_iterations: 2000       # Gauss-Seidel sweeps per step (500 left colin27 step 1 unsolved)
   pgs_tolerance_mm: 1.0e-5       # floor of a step's PGS residual (each step stops at 0.1 x the last increment)
+  barrier_volume_ratio: 0.9      # compression barrier J_min (core/corotational_fem.h); 0: off
 intraop:                         # extraction and registration; settable during surgery
   doppler_threshold: 0           # Doppler vessel threshold (image units); 0: automatic
   bmode_threshold: 0             # B-mode footprint threshold (image units); 0: automatic

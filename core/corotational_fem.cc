@@ -66,6 +66,25 @@ Eigen::Matrix<double, 4, 3> element_positions(const TetMesh& mesh, int t, const 
   return p;
 }
 
+// Adds the compression barrier's force f_a = kappa (J_min - J) dV/dx_a of tet t (header)
+// when its volume ratio j is below j_min.
+void add_barrier_forces(const TetMesh& mesh, int t, const Positions& x, double j, double j_min,
+                        Eigen::VectorXd& forces_n) {
+  const Material& m = mesh.materials[t];
+  const double kappa = m.youngs_modulus_n_per_mm2 / (3 * (1 - 2 * m.poisson_ratio));
+  const auto p = element_positions(mesh, t, x);
+  // dV/dx of V = (p1 - p0) . ((p2 - p0) x (p3 - p0)) / 6 (the sign convention of signed_volume).
+  const Eigen::Vector3d e1 = (p.row(1) - p.row(0)).transpose(), e2 = (p.row(2) - p.row(0)).transpose(),
+                        e3 = (p.row(3) - p.row(0)).transpose();
+  Eigen::Matrix<double, 4, 3> grad;
+  grad.row(1) = e2.cross(e3).transpose() / 6;
+  grad.row(2) = e3.cross(e1).transpose() / 6;
+  grad.row(3) = e1.cross(e2).transpose() / 6;
+  grad.row(0) = -(grad.row(1) + grad.row(2) + grad.row(3));
+  const double scale = kappa * (j_min - j);
+  for (int a = 0; a < 4; ++a) forces_n.segment<3>(3 * mesh.tets(t, a)) += scale * grad.row(a).transpose();
+}
+
 Eigen::SparseMatrix<double> assemble(const TetMesh& mesh, int dofs,
                                      const std::vector<Matrix12d>& element_matrices) {
   std::vector<Eigen::Triplet<double>> triplets;
@@ -93,7 +112,9 @@ CorotationalFem::CorotationalFem(const TetMesh& mesh) : mesh_(mesh) {
   mesh_.validate();
   element_stiffness_.resize(mesh_.tet_count());
   rest_frames_.resize(mesh_.tet_count());
+  rest_volumes_.resize(mesh_.tet_count());
   for (int t = 0; t < mesh_.tet_count(); ++t) {
+    rest_volumes_[t] = mesh_.signed_volume(t, mesh_.rest_positions_mm);
     const auto x0 = element_positions(mesh_, t, mesh_.rest_positions_mm);
     element_stiffness_[t] = linear_tet_stiffness(x0, mesh_.materials[t]);
     // validate() guarantees a non-degenerate rest tet, so the frame exists.
@@ -111,7 +132,12 @@ Eigen::Matrix3d CorotationalFem::element_rotation(int t, const Positions& x, boo
 }
 
 ElementStateReport CorotationalFem::elastic_forces(const Positions& x, Eigen::VectorXd& forces_n,
-                                                   std::vector<Eigen::Matrix3d>& rotations) const {
+                                                   std::vector<Eigen::Matrix3d>& rotations,
+                                                   double barrier_volume_ratio) const {
+  if (!(barrier_volume_ratio >= 0 && barrier_volume_ratio < 1)) {
+    throw std::invalid_argument("compression barrier volume ratio " + std::to_string(barrier_volume_ratio) +
+                                " is outside [0, 1)");
+  }
   ElementStateReport report;
   forces_n = Eigen::VectorXd::Zero(dof_count());
   rotations.resize(mesh_.tet_count());
@@ -120,7 +146,13 @@ ElementStateReport CorotationalFem::elastic_forces(const Positions& x, Eigen::Ve
     const Eigen::Matrix3d r = element_rotation(t, x, &degenerate);
     rotations[t] = r;
     report.degenerate_rotations += degenerate;
-    report.inverted_elements += mesh_.signed_volume(t, x) <= 0;
+    const double volume_ratio = mesh_.signed_volume(t, x) / rest_volumes_[t];
+    report.inverted_elements += volume_ratio <= 0;
+    report.min_volume_ratio = std::min(report.min_volume_ratio, volume_ratio);
+    if (volume_ratio < barrier_volume_ratio) {
+      ++report.barrier_elements;
+      add_barrier_forces(mesh_, t, x, volume_ratio, barrier_volume_ratio, forces_n);
+    }
     Eigen::Matrix<double, 12, 1> unrotated;  // R^T x_e - x0_e
     for (int a = 0; a < 4; ++a) {
       const int n = mesh_.tets(t, a);

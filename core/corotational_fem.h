@@ -15,6 +15,17 @@
 // An element whose current frame is undefined (first edge or face collapsed) keeps
 // the identity rotation and is counted as degenerate; an element whose signed volume
 // turned <= 0 is counted as inverted. Both are reported, never turned into NaN.
+//
+// Compression barrier (issue 12). Corotated linear elasticity resists a volume loss
+// only linearly and lets a tet pass through zero volume: point-like contact loads on
+// small boundary tets crush them to ~1% of their volume in one linear step. With a
+// barrier ratio J_min > 0, a tet whose volume ratio J = V(x) / V0 falls below J_min
+// adds the energy
+//     Psi_b = kappa V0 (J_min - J)^2 / 2,   kappa = E / (3 (1 - 2 nu))   (bulk modulus)
+// whose force on node a is f_a = kappa (J_min - J) dV/dx_a: it pushes the tet back
+// open, stiffening it in volume by its own bulk modulus, and is zero above J_min (so
+// at small strains the model is the paper's). It is a force only: the step stiffness
+// K(x) and K0 leave it out.
 #pragma once
 
 #include "core/geometry.h"
@@ -32,6 +43,8 @@ using Matrix12d = Eigen::Matrix<double, 12, 12>;
 struct ElementStateReport {
   int inverted_elements = 0;     // signed volume <= 0 at x
   int degenerate_rotations = 0;  // QR frame undefined at x: identity used
+  int barrier_elements = 0;      // volume ratio J below the barrier's J_min at x
+  double min_volume_ratio = 1;   // smallest J = V(x) / V0 over the elements
   bool finite = true;            // all forces finite
 };
 
@@ -47,9 +60,11 @@ class CorotationalFem {
   // R_e at positions x (#N x 3, mm); *degenerate set when the frame is undefined.
   Eigen::Matrix3d element_rotation(int t, const Positions& x, bool* degenerate) const;
 
-  // f_el(x) (eq. 1), #3N, N. Fills the element rotations used.
+  // f_el(x) (eq. 1), #3N, N, plus the compression barrier's forces when
+  // barrier_volume_ratio (J_min, in [0, 1)) is > 0. Fills the element rotations used.
   ElementStateReport elastic_forces(const Positions& x, Eigen::VectorXd& forces_n,
-                                    std::vector<Eigen::Matrix3d>& rotations) const;
+                                    std::vector<Eigen::Matrix3d>& rotations,
+                                    double barrier_volume_ratio = 0) const;
 
   // K = sum_e R_e K_e R_e^T (eq. 10), 3N x 3N, N/mm.
   Eigen::SparseMatrix<double> stiffness(const std::vector<Eigen::Matrix3d>& rotations) const;
@@ -64,6 +79,7 @@ class CorotationalFem {
   TetMesh mesh_;
   std::vector<Matrix12d> element_stiffness_;
   std::vector<Eigen::Matrix3d> rest_frames_;  // F(x0) per element
+  std::vector<double> rest_volumes_;          // V0 per element (signed, > 0), mm^3
 };
 
 // Nodal loads of a body force density per tet (N/mm^3), lumped V_e b_e / 4 on each

@@ -73,6 +73,8 @@ const std::vector<Entry>& entries() {
        {}, [](Parameters& p) -> int& { return p.solver.pgs_max_iterations; }},
       {"solver.pgs_tolerance_mm", "floor of a step's PGS residual, mm",
        [](Parameters& p) -> double& { return p.solver.pgs_tolerance_mm; }, {}},
+      {"solver.barrier_volume_ratio", "J_min of the compression barrier, V / V0; 0: off",
+       [](Parameters& p) -> double& { return p.solver.barrier_volume_ratio; }, {}},
       {"intraop.doppler_threshold", "Doppler vessel threshold, image units; 0: automatic",
        [](Parameters& p) -> double& { return p.intraop.doppler_threshold; }, {}},
       {"intraop.bmode_threshold", "B-mode footprint threshold, image units; 0: automatic",
@@ -178,6 +180,8 @@ void Parameters::validate() const {
   require(s.step_tolerance_mm > 0, "solver.step_tolerance_mm", s.step_tolerance_mm, "> 0");
   require(s.pgs_max_iterations >= 1, "solver.pgs_max_iterations", s.pgs_max_iterations, ">= 1");
   require(s.pgs_tolerance_mm > 0, "solver.pgs_tolerance_mm", s.pgs_tolerance_mm, "> 0");
+  require(s.barrier_volume_ratio >= 0 && s.barrier_volume_ratio < 1, "solver.barrier_volume_ratio",
+          s.barrier_volume_ratio, "in [0, 1)");
   const auto& i = intraop;
   require(in(i.doppler_threshold, 0, 1e30), "intraop.doppler_threshold", i.doppler_threshold, ">= 0");
   require(in(i.bmode_threshold, 0, 1e30), "intraop.bmode_threshold", i.bmode_threshold, ">= 0");

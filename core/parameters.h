@@ -36,6 +36,8 @@ struct SolverParameters {
   int pgs_max_iterations = 2000;       // projected Gauss-Seidel sweeps per step, >= 1
   double pgs_tolerance_mm = 1.0e-5;    // floor of a step's PGS residual (the natural-map residual of
                                        // projected_gauss_seidel.h; a step stops at 0.1 x the last increment)
+  double barrier_volume_ratio = 0.9;   // J_min of the compression barrier (core/corotational_fem.h): a tet
+                                       // below this volume ratio is pushed back open; 0: off; in [0, 1)
 };
 
 // Label numbers of the segmentation volume (preop model building, §5.1). Each in [1, 65535],

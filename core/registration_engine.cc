@@ -156,6 +156,7 @@ struct RegistrationEngine::StepSetup {
   Positions footprint_mm, beams, us_vessel_points_mm;
   ProbeRowOptions probe;
   double vessel_threshold_mm = 0, vessel_force_n = 0;
+  double barrier_volume_ratio = 0;  // J_min of the compression barrier (core/corotational_fem.h)
   Eigen::VectorXd f_ext;        // #3N, N
   PgsOptions pgs;
 };
@@ -255,6 +256,7 @@ RegistrationEngine::StepSetup RegistrationEngine::make_setup(const IntraopTarget
   setup.vessel_force_n = cp.max_vessel_force_n;
   setup.f_ext = targets.external_forces_n.size() ? targets.external_forces_n : Eigen::VectorXd::Zero(3 * n);
   setup.pgs.max_iterations = parameters.solver.pgs_max_iterations;
+  setup.barrier_volume_ratio = parameters.solver.barrier_volume_ratio;
   return setup;
 }
 
@@ -268,7 +270,7 @@ RegistrationEngine::StepEvaluation RegistrationEngine::evaluate_step(const Posit
   auto t = Clock::now();
   Eigen::VectorXd f_el;
   std::vector<Eigen::Matrix3d> rotations;
-  e.elements = fem_.elastic_forces(x, f_el, rotations);
+  e.elements = fem_.elastic_forces(x, f_el, rotations, setup.barrier_volume_ratio);
   report.timings.forces_s += seconds_since(t);
   if (!e.elements.finite) {
     e.finite = false;
@@ -477,6 +479,8 @@ SolveResult RegistrationEngine::solve(const IntraopTargets& targets, const Param
   if (current.finite) report.by_kind = kind_statistics(current.rows, current.pgs.lambda_n);
   report.inverted_elements = current.elements.inverted_elements;
   report.degenerate_rotations = current.elements.degenerate_rotations;
+  report.barrier_elements = current.elements.barrier_elements;
+  report.min_volume_ratio = current.elements.min_volume_ratio;
   result.rows = std::move(current.rows);
   result.lambda_n = current.pgs.lambda_n;
   result.node_positions_mm = x;

@@ -128,6 +128,8 @@ struct SolveReport {
   ProbeFilterReport probe_filter;
   int inverted_elements = 0;
   int degenerate_rotations = 0;
+  int barrier_elements = 0;        // tets under the compression barrier (solver.barrier_volume_ratio)
+  double min_volume_ratio = 1;     // smallest V / V0 over the tets
   // Over the steps:
   double last_increment_mm = 0;     // max_i |alpha dx_i| of the last step applied
   double largest_increment_mm = 0;  // the largest of those over all steps

@@ -84,6 +84,8 @@ std::string provenance_json(const ProvenanceInputs& inputs, const Parameters& pa
     reg["pgs_iterations"] = s.pgs_iterations;
     reg["pgs_unconverged_steps"] = s.pgs_unconverged_steps;
     reg["inverted_elements"] = s.inverted_elements;
+    reg["barrier_elements"] = s.barrier_elements;
+    reg["min_volume_ratio"] = s.min_volume_ratio;
     reg["solve_seconds"] = {{"elastic_forces", s.timings.forces_s},   {"free_motion", s.timings.free_motion_s},
                             {"detection", s.timings.detection_s},      {"compliance", s.timings.compliance_s},
                             {"gauss_seidel", s.timings.pgs_s},         {"corrective_motion", s.timings.corrective_s},

@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 using namespace brainshift;
@@ -172,6 +173,63 @@ TEST_CASE("inverted and collapsed elements are reported, not turned into NaN", "
   CHECK(report.degenerate_rotations == mesh.tet_count());
   CHECK(report.finite);
   CHECK(f.allFinite());
+}
+
+TEST_CASE("compression barrier: zero above J_min, the gradient of kappa V0 (J_min - J)^2 / 2 below", "[fem]") {
+  const Material material{1.5e-3, 0.45};
+  const TetMesh mesh = test::box(2, 2, 2, 1, 1, 1, material);
+  const CorotationalFem fem(mesh);
+  const double j_min = 0.9;
+  Eigen::VectorXd f_plain, f_barrier;
+  std::vector<Eigen::Matrix3d> rotations;
+  // A mild compression (J = 0.95 everywhere): the barrier stays off.
+  Positions x = mesh.rest_positions_mm;
+  x.col(2) *= 0.95;
+  fem.elastic_forces(x, f_plain, rotations);
+  ElementStateReport report = fem.elastic_forces(x, f_barrier, rotations, j_min);
+  CHECK(report.barrier_elements == 0);
+  CHECK(report.min_volume_ratio == Approx(0.95));
+  CHECK((f_barrier - f_plain).norm() == 0);
+
+  // Crushed to J = 0.3 along z: every tet is under the barrier.
+  x = mesh.rest_positions_mm;
+  x.col(2) *= 0.3;
+  fem.elastic_forces(x, f_plain, rotations);
+  report = fem.elastic_forces(x, f_barrier, rotations, j_min);
+  CHECK(report.barrier_elements == mesh.tet_count());
+  CHECK(report.min_volume_ratio == Approx(0.3));
+  CHECK(report.inverted_elements == 0);
+  const Eigen::VectorXd f_b = f_barrier - f_plain;
+  // The barrier force is -dPsi/dx: central differences of the energy.
+  const double kappa = material.youngs_modulus_n_per_mm2 / (3 * (1 - 2 * material.poisson_ratio));
+  const auto energy = [&](const Positions& y) {
+    double e = 0;
+    for (int t = 0; t < mesh.tet_count(); ++t) {
+      const double v0 = mesh.signed_volume(t, mesh.rest_positions_mm);
+      const double j = mesh.signed_volume(t, y) / v0;
+      if (j < j_min) e += 0.5 * kappa * v0 * (j_min - j) * (j_min - j);
+    }
+    return e;
+  };
+  const double h = 1e-6;
+  double worst = 0;
+  for (int n = 0; n < mesh.node_count(); ++n) {
+    for (int c = 0; c < 3; ++c) {
+      Positions plus = x, minus = x;
+      plus(n, c) += h;
+      minus(n, c) -= h;
+      const double fd = -(energy(plus) - energy(minus)) / (2 * h);
+      worst = std::max(worst, std::abs(fd - f_b[3 * n + c]));
+    }
+  }
+  CHECK(worst <= 1e-6 * f_b.cwiseAbs().maxCoeff());
+  // It pushes the box open along z: the top nodes up, the bottom nodes down.
+  for (int n = 0; n < mesh.node_count(); ++n) {
+    if (mesh.rest_positions_mm(n, 2) > 1) CHECK(f_b[3 * n + 2] > 0);
+    if (mesh.rest_positions_mm(n, 2) < 1) CHECK(f_b[3 * n + 2] < 0);
+  }
+  CHECK_THROWS_WITH(fem.elastic_forces(x, f_barrier, rotations, 1.0),
+                    Catch::Contains("compression barrier volume ratio 1.000000 is outside [0, 1)"));
 }
 
 TEST_CASE("cantilever converges with refinement towards the Timoshenko tip deflection", "[fem]") {

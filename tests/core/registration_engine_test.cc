@@ -245,6 +245,17 @@ TEST_CASE("every solve status is reached, and the report describes the state ret
     CHECK(r.report.status == SolveStatus::kConverged);
     CHECK(r.report.residual_mm < f.parameters.solver.step_tolerance_mm);
     CHECK(r.report.inverted_elements == 0);
+    // The element figures are those of the returned state.
+    const TetMesh& mesh = f.scene.model.mesh;
+    double min_ratio = 1;
+    int below = 0;
+    for (int t = 0; t < mesh.tet_count(); ++t) {
+      const double j = mesh.signed_volume(t, r.node_positions_mm) / mesh.signed_volume(t, rest);
+      min_ratio = std::min(min_ratio, j);
+      below += j < f.parameters.solver.barrier_volume_ratio;
+    }
+    CHECK(r.report.min_volume_ratio == Approx(min_ratio));
+    CHECK(r.report.barrier_elements == below);
   }
 }
 
