@@ -15,6 +15,7 @@
 #include <spdlog/spdlog.h>
 
 #include <cstdio>
+#include <optional>
 #include <cstring>
 #include <unistd.h>
 #include <iterator>
@@ -40,8 +41,7 @@ DIR/registration-rigid/displacement_field.nii, when present; a field may also be
 OpenIGTLink IMAGE file, e.g. DISPLACEMENT.igtl from a replay) on the vessel landmarks
 (Table 5), the tumor landmarks (Table 1) and the anatomical structure (Table 6: closest
 point with unique pairing, % associated). Any tool's field works (e.g. elastix's
-deformationField.nii); it must be the forward field u (x -> x + u(x)), components LPS as
-ITK writes them.
+deformationField.nii); it must be the forward field u (x -> x + u(x)).
 With --before/--after, two 3D Slicer markups point lists (.mrk.json or .fcsv) paired by
 label score the field on those landmarks.
 With --phantom, runs the whole chain in a temporary folder (kept with --keep DIR):
@@ -52,17 +52,44 @@ vessels) applied to the phantom's true deformed vessel tree inside the US sweep 
 the Doppler extraction (seeded by --seed).
 % of shift corrected = 100 (1 - mean after / mean before).
 
+When the case has a true_displacement field (a phantom), the field is also scored densely
+against it over the brain and tumor voxels: before |u_true|, after |u_true - u| (mean,
+p95, max); the true field is read in the component frame its case.json entry states.
+
 Options:
+  --field-components LPS|RAS  the frame of the vector components of --field and
+                    --rigid-field (default: what the provenance.json beside the field states,
+                    else LPS, as ITK, 3D Slicer and elastix write them)
   --json            print one JSON object (keys vessel_before_mm, vessel_after_mm,
-                    vessel_rigid_mm, tumor_*, structure_*: means, mm; *_corrected_percent)
+                    vessel_rigid_mm, tumor_*, structure_*, field_*: means, mm; *_corrected_percent)
 )";
 
 namespace {
 
-// A displacement field file: any volume format image_io reads, or an OpenIGTLink IMAGE
-// message as the daemon sent it (DISPLACEMENT.igtl in a replay's output: RAS components).
-VectorVolume read_field(const std::string& path) {
-  if (std::filesystem::path(path).extension() != ".igtl") return read_vector_volume(path);
+// The component frame of a field file: --field-components when given, else what the
+// provenance.json beside it states for that file (a `register` output folder), else LPS,
+// the convention of ITK, 3D Slicer and elastix (imaging/image_io.h).
+ComponentFrame field_components(const Arguments& args, const std::string& path) {
+  if (args.has("field-components")) return parse_component_frame(args.get("field-components", ""), "--field-components");
+  const std::filesystem::path file(path);
+  const auto provenance = file.parent_path() / "provenance.json";
+  if (std::filesystem::exists(provenance)) {
+    std::ifstream in(provenance);
+    const nlohmann::json p = nlohmann::json::parse(in, nullptr, false);
+    const std::string name = file.filename().string();
+    if (p.is_object() && p.contains("component_frames") && p["component_frames"].is_object() &&
+        p["component_frames"].contains(name) && p["component_frames"][name].is_string()) {
+      return parse_component_frame(p["component_frames"][name].get<std::string>(), provenance.string());
+    }
+  }
+  return ComponentFrame::kLps;
+}
+
+// A displacement field file: any volume format image_io reads, its components in the
+// frame `components`, or an OpenIGTLink IMAGE message as the daemon sent it
+// (DISPLACEMENT.igtl in a replay's output: RAS components, its ComponentFrame metadata).
+VectorVolume read_field(const std::string& path, ComponentFrame components) {
+  if (std::filesystem::path(path).extension() != ".igtl") return read_vector_volume(path, components);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error("cannot open field '" + path + "'");
   std::vector<char> bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
@@ -161,8 +188,8 @@ int run_phantom_chain(const Arguments& args) {
 }  // namespace
 
 int run_evaluate(const Arguments& args) {
-  args.check_known({"case", "field", "rigid-field", "before", "after", "phantom", "seed", "site", "removed", "added",
-                    "keep", "json", "config", "set"});
+  args.check_known({"case", "field", "rigid-field", "field-components", "before", "after", "phantom", "seed", "site",
+                    "removed", "added", "keep", "json", "config", "set"});
   if (args.has("phantom")) return run_phantom_chain(args);
   nlohmann::json j;
   std::FILE* const out = args.has("json") ? stderr : stdout;  // --json: stdout holds the JSON only
@@ -171,7 +198,7 @@ int run_evaluate(const Arguments& args) {
       throw std::invalid_argument("--before, --after and --field go together");
     const LabelPairs pairs = pair_by_label(read_markups(args.get("before", "")), read_markups(args.get("after", "")));
     if (pairs.labels.empty()) throw std::invalid_argument("the two markups lists share no label");
-    const VectorVolume field = read_field(args.get("field", ""));
+    const VectorVolume field = read_field(args.get("field", ""), field_components(args, args.get("field", "")));
     const LandmarkComparison c =
         compare_landmarks(pairs.first_ras_mm, pairs.second_ras_mm, map_points(pairs.first_ras_mm, field));
     std::fprintf(out, "%zu landmark pairs: before %s mm, after %s mm, %.1f%% of the shift corrected\n", pairs.labels.size(),
@@ -189,7 +216,23 @@ int run_evaluate(const Arguments& args) {
   const std::string field_path = args.get("field", (folder / "registration" / "displacement_field.nii").string());
   std::string rigid_path = args.get("rigid-field", (folder / "registration-rigid" / "displacement_field.nii").string());
   if (!args.has("rigid-field") && !std::filesystem::exists(rigid_path)) rigid_path.clear();
-  const FieldScore ours = score_field(truth, read_field(field_path));
+  const VectorVolume our_field = read_field(field_path, field_components(args, field_path));
+  const FieldScore ours = score_field(truth, our_field);
+  // The dense score against the true field, read in the frame its manifest states (checked
+  // before anything is printed).
+  std::optional<VectorVolume> true_field;
+  std::optional<LabelVolume> labels;
+  std::vector<int> brain_labels;
+  std::optional<DenseFieldScore> dense;
+  if (manifest.files.count("true_displacement")) {
+    const ComponentFrame truth_frame = parse_component_frame(manifest.component_frame("true_displacement"),
+                                                             manifest.folder + "/case.json");
+    true_field = read_vector_volume(manifest.path("true_displacement"), truth_frame);
+    labels = read_label_volume(manifest.path("labels"));
+    const Parameters parameters = load_parameters(args);
+    brain_labels = {parameters.labels.brain, parameters.labels.tumor};
+    dense = score_dense_field(*true_field, *labels, brain_labels, our_field);
+  }
   j["case_id"] = manifest.case_id;
   j["field"] = field_path;
   j["vessel_before_mm"] = ours.vessel.before.mean_mm;
@@ -215,8 +258,20 @@ int run_evaluate(const Arguments& args) {
               ours.tumor.percent_shift_corrected);
   std::fprintf(out, "  structure        (Table 6)  before %s  after %s\n", structure_cell(ours.structure_before).c_str(),
               structure_cell(ours.structure_after).c_str());
+  if (dense) {
+    j["field_voxels"] = dense->voxels;
+    j["field_voxels_outside"] = dense->outside_field;
+    j["field_before_mm"] = dense->before_mean_mm;
+    j["field_after_mm"] = dense->after_mean_mm;
+    j["field_after_p95_mm"] = dense->after_p95_mm;
+    j["field_after_max_mm"] = dense->after_max_mm;
+    std::fprintf(out, "  field vs true field, %d brain voxels%s  before %.2f  after %.2f mm (p95 %.2f, max %.2f)\n",
+                 dense->voxels, dense->outside_field ? (" (" + std::to_string(dense->outside_field) + " outside the field)").c_str() : "",
+                 dense->before_mean_mm, dense->after_mean_mm, dense->after_p95_mm, dense->after_max_mm);
+  }
   if (!rigid_path.empty()) {
-    const FieldScore rigid = score_field(truth, read_field(rigid_path));
+    const VectorVolume rigid_field = read_field(rigid_path, field_components(args, rigid_path));
+    const FieldScore rigid = score_field(truth, rigid_field);
     j["rigid_field"] = rigid_path;
     j["vessel_rigid_mm"] = rigid.vessel.after.mean_mm;
     j["vessel_rigid_corrected_percent"] = rigid.vessel.percent_shift_corrected;
@@ -224,10 +279,21 @@ int run_evaluate(const Arguments& args) {
     j["tumor_rigid_corrected_percent"] = rigid.tumor.percent_shift_corrected;
     j["structure_rigid_mm"] = rigid.structure_after.stats.mean_mm;
     j["structure_rigid_associated_percent"] = rigid.structure_after.percent_associated;
+    std::string rigid_dense;
+    if (true_field) {
+      const DenseFieldScore d = score_dense_field(*true_field, *labels, brain_labels, rigid_field);
+      j["field_rigid_after_mm"] = d.after_mean_mm;
+      j["field_rigid_after_p95_mm"] = d.after_p95_mm;
+      std::ostringstream o;
+      o.setf(std::ios::fixed);
+      o.precision(2);
+      o << ", field " << d.after_mean_mm << " mm (p95 " << d.after_p95_mm << ")";
+      rigid_dense = o.str();
+    }
     std::fprintf(out, "  rigid baseline (%s)\n", rigid_path.c_str());
-    std::fprintf(out, "    vessel %s mm (%.1f%%), tumor %s mm (%.1f%%), structure %s\n", table_cell(rigid.vessel.after).c_str(),
+    std::fprintf(out, "    vessel %s mm (%.1f%%), tumor %s mm (%.1f%%), structure %s%s\n", table_cell(rigid.vessel.after).c_str(),
                 rigid.vessel.percent_shift_corrected, table_cell(rigid.tumor.after).c_str(),
-                rigid.tumor.percent_shift_corrected, structure_cell(rigid.structure_after).c_str());
+                rigid.tumor.percent_shift_corrected, structure_cell(rigid.structure_after).c_str(), rigid_dense.c_str());
   }
   const auto provenance = std::filesystem::path(field_path).parent_path() / "provenance.json";
   if (std::filesystem::exists(provenance)) {

@@ -91,7 +91,11 @@ Run run_configuration(const CaseManifest& manifest, const fs::path& bundle, cons
   run_register(Arguments(reg));
   const nlohmann::json provenance = nlohmann::json::parse(std::ifstream(out / "provenance.json"));
   const std::string status = method == "rigid" ? "rigid" : provenance["registration"].value("status", "?");
-  return score(manifest, read_vector_volume((out / "displacement_field.nii").string()),
+  // The field's components in the frame its provenance states (intraop/provenance.cc).
+  const ComponentFrame components =
+      parse_component_frame(provenance.at("component_frames").at("displacement_field.nii").get<std::string>(),
+                            (out / "provenance.json").string());
+  return score(manifest, read_vector_volume((out / "displacement_field.nii").string(), components),
                provenance["intraop_seconds"].get<double>(), status);
 }
 

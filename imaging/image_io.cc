@@ -378,13 +378,24 @@ LabelVolume read_label_volume(const std::string& path) {
   return v;
 }
 
-VectorVolume read_vector_volume(const std::string& path) {
+std::string to_string(ComponentFrame frame) { return frame == ComponentFrame::kLps ? "LPS" : "RAS"; }
+
+ComponentFrame parse_component_frame(const std::string& text, const std::string& context) {
+  if (text == "LPS") return ComponentFrame::kLps;
+  if (text == "RAS") return ComponentFrame::kRas;
+  throw std::invalid_argument(context + ": component frame '" + text + "' is neither LPS nor RAS");
+}
+
+VectorVolume read_vector_volume(const std::string& path, ComponentFrame components) {
   auto io = open_for_reading(path, 3, "a 3-component displacement vector");
   auto image = read_image<ItkVectorImage>(path, io);
   VectorVolume v = volume_geometry<std::array<float, 3>>(*image);
   const auto* in = image->GetBufferPointer();
   for (std::size_t n = 0; n < v.voxels.size(); ++n)
-    for (int c = 0; c < 3; ++c) v.voxels[n][c] = static_cast<float>(kLpsToRas[c]) * in[n][c];
+    for (int c = 0; c < 3; ++c) {
+      const double to_ras = components == ComponentFrame::kLps ? kLpsToRas[c] : 1.0;
+      v.voxels[n][c] = static_cast<float>(to_ras * in[n][c]);
+    }
   return v;
 }
 

@@ -29,8 +29,19 @@ ScalarVolume read_scalar_volume(const std::string& path);
 // float files holding only such integers); any other value is an error naming the voxel.
 LabelVolume read_label_volume(const std::string& path);
 
-// A 3-component displacement field (mm); components converted from LPS to RAS.
-VectorVolume read_vector_volume(const std::string& path);
+// The frame of a displacement field's vector components on disk. LPS is what ITK, 3D
+// Slicer, elastix and this program write, and what every reader here assumes unless told;
+// RAS is what some tools store. A case manifest states it for each vector file
+// ("component_frame", preop/case_manifest.h); it is unrelated to the geometry, whose frame
+// the file format fixes (NIfTI: RAS sform, read through ITK's LPS).
+enum class ComponentFrame { kLps, kRas };
+std::string to_string(ComponentFrame frame);  // "LPS", "RAS"
+// "LPS" or "RAS"; anything else throws std::invalid_argument naming `context` and the value.
+ComponentFrame parse_component_frame(const std::string& text, const std::string& context);
+
+// A 3-component displacement field (mm), its components converted from `components` to
+// RAS (in memory every vector is RAS).
+VectorVolume read_vector_volume(const std::string& path, ComponentFrame components = ComponentFrame::kLps);
 
 // The format follows the extension (see above). Scalars are written as float, labels as
 // uint16, vectors as 3 x float with LPS components.

@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -114,6 +115,41 @@ FieldScore score_field(const GroundTruth& truth, const VectorVolume& field_mm) {
   s.structure_before = closest_point_unique_pairing(truth.structure_after_mm, truth.structure_before_mm);
   s.structure_after = closest_point_unique_pairing(truth.structure_after_mm, map_points(truth.structure_before_mm, field_mm));
   return s;
+}
+
+DenseFieldScore score_dense_field(const VectorVolume& true_field_mm, const LabelVolume& labels,
+                                  const std::vector<int>& brain_labels, const VectorVolume& field_mm) {
+  if (labels.size != true_field_mm.size) {
+    throw std::invalid_argument("dense field score: the labels and the true field are on grids of different sizes");
+  }
+  check_voxel_count(field_mm, "the displacement field");
+  const VoxelGrid grid(field_mm);
+  DenseFieldScore score;
+  std::vector<double> after;
+  double before_sum = 0;
+  for (std::int64_t k = 0; k < labels.size[2]; ++k)
+    for (std::int64_t j = 0; j < labels.size[1]; ++j)
+      for (std::int64_t i = 0; i < labels.size[0]; ++i) {
+        const int label = labels.at(i, j, k);
+        if (std::find(brain_labels.begin(), brain_labels.end(), label) == brain_labels.end()) continue;
+        const auto& t = true_field_mm.at(i, j, k);
+        const Eigen::Vector3d truth(t[0], t[1], t[2]);
+        const auto p = labels.ras_of_index(static_cast<double>(i), static_cast<double>(j), static_cast<double>(k));
+        const auto u = sample_trilinear(field_mm, grid, Eigen::Vector3d(p[0], p[1], p[2]));
+        score.outside_field += !u;
+        before_sum += truth.norm();
+        after.push_back((truth - u.value_or(Eigen::Vector3d::Zero())).norm());
+      }
+  if (after.empty()) throw std::invalid_argument("dense field score: no voxel carries a brain label");
+  score.voxels = static_cast<int>(after.size());
+  score.before_mean_mm = before_sum / score.voxels;
+  double sum = 0;
+  for (double a : after) sum += a;
+  score.after_mean_mm = sum / score.voxels;
+  std::sort(after.begin(), after.end());
+  score.after_p95_mm = after[static_cast<std::size_t>(0.95 * static_cast<double>(after.size() - 1))];
+  score.after_max_mm = after.back();
+  return score;
 }
 
 }  // namespace brainshift

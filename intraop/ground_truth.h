@@ -19,6 +19,7 @@
 #include "intraop/landmark_metrics.h"
 
 #include <string>
+#include <vector>
 
 namespace brainshift {
 
@@ -49,5 +50,23 @@ struct FieldScore {
 // field_mm: a forward field u (RAS components, mm) on any grid, sampled trilinearly;
 // throws std::invalid_argument naming a landmark outside the field's grid.
 FieldScore score_field(const GroundTruth& truth, const VectorVolume& field_mm);
+
+// A field against the true forward field, densely: at the centre x of every voxel of the
+// truth's grid whose label is one of `brain_labels` (labels on that same grid),
+//   before(x) = |u_true(x)|,   after(x) = |u_true(x) - u(x)|,
+// u sampled trilinearly; a voxel outside u's grid counts with u = 0 (an honest score for a
+// field that covers less than the brain) and is counted in outside_field.
+struct DenseFieldScore {
+  int voxels = 0;
+  int outside_field = 0;
+  double before_mean_mm = 0;
+  double after_mean_mm = 0;
+  double after_p95_mm = 0;
+  double after_max_mm = 0;
+};
+// Throws std::invalid_argument when the labels and the truth differ in grid size, or no
+// voxel carries a brain label.
+DenseFieldScore score_dense_field(const VectorVolume& true_field_mm, const LabelVolume& labels,
+                                  const std::vector<int>& brain_labels, const VectorVolume& field_mm);
 
 }  // namespace brainshift

@@ -37,6 +37,8 @@ std::string provenance_json(const ProvenanceInputs& inputs, const Parameters& pa
   j["case_id"] = inputs.case_id;
   j["method"] = to_string(result.method);
   j["frame"] = "RAS";
+  // The vector files' components, as image_io writes them (brainshift evaluate reads this).
+  j["component_frames"] = {{"displacement_field.nii", "LPS"}, {"grid_transform.nii", "LPS"}};
   j["units"] = {{"length", "mm"}, {"force", "N"}, {"time", "s"}};
   j["inputs"] = inputs.input_sha256;
   j["bundle"] = {{"path", inputs.bundle_path}, {"sha256", inputs.bundle_sha256}};

@@ -17,6 +17,16 @@ std::string CaseManifest::path(const std::string& role) const {
   return it->second;
 }
 
+std::string CaseManifest::component_frame(const std::string& role) const {
+  path(role);
+  const auto it = component_frames.find(role);
+  if (it == component_frames.end()) {
+    throw std::invalid_argument("case manifest '" + folder + "/case.json': the vector file of role '" + role +
+                                "' states no \"component_frame\" (LPS or RAS)");
+  }
+  return it->second;
+}
+
 CaseManifest read_case_manifest(const std::string& folder) {
   namespace fs = std::filesystem;
   const fs::path manifest_path = fs::path(folder) / "case.json";
@@ -45,6 +55,11 @@ CaseManifest read_case_manifest(const std::string& folder) {
     if (p.is_relative()) p = fs::path(folder) / p;
     if (!fs::exists(p)) fail("file '" + p.string() + "' (role '" + role + "') does not exist");
     if (!m.files.emplace(role, p.string()).second) fail("role '" + role + "' is listed twice");
+    if (f.contains("component_frame")) {
+      const std::string frame = f["component_frame"].is_string() ? f["component_frame"].get<std::string>() : "";
+      if (frame != "LPS" && frame != "RAS") fail("role '" + role + "': component_frame must be \"LPS\" or \"RAS\"");
+      m.component_frames.emplace(role, frame);
+    }
   }
   return m;
 }

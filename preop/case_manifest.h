@@ -5,6 +5,10 @@
 //    "initial_vessel_mm": 5.1, ...}
 // Paths are relative to the folder (absolute paths are allowed). Roles used by model
 // building: "mri", "labels", "mra"; by registration: "doppler", "bmode".
+// "frame" is the frame of positions (a volume's grid, a point list). A vector file (role
+// "true_displacement", the phantom's forward field) also states the frame of its vector
+// components, "component_frame": "LPS" or "RAS" (imaging/image_io.h); its readers
+// (`evaluate`) honour it and refuse a vector file that does not state it.
 #pragma once
 
 #include <map>
@@ -16,10 +20,14 @@ struct CaseManifest {
   std::string folder;
   std::string case_id;                      // "case_id" key, else the folder name
   std::map<std::string, std::string> files;  // role -> absolute path
+  std::map<std::string, std::string> component_frames;  // role -> "component_frame" where given
   std::string text;                         // the manifest's JSON text
 
   // Path of a role; throws std::invalid_argument naming the role and the manifest.
   std::string path(const std::string& role) const;
+  // The component frame of a vector file's role ("LPS" or "RAS"); throws
+  // std::invalid_argument naming the role and the manifest when it is not stated.
+  std::string component_frame(const std::string& role) const;
 };
 
 // Throws std::runtime_error naming the folder/file when the manifest is missing or

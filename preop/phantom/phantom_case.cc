@@ -107,7 +107,10 @@ std::string write_phantom_case(const PhantomCase& c, const std::string& folder) 
   write_volume(add("mra", "mra.nii.gz", "a.u."), c.mra);
   write_volume(add("doppler", "us_doppler.nii.gz", "a.u."), c.ultrasound.doppler);
   write_volume(add("bmode", "us_bmode.nii.gz", "a.u."), c.ultrasound.bmode);
-  write_volume(add("true_displacement", "true_displacement.nii.gz", "mm"), c.true_displacement);
+  // write_volume stores vector components in LPS (imaging/image_io.h); the manifest says so.
+  const std::string truth_path = add("true_displacement", "true_displacement.nii.gz", "mm");
+  files.back()["component_frame"] = to_string(ComponentFrame::kLps);
+  write_volume(truth_path, c.true_displacement);
 
   const nlohmann::json landmarks = {
       {"frame", "RAS"},

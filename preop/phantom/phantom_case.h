@@ -12,7 +12,8 @@
 //   mri_t1.nii.gz (mri), labels.nii.gz (labels: brain 1, tumor 2, falx 3, tentorium 4,
 //   cerebellum 5, brainstem 6), mra.nii.gz (mra), us_doppler.nii.gz (doppler),
 //   us_bmode.nii.gz (bmode), true_displacement.nii.gz (true_displacement: forward field u
-//   on the MRI grid, mm; LPS components on disk like every ITK displacement field),
+//   on the MRI grid, mm; LPS components on disk like every ITK displacement field, stated
+//   in its manifest entry as "component_frame": "LPS"),
 //   landmarks.json (landmarks), vessel_tree.json (vessel_tree), craniotomy.json
 //   (craniotomy);
 // and the numeric keys initial_vessel_mm, initial_tumor_mm, best_rigid_vessel_mm,

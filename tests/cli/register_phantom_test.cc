@@ -30,6 +30,17 @@ TEST_CASE("register corrects the ellipsoid phantom's shift and beats the rigid b
   CHECK(j["vessel_after_mm"].get<double>() < 0.75 * j["vessel_before_mm"].get<double>());
   CHECK(j["tumor_after_mm"].get<double>() < j["tumor_rigid_mm"].get<double>());
   CHECK(j["vessel_after_mm"].get<double>() < j["vessel_rigid_mm"].get<double>());
+  // The dense score over the brain voxels, with the true field read in the frame its
+  // case.json states: the correction lowers it too.
+  CHECK(j["field_voxels"].get<int>() > 1000);
+  CHECK(j["field_after_mm"].get<double>() < j["field_before_mm"].get<double>());
+  // Read with the wrong component frame, our own field scores worse: the frame is honoured.
+  const Outcome wrong =
+      run_brainshift({"evaluate", "--case", case_dir, "--field-components", "RAS", "--json"}, "evaluate-ras");
+  REQUIRE(wrong.status == 0);
+  const auto wb = wrong.log.find('{'), we = wrong.log.rfind('}');
+  const nlohmann::json w = nlohmann::json::parse(wrong.log.substr(wb, we - wb + 1));
+  CHECK(w["field_after_mm"].get<double>() > j["field_after_mm"].get<double>());
 }
 
 namespace {

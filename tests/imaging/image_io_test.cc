@@ -4,7 +4,9 @@
 
 #include <catch2/catch.hpp>
 
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -175,6 +177,82 @@ TEST_CASE("displacement components are negated in x and y on disk", "[image_io]"
   write_text(temp_path("lps_field.mhd"), hand_mhd("lps_field.raw", 3, 3, "1 1 1"));
   const VectorVolume u = read_vector_volume(temp_path("lps_field.mhd"));
   REQUIRE(u.voxels[0] == std::array<float, 3>{-1, -2, 3});
+}
+
+// A NIfTI-1 vector field written byte by byte from the specification (nifti1.h): a
+// 348-byte header, 4 extension bytes, then float32 data with the component dimension
+// (dim[5] = 3) slowest. sform = identity (RAS mm), intent NIFTI_INTENT_VECTOR (1007).
+void write_hand_nifti_vector(const std::string& path, int n, const std::vector<std::array<float, 3>>& voxels) {
+  std::vector<char> h(352, 0);
+  const auto put_i32 = [&](int offset, std::int32_t v) { std::memcpy(&h[offset], &v, 4); };
+  const auto put_i16 = [&](int offset, std::int16_t v) { std::memcpy(&h[offset], &v, 2); };
+  const auto put_f32 = [&](int offset, float v) { std::memcpy(&h[offset], &v, 4); };
+  put_i32(0, 348);  // sizeof_hdr
+  const std::int16_t side = static_cast<std::int16_t>(n);  // n x n x n voxels
+  const std::int16_t dims[8] = {5, side, side, side, 1, 3, 1, 1};
+  for (int d = 0; d < 8; ++d) put_i16(40 + 2 * d, dims[d]);
+  put_i16(68, 1007);  // intent_code: vector
+  put_i16(70, 16);    // datatype: float32
+  put_i16(72, 32);    // bitpix
+  for (int d = 0; d < 8; ++d) put_f32(76 + 4 * d, 1.0f);  // pixdim (pixdim[0] = qfac)
+  put_f32(108, 352.0f);  // vox_offset
+  put_f32(112, 1.0f);    // scl_slope
+  h[123] = 2;            // xyzt_units: mm
+  put_i16(252, 0);       // qform_code
+  put_i16(254, 1);       // sform_code: scanner (RAS)
+  const float srow[3][4] = {{1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}};
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 4; ++c) put_f32(280 + 16 * r + 4 * c, srow[r][c]);
+  std::memcpy(&h[344], "n+1", 4);
+  std::ofstream out(path, std::ios::binary);
+  out.write(h.data(), static_cast<std::streamsize>(h.size()));
+  for (int c = 0; c < 3; ++c)
+    for (const auto& v : voxels) out.write(reinterpret_cast<const char*>(&v[c]), 4);
+}
+
+TEST_CASE("a hand-written NIfTI vector field reads in the component frame it is said to have", "[image_io]") {
+  const std::string path = temp_path("hand_vector.nii");
+  std::vector<std::array<float, 3>> voxels(8, {0.f, 0.f, 0.f});
+  voxels[0] = {1.f, 2.f, 3.f};
+  voxels[1] = {-4.f, 5.f, 6.f};
+  write_hand_nifti_vector(path, 2, voxels);
+  const VectorVolume lps = read_vector_volume(path, ComponentFrame::kLps);
+  REQUIRE(lps.voxels.size() == 8);
+  CHECK(lps.voxels[0] == std::array<float, 3>{-1, -2, 3});
+  CHECK(lps.voxels[1] == std::array<float, 3>{4, -5, 6});
+  const VectorVolume ras = read_vector_volume(path, ComponentFrame::kRas);
+  CHECK(ras.voxels[0] == std::array<float, 3>{1, 2, 3});
+  CHECK(ras.voxels[1] == std::array<float, 3>{-4, 5, 6});
+  // The geometry is the sform's RAS, whatever the component frame.
+  const auto p = ras.ras_of_index(1, 0, 0);
+  CHECK(p[0] == Approx(1));
+  CHECK(p[1] == Approx(0));
+  CHECK(p[2] == Approx(0));
+}
+
+TEST_CASE("a written NIfTI displacement field holds LPS components, read back byte by byte", "[image_io]") {
+  VectorVolume v = make_volume<std::array<float, 3>>({2, 1, 1}, oblique_X_ras_ijk());
+  v.voxels = {{1.f, 2.f, 3.f}, {-4.f, 5.f, -6.f}};
+  const std::string path = temp_path("written_vector.nii");
+  write_volume(path, v);
+  std::ifstream in(path, std::ios::binary);
+  std::vector<char> bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  REQUIRE(bytes.size() >= 352 + 6 * 4);
+  std::int16_t dim[8], datatype = 0;
+  float vox_offset = 0;
+  std::memcpy(dim, &bytes[40], sizeof dim);
+  std::memcpy(&datatype, &bytes[70], 2);
+  std::memcpy(&vox_offset, &bytes[108], 4);
+  CHECK(dim[0] == 5);
+  CHECK(dim[1] == 2);
+  CHECK(dim[5] == 3);
+  CHECK(datatype == 16);
+  std::vector<float> data(6);
+  std::memcpy(data.data(), &bytes[static_cast<std::size_t>(vox_offset)], 6 * 4);
+  // Component-major: x of both voxels, then y, then z; x and y negated (LPS).
+  CHECK(data == std::vector<float>{-1, 4, -2, -5, 3, -6});
+  CHECK_THROWS_WITH(parse_component_frame("ras", "case.json"),
+                    Catch::Contains("case.json: component frame 'ras' is neither LPS nor RAS"));
 }
 
 TEST_CASE("reading errors name the file and the problem", "[image_io]") {

@@ -1,6 +1,8 @@
 // Landmark and structure metrics (Tables 1, 5, 6; §7.2, §8.3).
 #include "intraop/landmark_metrics.h"
 
+#include "intraop/ground_truth.h"
+
 #include "core/procedural_mesh.h"
 
 #include <Eigen/Geometry>
@@ -138,4 +140,46 @@ TEST_CASE("closest-point pairing keeps one query point per reference point, the 
   CHECK(tie.percent_associated == 50.0);
 
   CHECK_THROWS_WITH(closest_point_unique_pairing(Positions(0, 3), reference), Catch::Contains("0 query"));
+}
+
+TEST_CASE("the dense field score compares a field with the true field over the brain voxels", "[landmarks][dense]") {
+  // 4 x 3 x 2 voxels of 1 mm at the origin; brain (label 1) and tumor (2) on x < 2, none elsewhere.
+  const std::array<double, 16> X{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+  LabelVolume labels = make_volume<std::uint16_t>({4, 3, 2}, X, 0);
+  VectorVolume truth = make_volume<std::array<float, 3>>({4, 3, 2}, X, {0.f, 0.f, 0.f});
+  for (std::int64_t k = 0; k < 2; ++k)
+    for (std::int64_t j = 0; j < 3; ++j)
+      for (std::int64_t i = 0; i < 2; ++i) {
+        labels.at(i, j, k) = i == 0 ? 1 : 2;
+        truth.at(i, j, k) = {3.f, 0.f, 4.f};  // 5 mm
+      }
+  truth.at(3, 0, 0) = {100.f, 0.f, 0.f};  // outside the brain labels: never counted
+  const std::vector<int> brain{1, 2};
+
+  const DenseFieldScore same = score_dense_field(truth, labels, brain, truth);
+  CHECK(same.voxels == 12);
+  CHECK(same.outside_field == 0);
+  CHECK(same.before_mean_mm == Approx(5));
+  CHECK(same.after_mean_mm == Approx(0).margin(1e-6));
+
+  const VectorVolume zero = make_volume<std::array<float, 3>>({4, 3, 2}, X, {0.f, 0.f, 0.f});
+  const DenseFieldScore none = score_dense_field(truth, labels, brain, zero);
+  CHECK(none.after_mean_mm == Approx(5));
+  CHECK(none.after_p95_mm == Approx(5));
+  CHECK(none.after_max_mm == Approx(5));
+
+  // Only the tumor label: half the voxels.
+  CHECK(score_dense_field(truth, labels, {2}, truth).voxels == 6);
+
+  // A field on a grid that covers only x = 1..3: the x = 0 voxels count with u = 0.
+  const std::array<double, 16> shifted{1, 0, 0, 1, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+  VectorVolume partial = make_volume<std::array<float, 3>>({3, 3, 2}, shifted, {3.f, 0.f, 4.f});
+  const DenseFieldScore part = score_dense_field(truth, labels, brain, partial);
+  CHECK(part.outside_field == 6);
+  CHECK(part.after_mean_mm == Approx(2.5));  // half the voxels at 0 mm, half at 5 mm
+  CHECK(part.after_max_mm == Approx(5));
+
+  CHECK_THROWS_WITH(score_dense_field(truth, make_volume<std::uint16_t>({4, 3, 1}, X, 1), brain, truth),
+                    Catch::Contains("grids of different sizes"));
+  CHECK_THROWS_WITH(score_dense_field(truth, labels, {7}, truth), Catch::Contains("no voxel carries a brain label"));
 }

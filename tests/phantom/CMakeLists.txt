@@ -10,5 +10,5 @@ add_executable(phantom_tests
   tumor_test.cc
   vascular_tree_test.cc
 )
-target_link_libraries(phantom_tests PRIVATE brainshift_phantom nlohmann_json::nlohmann_json Catch2::Catch2WithMain)
+target_link_libraries(phantom_tests PRIVATE brainshift_phantom brainshift_preop nlohmann_json::nlohmann_json Catch2::Catch2WithMain)
 catch_discover_tests(phantom_tests)

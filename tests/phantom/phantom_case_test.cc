@@ -1,8 +1,13 @@
 #include "preop/phantom/phantom_case.h"
 
+#include "imaging/image_io.h"
+#include "preop/case_manifest.h"
+
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -55,6 +60,27 @@ TEST_CASE("phantom case folder: manifest roles, frames, units and keys", "[case]
     CAPTURE(role);
     CHECK(roles.count(role) == 1);
   }
+  // The vector file states the frame of its components; read in that frame it is the
+  // field in memory (RAS), read in the other one x and y flip.
+  const CaseManifest manifest = read_case_manifest(dir.string());
+  REQUIRE(manifest.component_frame("true_displacement") == "LPS");
+  CHECK_THROWS_WITH(manifest.component_frame("mri"), Catch::Contains("role 'mri' states no \"component_frame\""));
+  const VectorVolume truth = read_vector_volume(manifest.path("true_displacement"),
+                                                parse_component_frame(manifest.component_frame("true_displacement"), "test"));
+  const VectorVolume flipped = read_vector_volume(manifest.path("true_displacement"), ComponentFrame::kRas);
+  REQUIRE(truth.voxels.size() == c.true_displacement.voxels.size());
+  double largest = 0, round_trip = 0, flip = 0;
+  for (std::size_t n = 0; n < truth.voxels.size(); ++n) {
+    for (int a = 0; a < 3; ++a) {
+      round_trip = std::max(round_trip, std::abs(static_cast<double>(truth.voxels[n][a] - c.true_displacement.voxels[n][a])));
+    }
+    flip = std::max(flip, std::abs(static_cast<double>(flipped.voxels[n][0] + truth.voxels[n][0])) +
+                              std::abs(static_cast<double>(flipped.voxels[n][2] - truth.voxels[n][2])));
+    largest = std::max(largest, std::abs(static_cast<double>(truth.voxels[n][0])));
+  }
+  CHECK(largest > 0.1);  // the field moves along x somewhere: the flip is visible
+  CHECK(round_trip < 1e-5);
+  CHECK(flip < 1e-5);
   for (const char* key : {"initial_vessel_mm", "initial_tumor_mm", "best_rigid_vessel_mm", "best_rigid_tumor_mm", "max_shift_mm"}) {
     CAPTURE(key);
     REQUIRE(j.contains(key));
