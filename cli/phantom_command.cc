@@ -31,6 +31,13 @@ Options:
   --seed S          seed of every random choice (default 1)
   --site SITE       frontal | temporal | parietal (default frontal)
   --out DIR         case folder to write (required)
+  --truth FAMILY    fe (default: the FE buoyancy-loss simulation above) or analytic (a
+                    closed-form sag towards the craniotomy, decaying with depth, attenuated
+                    near the falx, tentorium and brainstem, plus a small rotation;
+                    preop/phantom/analytic_truth.h); case.json records the family and its
+                    parameters under "truth"
+  --amplitude MM    the shift amplitude: the FE truth scaled to this largest displacement
+                    (in (0, 20]), or the analytic sag (in [0.5, 15]; default 10)
   --mesh MM         ground-truth mesh spacing (default 3.5 for colin27, 4 for ellipsoid)
   --drain-depth MM  CSF drains this far below the craniotomy (default 75 / 65)
   --craniotomy-radius MM   radius of the opening (default 35 / 30)
@@ -40,7 +47,8 @@ Options:
 )";
 
 int run_phantom(const Arguments& args) {
-  args.check_known({"seed", "site", "out", "mesh", "drain-depth", "craniotomy-radius", "us-voxel", "t1", "aal", "json", "config", "set"});
+  args.check_known({"seed", "site", "truth", "amplitude", "out", "mesh", "drain-depth", "craniotomy-radius", "us-voxel",
+                    "t1", "aal", "json", "config", "set"});
   if (args.positional().size() != 1) {
     throw std::invalid_argument("phantom needs exactly one kind (colin27 or ellipsoid), got " +
                                 std::to_string(args.positional().size()) + " positional arguments");
@@ -52,6 +60,11 @@ int run_phantom(const Arguments& args) {
   if (seed < 0) throw std::invalid_argument("--seed " + std::to_string(seed) + " must be >= 0");
   options.seed = static_cast<std::uint64_t>(seed);
   options.site = parse_tumor_site(args.get("site", "frontal"));
+  options.truth = parse_truth_family(args.get("truth", "fe"));
+  options.amplitude_mm = args.get_double("amplitude", 0);
+  if (args.has("amplitude") && !(options.amplitude_mm > 0)) {
+    throw std::invalid_argument("--amplitude " + args.get("amplitude", "") + " must be > 0 mm");
+  }
   options.mesh_spacing_mm = args.get_double("mesh", 0);
   options.drain_depth_mm = args.get_double("drain-depth", 0);
   options.craniotomy_radius_mm = args.get_double("craniotomy-radius", 0);

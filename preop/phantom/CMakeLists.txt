@@ -4,6 +4,7 @@ add_library(brainshift_phantom STATIC
   anatomy.cc
   colin27_anatomy.cc
   ellipsoid_anatomy.cc
+  analytic_truth.cc
   ground_truth_simulation.cc
   landmarks.cc
   mra_rendering.cc

@@ -1,5 +1,7 @@
 #include "preop/phantom/ground_truth_simulation.h"
 
+#include <Eigen/SVD>
+
 #include "core/corotational_fem.h"
 #include "core/sparse_cholesky.h"
 #include "core/spatial_search.h"
@@ -146,12 +148,67 @@ GroundTruth::BackwardMap GroundTruth::backward_map(const std::array<std::int64_t
   return map;
 }
 
+TruthSurface truth_surface(const TetMesh& mesh, const Tumor& tumor, double spacing_mm, double craniotomy_radius_mm) {
+  const auto& x0 = mesh.rest_positions_mm;
+  const int n_nodes = mesh.node_count();
+  TruthSurface s;
+  // Surface nodes and their rest outward normals, smoothed over the staircase: the sum
+  // of the area normals of the boundary faces whose centroid lies within 2.5 cells.
+  const auto faces = boundary_faces(mesh);
+  s.on_surface.assign(n_nodes, false);
+  std::vector<Eigen::Vector3d> face_centroid, face_area_normal;
+  for (Eigen::Index f = 0; f < faces.rows(); ++f) {
+    const Eigen::Vector3d a = x0.row(faces(f, 0)), b = x0.row(faces(f, 1)), c = x0.row(faces(f, 2));
+    face_centroid.push_back((a + b + c) / 3);
+    face_area_normal.push_back(0.5 * (b - a).cross(c - a));
+    for (int k = 0; k < 3; ++k) s.on_surface[faces(f, k)] = true;
+  }
+  const PointCloudIndex face_index(face_centroid);
+  s.normal_sum = Positions::Zero(n_nodes, 3);
+  for (int n = 0; n < n_nodes; ++n) {
+    if (!s.on_surface[n]) continue;
+    for (int f : face_index.within(x0.row(n).transpose(), 2.5 * spacing_mm)) {
+      s.normal_sum.row(n) += face_area_normal[f].transpose();
+    }
+  }
+  // Craniotomy: at the tumor's cortex point, normal = mean surface normal within 12 mm.
+  s.craniotomy.centre_ras_mm = tumor.cortex_point_ras_mm;
+  s.craniotomy.radius_mm = craniotomy_radius_mm;
+  const Eigen::Vector3d centre(tumor.cortex_point_ras_mm[0], tumor.cortex_point_ras_mm[1], tumor.cortex_point_ras_mm[2]);
+  Eigen::Vector3d n_c = Eigen::Vector3d::Zero();
+  for (int n = 0; n < n_nodes; ++n) {
+    if (s.on_surface[n] && (x0.row(n).transpose() - centre).norm() < 12) n_c += s.normal_sum.row(n).transpose();
+  }
+  if (n_c.norm() < 1e-12) n_c = Eigen::Vector3d(tumor.cortex_point_ras_mm[0] - tumor.centre_ras_mm[0],
+                                                tumor.cortex_point_ras_mm[1] - tumor.centre_ras_mm[1],
+                                                tumor.cortex_point_ras_mm[2] - tumor.centre_ras_mm[2]);
+  n_c.normalize();
+  s.craniotomy.outward_normal = {n_c.x(), n_c.y(), n_c.z()};
+  return s;
+}
+
+DeformationCheck check_deformation(const TetMesh& mesh, const Positions& deformed_mm) {
+  DeformationCheck c;
+  for (int t = 0; t < mesh.tet_count(); ++t) {
+    Eigen::Matrix3d dm, du;
+    for (int k = 0; k < 3; ++k) {
+      dm.col(k) = (mesh.rest_positions_mm.row(mesh.tets(t, k + 1)) - mesh.rest_positions_mm.row(mesh.tets(t, 0))).transpose();
+      du.col(k) = (deformed_mm.row(mesh.tets(t, k + 1)) - deformed_mm.row(mesh.tets(t, 0))).transpose() - dm.col(k);
+    }
+    const Eigen::Matrix3d grad = du * dm.inverse();
+    const double norm = Eigen::JacobiSVD<Eigen::Matrix3d>(grad).singularValues()[0];
+    c.max_gradient_norm = std::max(c.max_gradient_norm, norm);
+    c.min_jacobian = std::min(c.min_jacobian, (Eigen::Matrix3d::Identity() + grad).determinant());
+  }
+  return c;
+}
+
 GroundTruth simulate_brain_shift(const Anatomy& anatomy, const Tumor& tumor, const GroundTruthOptions& o,
                                  std::uint64_t seed) {
   if (!(o.mesh_spacing_mm > 0) || !(o.brain_youngs_n_per_mm2 > 0) || !(o.tumor_youngs_n_per_mm2 > 0) ||
       !(o.poisson_ratio > 0 && o.poisson_ratio < 0.5) || !(o.stiffness_perturbation >= 0 && o.stiffness_perturbation <= 0.9) ||
       !(o.stiffness_wavelength_mm > 0) || !(o.rho_g_n_per_mm3 >= 0) || !(o.craniotomy_radius_mm > 0) ||
-      !(o.contact_stiffness_factor > 0) || !(o.fixed_base_mm > 0)) {
+      !(o.contact_stiffness_factor > 0) || !(o.fixed_base_mm > 0) || !(o.amplitude_mm >= 0 && o.amplitude_mm <= 20)) {
     throw std::invalid_argument("ground-truth options out of range (spacing " + std::to_string(o.mesh_spacing_mm) +
                                 " mm, E " + std::to_string(o.brain_youngs_n_per_mm2) + " N/mm^2, nu " +
                                 std::to_string(o.poisson_ratio) + ", perturbation " +
@@ -172,40 +229,12 @@ GroundTruth simulate_brain_shift(const Anatomy& anatomy, const Tumor& tumor, con
     mesh.materials[t] = {e0 * (1 + o.stiffness_perturbation * std::clamp(field(waves, c), -1.0, 1.0)), o.poisson_ratio};
   }
 
-  // Surface nodes and their rest outward normals, smoothed over the staircase: the sum
-  // of the area normals of the boundary faces whose centroid lies within 2.5 cells.
-  const auto faces = boundary_faces(mesh);
-  std::vector<bool> on_surface(n_nodes, false);
-  std::vector<Eigen::Vector3d> face_centroid, face_area_normal;
-  for (Eigen::Index f = 0; f < faces.rows(); ++f) {
-    const Eigen::Vector3d a = x0.row(faces(f, 0)), b = x0.row(faces(f, 1)), c = x0.row(faces(f, 2));
-    face_centroid.push_back((a + b + c) / 3);
-    face_area_normal.push_back(0.5 * (b - a).cross(c - a));
-    for (int k = 0; k < 3; ++k) on_surface[faces(f, k)] = true;
-  }
-  const PointCloudIndex face_index(face_centroid);
-  Positions normal = Positions::Zero(n_nodes, 3);
-  for (int n = 0; n < n_nodes; ++n) {
-    if (!on_surface[n]) continue;
-    for (int f : face_index.within(x0.row(n).transpose(), 2.5 * o.mesh_spacing_mm)) {
-      normal.row(n) += face_area_normal[f].transpose();
-    }
-  }
-
-  // Craniotomy: at the tumor's cortex point, normal = mean surface normal within 12 mm.
-  Craniotomy craniotomy;
-  craniotomy.centre_ras_mm = tumor.cortex_point_ras_mm;
-  craniotomy.radius_mm = o.craniotomy_radius_mm;
-  const Eigen::Vector3d centre(tumor.cortex_point_ras_mm[0], tumor.cortex_point_ras_mm[1], tumor.cortex_point_ras_mm[2]);
-  Eigen::Vector3d n_c = Eigen::Vector3d::Zero();
-  for (int n = 0; n < n_nodes; ++n) {
-    if (on_surface[n] && (x0.row(n).transpose() - centre).norm() < 12) n_c += normal.row(n).transpose();
-  }
-  if (n_c.norm() < 1e-12) n_c = Eigen::Vector3d(tumor.cortex_point_ras_mm[0] - tumor.centre_ras_mm[0],
-                                                tumor.cortex_point_ras_mm[1] - tumor.centre_ras_mm[1],
-                                                tumor.cortex_point_ras_mm[2] - tumor.centre_ras_mm[2]);
-  n_c.normalize();
-  craniotomy.outward_normal = {n_c.x(), n_c.y(), n_c.z()};
+  const TruthSurface surface = truth_surface(mesh, tumor, o.mesh_spacing_mm, o.craniotomy_radius_mm);
+  const std::vector<bool>& on_surface = surface.on_surface;
+  Positions normal = surface.normal_sum;
+  const Craniotomy& craniotomy = surface.craniotomy;
+  const Eigen::Vector3d centre(craniotomy.centre_ras_mm[0], craniotomy.centre_ras_mm[1], craniotomy.centre_ras_mm[2]);
+  const Eigen::Vector3d n_c(craniotomy.outward_normal[0], craniotomy.outward_normal[1], craniotomy.outward_normal[2]);
 
   // Fixed base: brainstem nodes near its lowest point (else the lowest nodes of the mesh).
   std::vector<bool> in_brainstem(n_nodes, false);
@@ -313,9 +342,14 @@ GroundTruth simulate_brain_shift(const Anatomy& anatomy, const Tumor& tumor, con
     if (fixed_dof[d]) r[d] = 0;
   }
   report.relative_residual = f_ext.norm() > 0 ? r.norm() / f_ext.norm() : 0;
-  Positions x = x0 + unflatten(u);
+  // Linear elasticity: a load scaled by s moves every node s times as far, so a set
+  // amplitude scales the solution instead of the load.
+  const double natural_max_mm = unflatten(u).rowwise().norm().maxCoeff();
+  const double scale = o.amplitude_mm > 0 && natural_max_mm > 0 ? o.amplitude_mm / natural_max_mm : 1.0;
+  Positions x = x0 + scale * unflatten(u);
   for (int t = 0; t < mesh.tet_count(); ++t) report.inverted_elements += mesh.signed_volume(t, x) <= 0;
   report.max_displacement_mm = (x - x0).rowwise().norm().maxCoeff();
+  report.max_displacement_gradient = check_deformation(mesh, x).max_gradient_norm;
   return GroundTruth(std::move(voxel_mesh), std::move(x), craniotomy, report);
 }
 

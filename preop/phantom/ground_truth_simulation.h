@@ -55,6 +55,7 @@ struct GroundTruthOptions {
   double craniotomy_radius_mm = 30;
   double contact_stiffness_factor = 300;
   double fixed_base_mm = 4;
+  double amplitude_mm = 0;  // > 0: the solution scaled to this largest node displacement; in [0, 20]
 };
 
 struct GroundTruthReport {
@@ -62,7 +63,8 @@ struct GroundTruthReport {
   int fixed_nodes = 0, contact_nodes = 0;  // fixed base; springs of the skull and dura
   int inverted_elements = 0;               // tets with signed volume <= 0 after the shift
   double max_displacement_mm = 0;
-  double relative_residual = 0;            // |f_ext - K u| / |f_ext| on the free DOFs
+  double max_displacement_gradient = 0;    // largest spectral norm of grad u over the tets
+  double relative_residual = 0;            // |f_ext - K u| / |f_ext| on the free DOFs (0: no solve)
 };
 
 class GroundTruth {
@@ -102,6 +104,24 @@ class GroundTruth {
   Craniotomy craniotomy_;
   GroundTruthReport report_;
 };
+
+// The truth mesh's surface: its nodes, their rest outward area normals summed over the
+// boundary faces within 2.5 cells, and the craniotomy above the tumor (centre: the tumor's
+// cortex point; outward normal: the mean of those normals within 12 mm of it).
+struct TruthSurface {
+  std::vector<bool> on_surface;  // per node
+  Positions normal_sum;          // #N x 3, not normalized; 0 off the surface
+  Craniotomy craniotomy;
+};
+TruthSurface truth_surface(const TetMesh& mesh, const Tumor& tumor, double spacing_mm, double craniotomy_radius_mm);
+
+// The deformation x0 -> x of a mesh, per tet: the largest spectral norm of grad u and the
+// smallest det(I + grad u).
+struct DeformationCheck {
+  double max_gradient_norm = 0;
+  double min_jacobian = 1;
+};
+DeformationCheck check_deformation(const TetMesh& mesh, const Positions& deformed_mm);
 
 // Throws std::invalid_argument on options out of range, std::runtime_error when the
 // Newton solve produces non-finite forces.

@@ -9,6 +9,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <stdexcept>
 
 namespace brainshift {
@@ -41,6 +42,34 @@ void write_json(const std::filesystem::path& path, const nlohmann::json& j, int 
   if (!out) throw std::runtime_error("cannot write '" + path.string() + "'");
 }
 
+// The ground truth's family and parameters, for case.json.
+nlohmann::json truth_json(const PhantomCaseOptions& o, const GroundTruthReport& report) {
+  nlohmann::json j = {{"family", to_string(o.truth)},
+                      {"max_displacement_mm", report.max_displacement_mm},
+                      {"max_displacement_gradient", report.max_displacement_gradient}};
+  if (o.truth == TruthFamily::kFe) {
+    const GroundTruthOptions& g = o.ground_truth;
+    j["parameters"] = {{"brain_youngs_n_per_mm2", g.brain_youngs_n_per_mm2},
+                       {"tumor_youngs_n_per_mm2", g.tumor_youngs_n_per_mm2},
+                       {"poisson_ratio", g.poisson_ratio},
+                       {"stiffness_perturbation", g.stiffness_perturbation},
+                       {"rho_g_n_per_mm3", g.rho_g_n_per_mm3},
+                       {"drain_depth_mm", g.drain_depth_mm},
+                       {"craniotomy_radius_mm", g.craniotomy_radius_mm},
+                       {"amplitude_mm", g.amplitude_mm},
+                       {"relative_residual", report.relative_residual}};
+  } else {
+    const AnalyticTruthOptions& a = o.analytic;
+    j["parameters"] = {{"amplitude_mm", a.amplitude_mm},
+                       {"depth_decay_mm", a.depth_decay_mm},
+                       {"lateral_sigma_mm", a.lateral_sigma_mm},
+                       {"attenuation_mm", a.attenuation_mm},
+                       {"rotation_deg", a.rotation_deg},
+                       {"craniotomy_radius_mm", o.ground_truth.craniotomy_radius_mm}};
+  }
+  return j;
+}
+
 PointList forward_all(const GroundTruth& truth, const PointList& points) {
   PointList out;
   out.reserve(points.size());
@@ -58,12 +87,26 @@ PhantomKind parse_phantom_kind(const std::string& text) {
 
 std::string to_string(PhantomKind kind) { return kind == PhantomKind::kColin27 ? "colin27" : "ellipsoid"; }
 
+TruthFamily parse_truth_family(const std::string& text) {
+  if (text == "fe") return TruthFamily::kFe;
+  if (text == "analytic") return TruthFamily::kAnalytic;
+  throw std::invalid_argument("unknown ground-truth family '" + text + "' (known: fe, analytic)");
+}
+
+std::string to_string(TruthFamily family) { return family == TruthFamily::kFe ? "fe" : "analytic"; }
+
 PhantomCase generate_phantom_case(const PhantomCaseOptions& options) {
   PhantomCase c;
   c.options = options;
   const std::uint64_t seed = options.seed;
   c.case_id = to_string(options.kind) + "-s" + std::to_string(seed);
   if (options.site != TumorSite::kFrontal) c.case_id.append("-").append(to_string(options.site));
+  if (options.truth == TruthFamily::kAnalytic) c.case_id.append("-analytic");
+  if (options.amplitude_mm > 0) {
+    std::ostringstream amplitude;
+    amplitude << options.amplitude_mm;
+    c.case_id.append("-a").append(amplitude.str());
+  }
   if (options.kind == PhantomKind::kColin27) {
     const ScalarVolume t1 = read_scalar_volume(options.colin27_t1_path.empty() ? kColin27T1Path : options.colin27_t1_path);
     const LabelVolume aal = read_label_volume(options.colin27_aal_path.empty() ? kColin27AalPath : options.colin27_aal_path);
@@ -78,8 +121,15 @@ PhantomCase generate_phantom_case(const PhantomCaseOptions& options) {
   gt.mesh_spacing_mm = options.mesh_spacing_mm > 0 ? options.mesh_spacing_mm : kind.mesh_mm;
   gt.drain_depth_mm = options.drain_depth_mm > 0 ? options.drain_depth_mm : kind.drain_mm;
   gt.craniotomy_radius_mm = options.craniotomy_radius_mm > 0 ? options.craniotomy_radius_mm : kind.craniotomy_mm;
-  c.options.ground_truth = gt;
-  c.truth = std::make_unique<GroundTruth>(simulate_brain_shift(c.anatomy, c.tumor, gt, seed));
+  if (options.truth == TruthFamily::kFe) {
+    gt.amplitude_mm = options.amplitude_mm;
+    c.options.ground_truth = gt;
+    c.truth = std::make_unique<GroundTruth>(simulate_brain_shift(c.anatomy, c.tumor, gt, seed));
+  } else {
+    if (options.amplitude_mm > 0) c.options.analytic.amplitude_mm = options.amplitude_mm;
+    c.options.ground_truth = gt;
+    c.truth = std::make_unique<GroundTruth>(analytic_brain_shift(c.anatomy, c.tumor, gt, c.options.analytic, seed));
+  }
   c.before = pick_landmarks(c.anatomy, c.tumor, c.tree, c.truth->craniotomy().centre_ras_mm, options.landmarks);
   c.after = {forward_all(*c.truth, c.before.vessel), forward_all(*c.truth, c.before.tumor),
              forward_all(*c.truth, c.before.structure)};
@@ -157,6 +207,7 @@ std::string write_phantom_case(const PhantomCase& c, const std::string& folder) 
                                    {"drain_depth_mm", c.options.ground_truth.drain_depth_mm},
                                    {"craniotomy_radius_mm", c.options.ground_truth.craniotomy_radius_mm},
                                    {"ground_truth_nodes", report.nodes},
+                                   {"truth", truth_json(c.options, report)},
                                    {"us_voxel_mm", c.options.ultrasound.voxel_mm}};
   const fs::path manifest_path = dir / "case.json";
   write_json(manifest_path, manifest, 1);

@@ -25,6 +25,7 @@
 #pragma once
 
 #include "core/skeleton_graph.h"
+#include "preop/phantom/analytic_truth.h"
 #include "preop/phantom/anatomy.h"
 #include "preop/phantom/ground_truth_simulation.h"
 #include "preop/phantom/landmarks.h"
@@ -41,6 +42,14 @@ namespace brainshift {
 
 enum class PhantomKind { kColin27, kEllipsoid };
 
+// The ground-truth family: "fe" (ground_truth_simulation.h: buoyancy loss on a linear FE
+// model with its own mesh, materials and boundary conditions) or "analytic"
+// (analytic_truth.h: closed-form sag and rotation). Throws std::invalid_argument naming
+// the text.
+enum class TruthFamily { kFe, kAnalytic };
+TruthFamily parse_truth_family(const std::string& text);
+std::string to_string(TruthFamily family);
+
 // "colin27" | "ellipsoid"; throws std::invalid_argument naming the text.
 PhantomKind parse_phantom_kind(const std::string& text);
 std::string to_string(PhantomKind kind);
@@ -56,6 +65,11 @@ struct PhantomCaseOptions {
   // Ground truth. Three settings have per-kind defaults, used when <= 0 (measured, see
   // phantom_case.cc): mesh spacing, drain depth and craniotomy radius.
   GroundTruthOptions ground_truth;
+  TruthFamily truth = TruthFamily::kFe;
+  AnalyticTruthOptions analytic;
+  // > 0: the shift amplitude, mm: the FE truth scaled to this largest node displacement,
+  // or the analytic sag A. 0: the family's default (the FE load as it is; A = 10 mm).
+  double amplitude_mm = 0;
   double mesh_spacing_mm = 0;
   double drain_depth_mm = 0;
   double craniotomy_radius_mm = 0;
@@ -65,7 +79,8 @@ struct PhantomCaseOptions {
 };
 
 struct PhantomCase {
-  std::string case_id;  // "<kind>-s<seed>" (plus "-<site>" when not frontal)
+  std::string case_id;  // "<kind>-s<seed>", plus "-<site>" when not frontal, "-analytic"
+                        // for that family and "-a<mm>" for a set amplitude
   PhantomCaseOptions options;
   Anatomy anatomy;      // with the tumor inserted
   Tumor tumor;

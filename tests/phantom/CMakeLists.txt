@@ -1,5 +1,6 @@
 # Unit tests of the phantom generator (Catch2 2.13, one executable, discovered by ctest).
 add_executable(phantom_tests
+  analytic_truth_test.cc
   anatomy_test.cc
   colin27_anatomy_test.cc
   ground_truth_test.cc

@@ -48,6 +48,10 @@ TEST_CASE("phantom case folder: manifest roles, frames, units and keys", "[case]
   std::ifstream in(manifest_path);
   const nlohmann::json j = nlohmann::json::parse(in);
   CHECK(j["case_id"] == "ellipsoid-s1");
+  // The truth's family and parameters are recorded.
+  CHECK(j["truth"]["family"] == "fe");
+  CHECK(j["truth"]["parameters"]["brain_youngs_n_per_mm2"].get<double>() > 0);
+  CHECK(j["truth"]["max_displacement_gradient"].get<double>() > 0);
   std::set<std::string> roles;
   for (const auto& f : j["files"]) {
     roles.insert(f["role"].get<std::string>());
