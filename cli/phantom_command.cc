@@ -30,6 +30,7 @@ arguments give the same files.
 Options:
   --seed S          seed of every random choice (default 1)
   --site SITE       frontal | temporal | parietal (default frontal)
+  --hemisphere H    right | left: the tumor's hemisphere (default right)
   --out DIR         case folder to write (required)
   --truth FAMILY    fe (default: the FE buoyancy-loss simulation above) or analytic (a
                     closed-form sag towards the craniotomy, decaying with depth, attenuated
@@ -47,7 +48,7 @@ Options:
 )";
 
 int run_phantom(const Arguments& args) {
-  args.check_known({"seed", "site", "truth", "amplitude", "out", "mesh", "drain-depth", "craniotomy-radius", "us-voxel",
+  args.check_known({"seed", "site", "hemisphere", "truth", "amplitude", "out", "mesh", "drain-depth", "craniotomy-radius", "us-voxel",
                     "t1", "aal", "json", "config", "set"});
   if (args.positional().size() != 1) {
     throw std::invalid_argument("phantom needs exactly one kind (colin27 or ellipsoid), got " +
@@ -60,6 +61,7 @@ int run_phantom(const Arguments& args) {
   if (seed < 0) throw std::invalid_argument("--seed " + std::to_string(seed) + " must be >= 0");
   options.seed = static_cast<std::uint64_t>(seed);
   options.site = parse_tumor_site(args.get("site", "frontal"));
+  options.tumor.hemisphere = parse_hemisphere(args.get("hemisphere", "right"));
   options.truth = parse_truth_family(args.get("truth", "fe"));
   options.amplitude_mm = args.get_double("amplitude", 0);
   if (args.has("amplitude") && !(options.amplitude_mm > 0)) {

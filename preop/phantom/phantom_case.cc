@@ -101,6 +101,7 @@ PhantomCase generate_phantom_case(const PhantomCaseOptions& options) {
   const std::uint64_t seed = options.seed;
   c.case_id = to_string(options.kind) + "-s" + std::to_string(seed);
   if (options.site != TumorSite::kFrontal) c.case_id.append("-").append(to_string(options.site));
+  if (options.tumor.hemisphere == Hemisphere::kLeft) c.case_id.append("-left");
   if (options.truth == TruthFamily::kAnalytic) c.case_id.append("-analytic");
   if (options.amplitude_mm > 0) {
     std::ostringstream amplitude;
@@ -200,6 +201,8 @@ std::string write_phantom_case(const PhantomCase& c, const std::string& folder) 
                                    {"joint_rigid_tumor_mm", c.floor.joint_rigid_tumor_mm},
                                    {"max_shift_mm", report.max_displacement_mm},
                                    {"seed", c.options.seed},
+                                   {"site", to_string(c.options.site)},
+                                   {"hemisphere", to_string(c.options.tumor.hemisphere)},
                                    {"vessel_landmarks", c.before.vessel.size()},
                                    {"tumor_landmarks", c.before.tumor.size()},
                                    {"structure_points", c.before.structure.size()},

@@ -79,7 +79,7 @@ struct PhantomCaseOptions {
 };
 
 struct PhantomCase {
-  std::string case_id;  // "<kind>-s<seed>", plus "-<site>" when not frontal, "-analytic"
+  std::string case_id;  // "<kind>-s<seed>", plus "-<site>" when not frontal, "-left", "-analytic"
                         // for that family and "-a<mm>" for a set amplitude
   PhantomCaseOptions options;
   Anatomy anatomy;      // with the tumor inserted

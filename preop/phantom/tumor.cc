@@ -19,6 +19,14 @@ std::array<double, 3> normalized(std::array<double, 3> v) {
 
 }  // namespace
 
+Hemisphere parse_hemisphere(const std::string& text) {
+  if (text == "right") return Hemisphere::kRight;
+  if (text == "left") return Hemisphere::kLeft;
+  throw std::invalid_argument("unknown hemisphere '" + text + "' (known: right, left)");
+}
+
+std::string to_string(Hemisphere hemisphere) { return hemisphere == Hemisphere::kRight ? "right" : "left"; }
+
 TumorSite parse_tumor_site(const std::string& text) {
   if (text == "frontal") return TumorSite::kFrontal;
   if (text == "temporal") return TumorSite::kTemporal;
@@ -74,7 +82,8 @@ Tumor insert_tumor(Anatomy& anatomy, TumorSite site, const TumorOptions& options
   std::uniform_real_distribution<double> uniform(-1.0, 1.0);
 
   // March from the cerebrum centre along the site direction to the last tissue voxel.
-  const auto d = site_direction(site);
+  auto d = site_direction(site);
+  if (options.hemisphere == Hemisphere::kLeft) d[0] = -d[0];
   const auto& c = anatomy.centre_ras_mm;
   double last_inside = -1;
   for (double t = 0; t < 200; t += 0.5) {

@@ -3,7 +3,8 @@
 // (label kTumor) and rendered into its T1 (hypointense, heterogeneous, like a low-grade
 // glioma on T1).
 //
-// Placement: the site picks a direction from the cerebrum centre (RAS, right hemisphere):
+// Placement: the site picks a direction from the cerebrum centre (RAS, right hemisphere;
+// in the left one its x component is negated):
 //   frontal (0.50, 0.75, 0.40), temporal (0.90, -0.10, -0.35), parietal (0.50, -0.55, 0.65);
 // the ray from the centre along it leaves the brain at the cortex point P; the tumor
 // centre sits on that ray at depth radius + cortex_gap_mm below P, moved by a seeded
@@ -22,6 +23,11 @@
 namespace brainshift {
 
 enum class TumorSite { kFrontal, kTemporal, kParietal };
+enum class Hemisphere { kRight, kLeft };
+
+// "right" | "left"; throws std::invalid_argument naming the text.
+Hemisphere parse_hemisphere(const std::string& text);
+std::string to_string(Hemisphere hemisphere);
 
 // "frontal" | "temporal" | "parietal"; throws std::invalid_argument naming the text.
 TumorSite parse_tumor_site(const std::string& text);
@@ -34,6 +40,7 @@ struct TumorOptions {
   double irregularity = 0.2;   // in [0, 0.5)
   double cortex_gap_mm = 5;    // tissue between the tumor top and the cortex, >= 0
   double jitter_mm = 4;        // seeded placement jitter per axis, >= 0
+  Hemisphere hemisphere = Hemisphere::kRight;
   float t1_value = 62;         // mean T1 inside the tumor (white matter is ~108)
 };
 

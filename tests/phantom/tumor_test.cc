@@ -30,6 +30,26 @@ TEST_CASE("tumor is inserted under the cortex of its site, inside the brain", "[
   }
 }
 
+TEST_CASE("a left-hemisphere tumor sits in the left hemisphere, at the mirrored site", "[tumor]") {
+  for (auto site : {TumorSite::kFrontal, TumorSite::kTemporal, TumorSite::kParietal}) {
+    CAPTURE(to_string(site));
+    Anatomy right_anatomy = test::ellipsoid_anatomy(), left_anatomy = test::ellipsoid_anatomy();
+    TumorOptions left;
+    left.hemisphere = Hemisphere::kLeft;
+    const Tumor r = insert_tumor(right_anatomy, site, {}, 7);
+    const Tumor l = insert_tumor(left_anatomy, site, left, 7);
+    CHECK(l.centre_ras_mm[0] < left_anatomy.midline_x_mm);
+    CHECK(l.cortex_point_ras_mm[0] < left_anatomy.midline_x_mm);
+    CHECK(label_at(left_anatomy.labels, l.centre_ras_mm) == L::kTumor);
+    // The ray is the mirror image: the cortex points sit at mirrored y and z (the jitter
+    // draws are the same).
+    CHECK(l.cortex_point_ras_mm[1] == Approx(r.cortex_point_ras_mm[1]).margin(3));
+    CHECK(l.cortex_point_ras_mm[2] == Approx(r.cortex_point_ras_mm[2]).margin(3));
+  }
+  CHECK(parse_hemisphere("left") == Hemisphere::kLeft);
+  CHECK_THROWS_WITH(parse_hemisphere("both"), Catch::Contains("unknown hemisphere 'both'"));
+}
+
 TEST_CASE("tumor radius stays within the irregularity bound", "[tumor]") {
   Anatomy a = test::ellipsoid_anatomy();
   TumorOptions o;
