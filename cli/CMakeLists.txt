@@ -1,6 +1,7 @@
 add_executable(brainshift
   main.cc
   bench_engine.cc
+  case_scoring.cc
   build_model_command.cc
   command_line.cc
   evaluate_command.cc
@@ -13,6 +14,7 @@ add_executable(brainshift
   status_command.cc
   sweep_command.cc
   speed_accuracy_sweep.cc
+  validate_command.cc
 )
 target_compile_definitions(brainshift PRIVATE BRAINSHIFT_DEFAULT_CONFIG="${PROJECT_SOURCE_DIR}/config/brainshift.yaml"
                            BRAINSHIFT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

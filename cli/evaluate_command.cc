@@ -2,6 +2,7 @@
 
 #include "imaging/image_io.h"
 #include "cli/build_model_command.h"
+#include "cli/case_scoring.h"
 #include "cli/phantom_command.h"
 #include "cli/register_command.h"
 #include "intraop/ground_truth.h"
@@ -216,23 +217,12 @@ int run_evaluate(const Arguments& args) {
   const std::string field_path = args.get("field", (folder / "registration" / "displacement_field.nii").string());
   std::string rigid_path = args.get("rigid-field", (folder / "registration-rigid" / "displacement_field.nii").string());
   if (!args.has("rigid-field") && !std::filesystem::exists(rigid_path)) rigid_path.clear();
+  // The true field is read (in the frame its manifest states) before anything is printed.
+  const std::optional<TrueField> true_field = read_true_field(manifest, load_parameters(args));
   const VectorVolume our_field = read_field(field_path, field_components(args, field_path));
-  const FieldScore ours = score_field(truth, our_field);
-  // The dense score against the true field, read in the frame its manifest states (checked
-  // before anything is printed).
-  std::optional<VectorVolume> true_field;
-  std::optional<LabelVolume> labels;
-  std::vector<int> brain_labels;
-  std::optional<DenseFieldScore> dense;
-  if (manifest.files.count("true_displacement")) {
-    const ComponentFrame truth_frame = parse_component_frame(manifest.component_frame("true_displacement"),
-                                                             manifest.folder + "/case.json");
-    true_field = read_vector_volume(manifest.path("true_displacement"), truth_frame);
-    labels = read_label_volume(manifest.path("labels"));
-    const Parameters parameters = load_parameters(args);
-    brain_labels = {parameters.labels.brain, parameters.labels.tumor};
-    dense = score_dense_field(*true_field, *labels, brain_labels, our_field);
-  }
+  const CaseScore our_score = score_case(truth, true_field, our_field);
+  const FieldScore& ours = our_score.landmarks;
+  const std::optional<DenseFieldScore>& dense = our_score.dense;
   j["case_id"] = manifest.case_id;
   j["field"] = field_path;
   j["vessel_before_mm"] = ours.vessel.before.mean_mm;
@@ -270,8 +260,8 @@ int run_evaluate(const Arguments& args) {
                  dense->before_mean_mm, dense->after_mean_mm, dense->after_p95_mm, dense->after_max_mm);
   }
   if (!rigid_path.empty()) {
-    const VectorVolume rigid_field = read_field(rigid_path, field_components(args, rigid_path));
-    const FieldScore rigid = score_field(truth, rigid_field);
+    const CaseScore rigid_score = score_case(truth, true_field, read_field(rigid_path, field_components(args, rigid_path)));
+    const FieldScore& rigid = rigid_score.landmarks;
     j["rigid_field"] = rigid_path;
     j["vessel_rigid_mm"] = rigid.vessel.after.mean_mm;
     j["vessel_rigid_corrected_percent"] = rigid.vessel.percent_shift_corrected;
@@ -280,8 +270,8 @@ int run_evaluate(const Arguments& args) {
     j["structure_rigid_mm"] = rigid.structure_after.stats.mean_mm;
     j["structure_rigid_associated_percent"] = rigid.structure_after.percent_associated;
     std::string rigid_dense;
-    if (true_field) {
-      const DenseFieldScore d = score_dense_field(*true_field, *labels, brain_labels, rigid_field);
+    if (rigid_score.dense) {
+      const DenseFieldScore& d = *rigid_score.dense;
       j["field_rigid_after_mm"] = d.after_mean_mm;
       j["field_rigid_after_p95_mm"] = d.after_p95_mm;
       std::ostringstream o;

@@ -12,6 +12,7 @@
 #include "cli/session_command.h"
 #include "cli/status_command.h"
 #include "cli/sweep_command.h"
+#include "cli/validate_command.h"
 
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
@@ -38,6 +39,7 @@ Commands:
   evaluate        score displacement fields against ground truth (phantom or landmarks)
   sweep robustness  the paper's Fig. 12 noise grid on a phantom, ours and rigid (CSV, PNG)
   sweep speed-accuracy  intraop time against tumor error per configuration, rigid and elastix (CSV, PNG)
+  validate        the validation suite: ours, rigid and elastix on phantom cases (CSV, Markdown, PNG)
   bench engine    time the biomechanical engine on procedural meshes
 
 Options common to all commands:
@@ -91,6 +93,7 @@ int main(int argc, char** argv) {
     if (args[0] == "build-model") return run(brainshift::cli::kBuildModelHelp, brainshift::cli::run_build_model);
     if (args[0] == "register") return run(brainshift::cli::kRegisterHelp, brainshift::cli::run_register);
     if (args[0] == "evaluate") return run(brainshift::cli::kEvaluateHelp, brainshift::cli::run_evaluate);
+    if (args[0] == "validate") return run(brainshift::cli::kValidateHelp, brainshift::cli::run_validate);
     throw std::invalid_argument("unknown command '" + args[0] + "' (see brainshift --help)");
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());

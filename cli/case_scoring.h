@@ -1,0 +1,35 @@
+// One field scored on one validation case, by the same path for `evaluate` and
+// `validate`: the landmarks (intraop/ground_truth.h: Tables 1, 5, 6) and, when the case
+// has a true field, the dense score over the brain and tumor voxels, the truth read in
+// the component frame its case.json states (preop/case_manifest.h).
+#pragma once
+
+#include "core/parameters.h"
+#include "core/volume.h"
+#include "intraop/ground_truth.h"
+#include "preop/case_manifest.h"
+
+#include <optional>
+#include <vector>
+
+namespace brainshift::cli {
+
+struct TrueField {
+  VectorVolume field_mm;  // RAS components
+  LabelVolume labels;
+  std::vector<int> brain_labels;  // labels.brain and labels.tumor of the parameters
+};
+
+// The case's true_displacement in its stated component frame, with its labels; nullopt
+// when the case has none. Throws what the manifest and the readers throw (a vector file
+// without a component frame, a missing labels role).
+std::optional<TrueField> read_true_field(const CaseManifest& manifest, const Parameters& parameters);
+
+struct CaseScore {
+  FieldScore landmarks;
+  std::optional<DenseFieldScore> dense;
+};
+
+CaseScore score_case(const GroundTruth& truth, const std::optional<TrueField>& true_field, const VectorVolume& field_mm);
+
+}  // namespace brainshift::cli

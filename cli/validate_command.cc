@@ -1,0 +1,333 @@
+#include "cli/validate_command.h"
+
+#include "cli/build_model_command.h"
+#include "cli/case_scoring.h"
+#include "cli/phantom_command.h"
+#include "cli/register_command.h"
+#include "imaging/image_io.h"
+#include "intraop/elastix_reference.h"
+#include "intraop/ground_truth.h"
+#include "preop/case_manifest.h"
+
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace brainshift::cli {
+
+const char* const kValidateHelp = R"(brainshift validate - the validation suite: our method, rigid and elastix on phantom cases
+
+Usage:
+  brainshift validate --suite default|short --out DIR [--no-elastix] [--config FILE] [--set K=V]
+
+Suites (each case generated from its seed; amplitude 0: the FE load as it is):
+  default  12 colin27 cases: frontal, temporal and parietal, right and left hemisphere, FE
+           and analytic truth (brainshift phantom --truth), amplitudes 4-10 mm
+  short    2 ellipsoid cases (seconds each), for CI
+Per case: the phantom (DIR/cases/<case>), its model (model.bsm there; build-model time is
+the preop time), then ours (register, defaults), rigid (register --method rigid) and
+elastix (MRI to B-mode, intraop/elastix_reference.h; --no-elastix: "not run"), each scored
+by evaluate's path: vessel and tumor landmarks, structure (Table 6), and the dense error
+against the true field over the brain. Every row is kept in DIR/results as it ends: a
+rerun (after a kill, say) computes only the missing rows. Writes DIR/validation.csv,
+DIR/validation.md and DIR/validation.png, and prints the summary per method: % corrected =
+per case 100 (before - after) / before, averaged over the cases, and the worst case; and
+the realism checks on the FE cases (rigid corrects 45-75% of the vessel shift in the mean,
+no case under 20%; the best rigid fit leaves at least 30% of the tumor shift).
+Exit code 0 when every row is filled.
+)";
+
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+struct SuiteCase {
+  std::string kind;        // colin27 | ellipsoid
+  int seed;
+  std::string site;        // frontal | temporal | parietal
+  std::string hemisphere;  // right | left
+  std::string truth;       // fe | analytic
+  double amplitude_mm;     // 0: the family's default
+};
+
+std::vector<SuiteCase> suite_cases(const std::string& name) {
+  if (name == "default") {
+    return {{"colin27", 1, "frontal", "right", "fe", 0},       {"colin27", 2, "temporal", "right", "fe", 0},
+            {"colin27", 3, "parietal", "right", "fe", 0},      {"colin27", 1, "frontal", "left", "fe", 6},
+            {"colin27", 2, "temporal", "left", "fe", 8},       {"colin27", 3, "parietal", "left", "fe", 10},
+            {"colin27", 1, "frontal", "right", "analytic", 4}, {"colin27", 2, "temporal", "right", "analytic", 6},
+            {"colin27", 3, "parietal", "right", "analytic", 8}, {"colin27", 1, "frontal", "left", "analytic", 10},
+            {"colin27", 2, "temporal", "left", "analytic", 7}, {"colin27", 3, "parietal", "left", "analytic", 5}};
+  }
+  if (name == "short") {
+    return {{"ellipsoid", 1, "frontal", "right", "fe", 0}, {"ellipsoid", 2, "temporal", "left", "analytic", 8}};
+  }
+  throw std::invalid_argument("unknown suite '" + name + "' (known: default, short)");
+}
+
+std::string case_name(const SuiteCase& c) {
+  std::ostringstream o;
+  o << c.kind << "-s" << c.seed << "-" << c.site << "-" << c.hemisphere << "-" << c.truth;
+  if (c.amplitude_mm > 0) o << "-a" << c.amplitude_mm;
+  return o.str();
+}
+
+const std::vector<std::string> kMethods = {"ours", "rigid", "elastix"};
+
+void write_json_atomically(const fs::path& path, const nlohmann::json& j) {
+  const fs::path partial = path.string() + ".partial";
+  {
+    std::ofstream out(partial);
+    out << j.dump(1) << "\n";
+    if (!out) throw std::runtime_error("cannot write '" + partial.string() + "'");
+  }
+  fs::rename(partial, path);
+}
+
+nlohmann::json read_json(const fs::path& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+
+double percent(double before, double after) { return before > 0 ? 100 * (before - after) / before : 0; }
+
+// One (case, method) row from a field.
+nlohmann::json score_row(const CaseManifest& manifest, const std::optional<TrueField>& true_field,
+                         const VectorVolume& field, const std::string& status, double intraop_s, double preop_s) {
+  const GroundTruth truth = read_landmarks_json(manifest.path("landmarks"));
+  const CaseScore s = score_case(truth, true_field, field);
+  nlohmann::json row = {{"status", status},
+                        {"intraop_seconds", intraop_s},
+                        {"preop_seconds", preop_s},
+                        {"vessel_before_mm", s.landmarks.vessel.before.mean_mm},
+                        {"vessel_after_mm", s.landmarks.vessel.after.mean_mm},
+                        {"vessel_corrected_percent", s.landmarks.vessel.percent_shift_corrected},
+                        {"tumor_before_mm", s.landmarks.tumor.before.mean_mm},
+                        {"tumor_after_mm", s.landmarks.tumor.after.mean_mm},
+                        {"tumor_corrected_percent", s.landmarks.tumor.percent_shift_corrected},
+                        {"structure_after_mm", s.landmarks.structure_after.stats.mean_mm}};
+  if (s.dense) {
+    row["field_before_mm"] = s.dense->before_mean_mm;
+    row["field_after_mm"] = s.dense->after_mean_mm;
+  }
+  return row;
+}
+
+// Ours or rigid through `register`, into a scratch folder removed afterwards.
+nlohmann::json register_row(const CaseManifest& manifest, const std::optional<TrueField>& true_field,
+                            const fs::path& bundle, const fs::path& run_dir, const std::string& method,
+                            const std::vector<std::string>& pass, double preop_s) {
+  fs::remove_all(run_dir);
+  std::vector<std::string> reg = {"--case", manifest.folder, "--bundle", bundle.string(), "--out", run_dir.string(),
+                                  "--method", method == "ours" ? "biomechanical" : "rigid", "--accept-unconverged"};
+  reg.insert(reg.end(), pass.begin(), pass.end());
+  run_register(Arguments(reg));
+  const nlohmann::json provenance = read_json(run_dir / "provenance.json");
+  const std::string status = method == "rigid" ? "done" : provenance["registration"].value("status", "?");
+  const ComponentFrame frame =
+      parse_component_frame(provenance.at("component_frames").at("displacement_field.nii").get<std::string>(),
+                            (run_dir / "provenance.json").string());
+  const VectorVolume field = read_vector_volume((run_dir / "displacement_field.nii").string(), frame);
+  nlohmann::json row =
+      score_row(manifest, true_field, field, status, provenance["intraop_seconds"].get<double>(), preop_s);
+  fs::remove_all(run_dir);  // the figures are in the row; the volumes would fill the disk
+  return row;
+}
+
+// Sums over the scored rows of one method (not the "not run" ones).
+struct MethodSummary {
+  int rows = 0, converged = 0;
+  double vessel_percent = 0, tumor_percent = 0, worst_vessel = 1e9, worst_tumor = 1e9, intraop_s = 0;
+};
+
+std::string fixed(double v, int digits = 1) {
+  std::ostringstream o;
+  o.setf(std::ios::fixed);
+  o.precision(digits);
+  o << v;
+  return o.str();
+}
+
+}  // namespace
+
+int run_validate(const Arguments& args) {
+  args.check_known({"suite", "out", "no-elastix", "config", "set"});
+  if (!args.has("suite") || !args.has("out")) throw std::invalid_argument("validate needs --suite NAME and --out DIR");
+  const std::string suite = args.get("suite", "");
+  const std::vector<SuiteCase> cases = suite_cases(suite);
+  const fs::path out(args.get("out", ""));
+  fs::create_directories(out / "cases");
+  fs::create_directories(out / "results");
+  std::vector<std::string> pass;
+  if (args.has("config")) pass.insert(pass.end(), {"--config", args.get("config", "")});
+  for (const std::string& s : args.all("set")) pass.insert(pass.end(), {"--set", s});
+  const Parameters parameters = load_parameters(args);
+  const auto suite_start = Clock::now();
+
+  int computed = 0, cached = 0;
+  for (std::size_t k = 0; k < cases.size(); ++k) {
+    const SuiteCase& c = cases[k];
+    const std::string name = case_name(c);
+    const fs::path dir = out / "cases" / name;
+    bool all_cached = true;
+    for (const std::string& m : kMethods) all_cached = all_cached && fs::exists(out / "results" / (name + "." + m + ".json"));
+    if (all_cached) {
+      spdlog::info("[{}/{}] {}: every row cached", k + 1, cases.size(), name);
+      cached += static_cast<int>(kMethods.size());
+      continue;
+    }
+    if (!fs::exists(dir / "case.json")) {
+      const auto t = Clock::now();
+      std::vector<std::string> phantom = {c.kind,     "--seed",  std::to_string(c.seed), "--site", c.site,
+                                          "--hemisphere", c.hemisphere, "--truth", c.truth,  "--out",  dir.string()};
+      if (c.amplitude_mm > 0) phantom.insert(phantom.end(), {"--amplitude", fixed(c.amplitude_mm, 3)});
+      run_phantom(Arguments(phantom));
+      spdlog::info("[{}/{}] {}: phantom {:.1f} s", k + 1, cases.size(), name, seconds_since(t));
+    }
+    const fs::path bundle = dir / "model.bsm", preop_file = dir / "preop.json";
+    if (!fs::exists(bundle) || !fs::exists(preop_file)) {
+      const auto t = Clock::now();
+      std::vector<std::string> build = {"--case", dir.string(), "--out", bundle.string()};
+      build.insert(build.end(), pass.begin(), pass.end());
+      run_build_model(Arguments(build));
+      write_json_atomically(preop_file, {{"preop_seconds", seconds_since(t)}});
+      spdlog::info("[{}/{}] {}: model {:.1f} s", k + 1, cases.size(), name, seconds_since(t));
+    }
+    const double preop_s = read_json(preop_file)["preop_seconds"].get<double>();
+    const CaseManifest manifest = read_case_manifest(dir.string());
+    const std::optional<TrueField> true_field = read_true_field(manifest, parameters);
+    for (const std::string& m : kMethods) {
+      const fs::path row_file = out / "results" / (name + "." + m + ".json");
+      if (fs::exists(row_file)) {
+        ++cached;
+        continue;
+      }
+      const auto t = Clock::now();
+      nlohmann::json row;
+      if (m == "elastix") {
+        if (args.has("no-elastix")) {
+          row = {{"status", "not run"}};
+        } else {
+          const ElastixResult e =
+              run_elastix_reference(read_scalar_volume(manifest.path("mri")), read_scalar_volume(manifest.path("bmode")));
+          row = score_row(manifest, true_field, e.forward_displacement_mm, "done", e.seconds, 0);
+        }
+      } else {
+        row = register_row(manifest, true_field, bundle, out / "runs" / (name + "." + m), m, pass, preop_s);
+      }
+      write_json_atomically(row_file, row);
+      ++computed;
+      spdlog::info("[{}/{}] {}: {} {} in {:.1f} s", k + 1, cases.size(), name, m, row["status"].get<std::string>(),
+                   seconds_since(t));
+    }
+  }
+
+  // The tables, from the rows on disk, in suite order.
+  std::ofstream csv(out / "validation.csv");
+  csv << "case,method,status,vessel_before_mm,vessel_after_mm,vessel_corrected_percent,tumor_before_mm,tumor_after_mm,"
+         "tumor_corrected_percent,structure_after_mm,field_before_mm,field_after_mm,intraop_seconds,preop_seconds\n";
+  std::ofstream md(out / "validation.md");
+  md << "| case | method | status | vessel before / after mm (% corrected) | tumor before / after mm (% corrected) | "
+        "structure after mm | field before / after mm | intraop s | preop s |\n|---|---|---|---|---|---|---|---|---|\n";
+  std::map<std::string, MethodSummary> summary;
+  std::vector<double> rigid_fe_vessel, fe_rigid_floor;
+  bool complete = true;
+  for (const SuiteCase& c : cases) {
+    const std::string name = case_name(c);
+    for (const std::string& m : kMethods) {
+      const fs::path row_file = out / "results" / (name + "." + m + ".json");
+      MethodSummary& s = summary[m];
+      if (!fs::exists(row_file)) {
+        complete = false;
+        csv << name << "," << m << ",missing\n";
+        md << "| " << name << " | " << m << " | missing | | | | | | |\n";
+        continue;
+      }
+      const nlohmann::json r = read_json(row_file);
+      const std::string status = r["status"].get<std::string>();
+      if (status == "not run") {
+        csv << name << "," << m << ",not run\n";
+        md << "| " << name << " | " << m << " | not run | | | | | | |\n";
+        continue;
+      }
+      const auto num = [&](const char* key) { return r.contains(key) ? r[key].get<double>() : 0.0; };
+      const double vessel_pct = num("vessel_corrected_percent"), tumor_pct = num("tumor_corrected_percent");
+      ++s.rows;
+      s.converged += status == "converged" || status == "done";
+      s.vessel_percent += vessel_pct;
+      s.tumor_percent += tumor_pct;
+      s.worst_vessel = std::min(s.worst_vessel, vessel_pct);
+      s.worst_tumor = std::min(s.worst_tumor, tumor_pct);
+      s.intraop_s += num("intraop_seconds");
+      if (m == "rigid" && c.truth == "fe") rigid_fe_vessel.push_back(vessel_pct);
+      csv << name << "," << m << "," << status << "," << num("vessel_before_mm") << "," << num("vessel_after_mm") << ","
+          << vessel_pct << "," << num("tumor_before_mm") << "," << num("tumor_after_mm") << "," << tumor_pct << ","
+          << num("structure_after_mm") << "," << num("field_before_mm") << "," << num("field_after_mm") << ","
+          << num("intraop_seconds") << "," << num("preop_seconds") << "\n";
+      md << "| " << name << " | " << m << " | " << status << " | " << fixed(num("vessel_before_mm"), 2) << " / "
+         << fixed(num("vessel_after_mm"), 2) << " (" << fixed(vessel_pct) << "%) | " << fixed(num("tumor_before_mm"), 2)
+         << " / " << fixed(num("tumor_after_mm"), 2) << " (" << fixed(tumor_pct) << "%) | "
+         << fixed(num("structure_after_mm"), 2) << " | " << fixed(num("field_before_mm"), 2) << " / "
+         << fixed(num("field_after_mm"), 2) << " | " << fixed(num("intraop_seconds"), 2) << " | "
+         << fixed(num("preop_seconds"), 1) << " |\n";
+    }
+    if (c.truth == "fe" && fs::exists(out / "cases" / name / "case.json")) {
+      const nlohmann::json j = read_json(out / "cases" / name / "case.json");
+      fe_rigid_floor.push_back(j["best_rigid_tumor_mm"].get<double>() / j["initial_tumor_mm"].get<double>());
+    }
+  }
+  csv.close();
+  std::ostringstream lines;
+  for (const std::string& m : kMethods) {
+    const MethodSummary& s = summary[m];
+    const int rows = s.rows;
+    if (rows == 0) {
+      lines << m << ": not run\n";
+      continue;
+    }
+    lines << m << ": " << rows << " cases, vessel " << fixed(s.vessel_percent / rows) << "% corrected (worst "
+          << fixed(s.worst_vessel) << "%), tumor " << fixed(s.tumor_percent / rows) << "% (worst " << fixed(s.worst_tumor)
+          << "%), " << s.converged << " " << (m == "ours" ? "converged" : "done") << ", intraop "
+          << fixed(s.intraop_s / rows, 2) << " s mean\n";
+  }
+  if (!rigid_fe_vessel.empty()) {
+    double mean = 0, worst = 1e9;
+    for (double v : rigid_fe_vessel) mean += v / rigid_fe_vessel.size(), worst = std::min(worst, v);
+    lines << "realism (FE cases): rigid corrects " << fixed(mean) << "% of the vessel shift in the mean (target 45-75%: "
+          << (mean >= 45 && mean <= 75 ? "met" : "NOT met") << "), worst case " << fixed(worst) << "% (target >= 20%: "
+          << (worst >= 20 ? "met" : "NOT met") << ")\n";
+  }
+  if (!fe_rigid_floor.empty()) {
+    const double least = *std::min_element(fe_rigid_floor.begin(), fe_rigid_floor.end());
+    lines << "realism (FE cases): the best rigid fit leaves at least " << fixed(100 * least)
+          << "% of the tumor shift (target >= 30%: " << (least >= 0.3 ? "met" : "NOT met") << ")\n";
+  }
+  md << "\n" << lines.str();
+  md.close();
+  std::istringstream summary_lines(lines.str());
+  for (std::string line; std::getline(summary_lines, line);) spdlog::info("{}", line);
+  spdlog::info("suite {}: {} rows computed, {} cached, {:.1f} s; {}", suite, computed, cached, seconds_since(suite_start),
+               (out / "validation.md").string());
+
+  const std::string script = std::string(BRAINSHIFT_SOURCE_DIR) + "/scripts/plot_validation.py";
+  const std::string command = "/usr/bin/python3 '" + script + "' '" + (out / "validation.csv").string() + "' '" +
+                              (out / "validation.png").string() + "'";
+  if (std::system(command.c_str()) != 0) spdlog::warn("no chart drawn ({} failed); the tables are written", command);
+  if (!complete) spdlog::error("validation rows missing: see {}", (out / "validation.md").string());
+  return complete ? 0 : 1;
+}
+
+}  // namespace brainshift::cli

@@ -1,0 +1,34 @@
+"""Chart of `brainshift validate`: per case, the tumor and vessel landmark errors before
+correction (grey) and after each method (one colour per method; "not run" rows left out).
+Usage: /usr/bin/python3 plot_validation.py validation.csv validation.png"""
+import csv
+import sys
+
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+
+rows = [r for r in csv.DictReader(open(sys.argv[1])) if r["status"] not in ("not run", "missing")]
+cases = sorted({r["case"] for r in rows}, key=[r["case"] for r in rows].index)
+methods = sorted({r["method"] for r in rows}, key=["ours", "rigid", "elastix"].index)
+colours = {"ours": "tab:blue", "rigid": "tab:orange", "elastix": "tab:green"}
+fig, axes = plt.subplots(2, 1, figsize=(max(8, 1.2 * len(cases)), 8), sharex=True)
+width = 0.8 / (len(methods) + 1)
+for ax, what in zip(axes, ["tumor", "vessel"]):
+    for i, case in enumerate(cases):
+        mine = [r for r in rows if r["case"] == case]
+        if mine:
+            ax.bar(i, float(mine[0][what + "_before_mm"]), width, color="lightgrey",
+                   label="before" if i == 0 else None)
+        for k, method in enumerate(methods):
+            for r in mine:
+                if r["method"] == method:
+                    ax.bar(i + (k + 1) * width, float(r[what + "_after_mm"]), width, color=colours[method],
+                           label=method if i == 0 else None)
+    ax.set_ylabel(what + " landmark error (mm)")
+    ax.legend(fontsize=8)
+axes[1].set_xticks([i + 0.4 for i in range(len(cases))])
+axes[1].set_xticklabels(cases, rotation=60, ha="right", fontsize=7)
+axes[0].set_title("validation suite: error before and after each method, per case")
+fig.tight_layout()
+fig.savefig(sys.argv[2], dpi=110)
