@@ -13,7 +13,7 @@ std::optional<TrueField> read_true_field(const CaseManifest& manifest, const Par
                    {parameters.labels.brain, parameters.labels.tumor}};
 }
 
-CaseScore score_case(const GroundTruth& truth, const std::optional<TrueField>& true_field, const VectorVolume& field_mm) {
+CaseScore score_case(const CaseTruth& truth, const std::optional<TrueField>& true_field, const VectorVolume& field_mm) {
   CaseScore score{score_field(truth, field_mm), std::nullopt};
   if (true_field) {
     score.dense = score_dense_field(true_field->field_mm, true_field->labels, true_field->brain_labels, field_mm);

@@ -30,6 +30,6 @@ struct CaseScore {
   std::optional<DenseFieldScore> dense;
 };
 
-CaseScore score_case(const GroundTruth& truth, const std::optional<TrueField>& true_field, const VectorVolume& field_mm);
+CaseScore score_case(const CaseTruth& truth, const std::optional<TrueField>& true_field, const VectorVolume& field_mm);
 
 }  // namespace brainshift::cli

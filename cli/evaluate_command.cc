@@ -129,7 +129,7 @@ std::string structure_cell(const StructurePairing& p) {
 
 // The phantom's true deformed tree inside the B-mode sweep (voxels > 0), with the §7.2.2 noise.
 std::string write_noisy_vessels(const CaseManifest& manifest, double removed, double added, std::uint64_t seed) {
-  GroundTruth truth;
+  CaseTruth truth;
   read_vessel_tree_json(manifest.path("vessel_tree"), &truth);
   const SkeletonGraph seen = tree_inside_volume(truth.vessel_tree_after, read_scalar_volume(manifest.path("bmode")));
   SkeletonNoiseOptions noise;
@@ -212,7 +212,7 @@ int run_evaluate(const Arguments& args) {
   }
   if (!args.has("case")) throw std::invalid_argument("give --case DIR, or --before/--after/--field");
   const CaseManifest manifest = read_case_manifest(args.get("case", ""));
-  const GroundTruth truth = read_landmarks_json(manifest.path("landmarks"));
+  const CaseTruth truth = read_landmarks_json(manifest.path("landmarks"));
   const std::filesystem::path folder(manifest.folder);
   const std::string field_path = args.get("field", (folder / "registration" / "displacement_field.nii").string());
   std::string rigid_path = args.get("rigid-field", (folder / "registration-rigid" / "displacement_field.nii").string());

@@ -106,7 +106,7 @@ int run_register(const Arguments& args) {
   parameters.labels = bundle.parameters.labels;
   parameters.model = bundle.parameters.model;
   parameters.material = bundle.parameters.material;
-  GroundTruth given;  // --us-vessels
+  CaseTruth given;  // --us-vessels
   if (args.has("us-vessels")) {
     paths["us_vessels"] = args.get("us-vessels", "");
     read_vessel_tree_json(paths["us_vessels"], &given);

@@ -110,7 +110,7 @@ int run_sweep(const Arguments& args) {
   parameters.model = bundle.parameters.model;
   parameters.material = bundle.parameters.material;
   const RegistrationEngine engine(bundle.model, bundle.compliance);
-  GroundTruth truth = read_landmarks_json(manifest.path("landmarks"));
+  CaseTruth truth = read_landmarks_json(manifest.path("landmarks"));
   read_vessel_tree_json(manifest.path("vessel_tree"), &truth);
   const ScalarVolume bmode = read_scalar_volume(manifest.path("bmode"));
   const SkeletonGraph seen = tree_inside_volume(truth.vessel_tree_after, bmode);

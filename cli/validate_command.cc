@@ -107,7 +107,7 @@ double percent(double before, double after) { return before > 0 ? 100 * (before 
 // One (case, method) row from a field.
 nlohmann::json score_row(const CaseManifest& manifest, const std::optional<TrueField>& true_field,
                          const VectorVolume& field, const std::string& status, double intraop_s, double preop_s) {
-  const GroundTruth truth = read_landmarks_json(manifest.path("landmarks"));
+  const CaseTruth truth = read_landmarks_json(manifest.path("landmarks"));
   const CaseScore s = score_case(truth, true_field, field);
   nlohmann::json row = {{"status", status},
                         {"intraop_seconds", intraop_s},

@@ -53,18 +53,18 @@ void read_pair(const nlohmann::json& root, const std::string& path, const std::s
 
 }  // namespace
 
-GroundTruth read_landmarks_json(const std::string& path) {
+CaseTruth read_landmarks_json(const std::string& path) {
   const nlohmann::json root = read_json(path);
   if (root.value("frame", std::string("RAS")) != "RAS")
     throw std::runtime_error("'" + path + "': frame '" + root.value("frame", std::string()) + "' is not RAS");
-  GroundTruth t;
+  CaseTruth t;
   read_pair(root, path, "vessel", true, &t.vessel_before_mm, &t.vessel_after_mm);
   read_pair(root, path, "tumor", true, &t.tumor_before_mm, &t.tumor_after_mm);
   read_pair(root, path, "structure", false, &t.structure_before_mm, &t.structure_after_mm);
   return t;
 }
 
-void read_vessel_tree_json(const std::string& path, GroundTruth* truth) {
+void read_vessel_tree_json(const std::string& path, CaseTruth* truth) {
   const nlohmann::json root = read_json(path);
   if (!root.contains("points_after") || !root.contains("edges"))
     throw std::runtime_error("'" + path + "' has no 'points_after' and 'edges'");
@@ -108,7 +108,7 @@ SkeletonGraph tree_inside_volume(const SkeletonGraph& tree, const ScalarVolume& 
   return seen;
 }
 
-FieldScore score_field(const GroundTruth& truth, const VectorVolume& field_mm) {
+FieldScore score_field(const CaseTruth& truth, const VectorVolume& field_mm) {
   FieldScore s;
   s.vessel = compare_landmarks(truth.vessel_before_mm, truth.vessel_after_mm, map_points(truth.vessel_before_mm, field_mm));
   s.tumor = compare_landmarks(truth.tumor_before_mm, truth.tumor_after_mm, map_points(truth.tumor_before_mm, field_mm));

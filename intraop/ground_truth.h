@@ -23,7 +23,9 @@
 
 namespace brainshift {
 
-struct GroundTruth {
+// (Named CaseTruth, not GroundTruth: the phantom's simulated shift is brainshift::GroundTruth,
+// preop/phantom/ground_truth_simulation.h, and both live in one program.)
+struct CaseTruth {
   Positions vessel_before_mm, vessel_after_mm;
   Positions tumor_before_mm, tumor_after_mm;
   Positions structure_before_mm, structure_after_mm;
@@ -33,8 +35,8 @@ struct GroundTruth {
 // Throws std::runtime_error naming the file and the key when a file is missing or malformed
 // (a landmark list that is empty, pair lists of different lengths, a point that is not 3
 // finite numbers).
-GroundTruth read_landmarks_json(const std::string& path);
-void read_vessel_tree_json(const std::string& path, GroundTruth* truth);
+CaseTruth read_landmarks_json(const std::string& path);
+void read_vessel_tree_json(const std::string& path, CaseTruth* truth);
 
 // The part of a tree whose points lie in the swept region of a US volume (voxels > 0 at the
 // nearest voxel), edges between two kept points kept: what a Doppler could have seen.
@@ -49,7 +51,7 @@ struct FieldScore {
 
 // field_mm: a forward field u (RAS components, mm) on any grid, sampled trilinearly;
 // throws std::invalid_argument naming a landmark outside the field's grid.
-FieldScore score_field(const GroundTruth& truth, const VectorVolume& field_mm);
+FieldScore score_field(const CaseTruth& truth, const VectorVolume& field_mm);
 
 // A field against the true forward field, densely: at the centre x of every voxel of the
 // truth's grid whose label is one of `brain_labels` (labels on that same grid),

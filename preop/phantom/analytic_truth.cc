@@ -48,7 +48,7 @@ GroundTruth analytic_brain_shift(const Anatomy& anatomy, const Tumor& tumor, con
   auto voxel_mesh = std::make_unique<VoxelTetMesh>(anatomy, mesh_options.mesh_spacing_mm, side);
   const TetMesh& mesh = voxel_mesh->mesh();
   const Positions& x0 = mesh.rest_positions_mm;
-  const Craniotomy craniotomy =
+  const TrueCraniotomy craniotomy =
       truth_surface(mesh, tumor, mesh_options.mesh_spacing_mm, mesh_options.craniotomy_radius_mm).craniotomy;
   const Eigen::Vector3d c(craniotomy.centre_ras_mm[0], craniotomy.centre_ras_mm[1], craniotomy.centre_ras_mm[2]);
   const Eigen::Vector3d n(craniotomy.outward_normal[0], craniotomy.outward_normal[1], craniotomy.outward_normal[2]);

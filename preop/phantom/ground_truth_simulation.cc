@@ -50,7 +50,7 @@ double field(const std::vector<Wave>& waves, const Eigen::Vector3d& x) {
 
 }  // namespace
 
-GroundTruth::GroundTruth(std::unique_ptr<VoxelTetMesh> mesh, Positions deformed_mm, Craniotomy craniotomy,
+GroundTruth::GroundTruth(std::unique_ptr<VoxelTetMesh> mesh, Positions deformed_mm, TrueCraniotomy craniotomy,
                          GroundTruthReport report)
     : mesh_(std::move(mesh)), deformed_mm_(std::move(deformed_mm)), craniotomy_(craniotomy), report_(report) {}
 
@@ -171,7 +171,7 @@ TruthSurface truth_surface(const TetMesh& mesh, const Tumor& tumor, double spaci
       s.normal_sum.row(n) += face_area_normal[f].transpose();
     }
   }
-  // Craniotomy: at the tumor's cortex point, normal = mean surface normal within 12 mm.
+  // TrueCraniotomy: at the tumor's cortex point, normal = mean surface normal within 12 mm.
   s.craniotomy.centre_ras_mm = tumor.cortex_point_ras_mm;
   s.craniotomy.radius_mm = craniotomy_radius_mm;
   const Eigen::Vector3d centre(tumor.cortex_point_ras_mm[0], tumor.cortex_point_ras_mm[1], tumor.cortex_point_ras_mm[2]);
@@ -232,7 +232,7 @@ GroundTruth simulate_brain_shift(const Anatomy& anatomy, const Tumor& tumor, con
   const TruthSurface surface = truth_surface(mesh, tumor, o.mesh_spacing_mm, o.craniotomy_radius_mm);
   const std::vector<bool>& on_surface = surface.on_surface;
   Positions normal = surface.normal_sum;
-  const Craniotomy& craniotomy = surface.craniotomy;
+  const TrueCraniotomy& craniotomy = surface.craniotomy;
   const Eigen::Vector3d centre(craniotomy.centre_ras_mm[0], craniotomy.centre_ras_mm[1], craniotomy.centre_ras_mm[2]);
   const Eigen::Vector3d n_c(craniotomy.outward_normal[0], craniotomy.outward_normal[1], craniotomy.outward_normal[2]);
 

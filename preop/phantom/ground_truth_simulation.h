@@ -37,7 +37,9 @@
 
 namespace brainshift {
 
-struct Craniotomy {
+// The opening of the phantom's truth (intraop/craniotomy.h's Craniotomy is the one the
+// registration localizes; one name each, both types live in one program).
+struct TrueCraniotomy {
   std::array<double, 3> centre_ras_mm{};   // on the rest brain surface above the tumor
   std::array<double, 3> outward_normal{};  // unit, RAS, out of the head ("up" on the table)
   double radius_mm = 0;
@@ -69,11 +71,11 @@ struct GroundTruthReport {
 
 class GroundTruth {
  public:
-  GroundTruth(std::unique_ptr<VoxelTetMesh> mesh, Positions deformed_mm, Craniotomy craniotomy, GroundTruthReport report);
+  GroundTruth(std::unique_ptr<VoxelTetMesh> mesh, Positions deformed_mm, TrueCraniotomy craniotomy, GroundTruthReport report);
 
   const VoxelTetMesh& mesh() const { return *mesh_; }
   const Positions& deformed_positions_mm() const { return deformed_mm_; }  // #N x 3
-  const Craniotomy& craniotomy() const { return craniotomy_; }
+  const TrueCraniotomy& craniotomy() const { return craniotomy_; }
   const GroundTruthReport& report() const { return report_; }
 
   // The forward map x -> x + u(x) (DESIGN.md §4): barycentric interpolation of the node
@@ -101,7 +103,7 @@ class GroundTruth {
  private:
   std::unique_ptr<VoxelTetMesh> mesh_;
   Positions deformed_mm_;
-  Craniotomy craniotomy_;
+  TrueCraniotomy craniotomy_;
   GroundTruthReport report_;
 };
 
@@ -111,7 +113,7 @@ class GroundTruth {
 struct TruthSurface {
   std::vector<bool> on_surface;  // per node
   Positions normal_sum;          // #N x 3, not normalized; 0 off the surface
-  Craniotomy craniotomy;
+  TrueCraniotomy craniotomy;
 };
 TruthSurface truth_surface(const TetMesh& mesh, const Tumor& tumor, double spacing_mm, double craniotomy_radius_mm);
 
