@@ -1,5 +1,6 @@
 add_executable(brainshift
   main.cc
+  ablate_command.cc
   bench_engine.cc
   case_scoring.cc
   build_model_command.cc

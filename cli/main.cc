@@ -13,6 +13,7 @@
 #include "cli/status_command.h"
 #include "cli/sweep_command.h"
 #include "cli/validate_command.h"
+#include "cli/ablate_command.h"
 
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
@@ -40,6 +41,7 @@ Commands:
   sweep robustness  the paper's Fig. 12 noise grid on a phantom, ours and rigid (CSV, PNG)
   sweep speed-accuracy  intraop time against tumor error per configuration, rigid and elastix (CSV, PNG)
   validate        the validation suite: ours, rigid and elastix on phantom cases (CSV, Markdown, PNG)
+  ablate          what each constraint contributes on one case: footprint, vessels, all, rigid
   bench engine    time the biomechanical engine on procedural meshes
 
 Options common to all commands:
@@ -94,6 +96,7 @@ int main(int argc, char** argv) {
     if (args[0] == "register") return run(brainshift::cli::kRegisterHelp, brainshift::cli::run_register);
     if (args[0] == "evaluate") return run(brainshift::cli::kEvaluateHelp, brainshift::cli::run_evaluate);
     if (args[0] == "validate") return run(brainshift::cli::kValidateHelp, brainshift::cli::run_validate);
+    if (args[0] == "ablate") return run(brainshift::cli::kAblateHelp, brainshift::cli::run_ablate);
     throw std::invalid_argument("unknown command '" + args[0] + "' (see brainshift --help)");
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());

@@ -29,6 +29,8 @@ constraints:
   outlier_threshold_mm: 1.5      # d_t, eq. 24
   max_vessel_force_n: 1.0e-3     # f_max per vessel row, eq. 25
   probe_max_indentation_mm: 10.0 # deepest local dent one probe row may make (1 cm, the largest shift); sets its force bound
+  probe_rows: 1                  # 0: no probe (beta) rows, an ablation (brainshift ablate)
+  vessel_rows: 1                 # 0: no vessel (Phi) rows, an ablation
 solver:
   max_steps: 20                  # linearized static steps (§4.3)
   step_tolerance_mm: 0.1         # stop when the residual and the violation < this (core/registration_engine.h)

@@ -65,6 +65,10 @@ const std::vector<Entry>& entries() {
        [](Parameters& p) -> double& { return p.constraints.max_vessel_force_n; }, {}},
       {"constraints.probe_max_indentation_mm", "deepest local dent of one probe row (sets its force bound), mm",
        [](Parameters& p) -> double& { return p.constraints.probe_max_indentation_mm; }, {}},
+      {"constraints.probe_rows", "1: beta rows from the probe footprint; 0: none (ablation)",
+       {}, [](Parameters& p) -> int& { return p.constraints.probe_rows; }},
+      {"constraints.vessel_rows", "1: Phi rows from the US vessels; 0: none (ablation)",
+       {}, [](Parameters& p) -> int& { return p.constraints.vessel_rows; }},
       {"solver.max_steps", "linearized static steps, count",
        {}, [](Parameters& p) -> int& { return p.solver.max_steps; }},
       {"solver.step_tolerance_mm", "stop when residual and violation < this, mm",
@@ -175,6 +179,8 @@ void Parameters::validate() const {
   require(c.max_vessel_force_n > 0, "constraints.max_vessel_force_n", c.max_vessel_force_n, "> 0");
   require(in(c.probe_max_indentation_mm, 1e-9, 20), "constraints.probe_max_indentation_mm",
           c.probe_max_indentation_mm, "in (0, 20]");
+  require(c.probe_rows == 0 || c.probe_rows == 1, "constraints.probe_rows", c.probe_rows, "0 or 1");
+  require(c.vessel_rows == 0 || c.vessel_rows == 1, "constraints.vessel_rows", c.vessel_rows, "0 or 1");
   const auto& s = solver;
   require(s.max_steps >= 1, "solver.max_steps", s.max_steps, ">= 1");
   require(s.step_tolerance_mm > 0, "solver.step_tolerance_mm", s.step_tolerance_mm, "> 0");

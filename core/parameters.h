@@ -27,6 +27,8 @@ struct ConstraintParameters {
   double max_vessel_force_n = 1.0e-3;     // f_max of eq. 25, per Phi row; > 0
   double probe_max_indentation_mm = 10.0; // d_max: deepest local dent one probe row may make on its own; its
                                           // force bound f_beta follows (core/contact_force_bound.h); in (0, 20]
+  int probe_rows = 1;                     // 0: no beta rows (an ablation, brainshift ablate); 0 or 1
+  int vessel_rows = 1;                    // 0: no Phi rows (an ablation); 0 or 1
 };
 
 struct SolverParameters {

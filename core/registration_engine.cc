@@ -244,10 +244,11 @@ RegistrationEngine::StepSetup RegistrationEngine::make_setup(const IntraopTarget
   for (int v : model_.psi_vertices) if (!open.count(v)) setup.psi.push_back(v);
   // The probe beam at each footprint point, fixed for the solve (constraint_detection.h).
   const Eigen::Vector3d interior = model_.mesh.rest_positions_mm.colwise().mean().transpose();
-  setup.footprint_mm = targets.footprint_mm;
-  setup.beams = probe_beam_directions(targets.footprint_mm, interior, kBeamFitRadiusMm);
-  setup.us_vessel_points_mm = targets.us_vessel_points_mm;
   const auto& cp = parameters.constraints;
+  // An ablation (constraints.probe_rows / vessel_rows = 0) leaves a kind of row out.
+  setup.footprint_mm = cp.probe_rows ? targets.footprint_mm : Positions(0, 3);
+  setup.beams = probe_beam_directions(setup.footprint_mm, interior, kBeamFitRadiusMm);
+  setup.us_vessel_points_mm = cp.vessel_rows ? targets.us_vessel_points_mm : Positions(0, 3);
   const auto& mp = parameters.material;
   setup.probe.max_force_n = contact_force_bound_n(mp.youngs_modulus_brain_n_per_mm2, mp.poisson_ratio,
                                                   cp.footprint_decimation_mm, cp.probe_max_indentation_mm);

@@ -91,3 +91,35 @@ TEST_CASE("register on the ellipsoid phantom reaches a converged equilibrium, st
   CAPTURE(tumor_after_mm[0], tumor_after_mm[1]);
   CHECK(std::abs(tumor_after_mm[0] - tumor_after_mm[1]) < 0.3);
 }
+
+TEST_CASE("ablate runs footprint-only, vessels-only, all and rigid, each with only its rows", "[cli][ablate]") {
+  const std::string case_dir = phantom_case().string();
+  const Outcome run = run_brainshift({"ablate", "--case", case_dir, "--json"}, "ablate");
+  INFO(run.log);
+  REQUIRE(run.status == 0);
+  const auto begin = run.log.find('['), end = run.log.rfind(']');
+  REQUIRE(begin != std::string::npos);
+  // The JSON array follows the table; find the one that parses.
+  nlohmann::json rows;
+  for (auto at = run.log.find("[\n"); at != std::string::npos; at = run.log.find("[\n", at + 1)) {
+    rows = nlohmann::json::parse(run.log.substr(at, end - at + 1), nullptr, false);
+    if (rows.is_array()) break;
+  }
+  REQUIRE(rows.is_array());
+  REQUIRE(rows.size() == 4);
+  CHECK(rows[0]["variant"] == "footprint+dura");
+  CHECK(rows[0]["phi_rows"] == 0);
+  CHECK(rows[0]["beta_rows"].get<int>() > 0);
+  CHECK(rows[1]["variant"] == "vessels+dura");
+  CHECK(rows[1]["beta_rows"] == 0);
+  CHECK(rows[1]["phi_rows"].get<int>() > 0);
+  CHECK(rows[2]["variant"] == "all");
+  CHECK(rows[2]["beta_rows"].get<int>() > 0);
+  CHECK(rows[2]["phi_rows"].get<int>() > 0);
+  CHECK(rows[3]["variant"] == "rigid");
+  CHECK(rows[3]["status"] == "rigid");
+  // The same before for every variant: one case, one truth.
+  for (const auto& r : rows) CHECK(r["tumor_before_mm"].get<double>() == rows[0]["tumor_before_mm"].get<double>());
+  // All constraints correct the tumor shift on this phantom.
+  CHECK(rows[2]["tumor_after_mm"].get<double>() < rows[2]["tumor_before_mm"].get<double>());
+}

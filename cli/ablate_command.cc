@@ -1,0 +1,121 @@
+#include "cli/ablate_command.h"
+
+#include "cli/case_scoring.h"
+#include "cli/register_command.h"
+#include "imaging/image_io.h"
+#include "intraop/ground_truth.h"
+#include "preop/case_manifest.h"
+
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+namespace brainshift::cli {
+
+const char* const kAblateHelp = R"(brainshift ablate - what each constraint contributes, on one case
+
+Usage:
+  brainshift ablate --case DIR [--out DIR] [--json] [--config FILE] [--set K=V]
+
+Registers the case four times with its model (DIR/model.bsm, from build-model):
+  footprint+dura  probe (beta) and dura rows, no vessel rows  (constraints.vessel_rows=0)
+  vessels+dura    vessel (Phi) and dura rows, no probe rows   (constraints.probe_rows=0)
+  all             every row, the default
+  rigid           the rigid vessel ICP (register --method rigid)
+and prints, for each, the solve status, the rows of each kind, and the residuals scored as
+`evaluate` scores them: vessel and tumor landmarks (mean mm, % corrected), structure, and
+the dense error against the true field when the case has one. Outputs of each run go to
+OUT/<name> (default DIR/ablation); a solve that does not converge is scored and marked.
+)";
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Variant {
+  std::string name;
+  std::string method;
+  std::vector<std::string> overrides;
+};
+
+}  // namespace
+
+int run_ablate(const Arguments& args) {
+  args.check_known({"case", "out", "json", "config", "set"});
+  if (!args.has("case")) throw std::invalid_argument("ablate needs --case DIR");
+  const CaseManifest manifest = read_case_manifest(args.get("case", ""));
+  const fs::path out = args.get("out", (fs::path(manifest.folder) / "ablation").string());
+  std::vector<std::string> pass;
+  if (args.has("config")) pass.insert(pass.end(), {"--config", args.get("config", "")});
+  for (const std::string& s : args.all("set")) pass.insert(pass.end(), {"--set", s});
+  const Parameters parameters = load_parameters(args);
+  const CaseTruth truth = read_landmarks_json(manifest.path("landmarks"));
+  const std::optional<TrueField> true_field = read_true_field(manifest, parameters);
+
+  const std::vector<Variant> variants = {{"footprint+dura", "biomechanical", {"constraints.vessel_rows=0"}},
+                                         {"vessels+dura", "biomechanical", {"constraints.probe_rows=0"}},
+                                         {"all", "biomechanical", {}},
+                                         {"rigid", "rigid", {}}};
+  nlohmann::json all = nlohmann::json::array();
+  std::FILE* const text = args.has("json") ? stderr : stdout;
+  std::fprintf(text, "ablation on %s\n", manifest.case_id.c_str());
+  std::fprintf(text, "  %-15s %-10s %5s %5s %5s  %-22s %-22s %9s %s\n", "variant", "status", "beta", "Phi", "dura",
+               "vessel mm (corrected)", "tumor mm (corrected)", "structure", "field mm");
+  for (const Variant& v : variants) {
+    const fs::path dir = out / v.name;
+    fs::remove_all(dir);
+    std::vector<std::string> reg = {"--case", manifest.folder, "--out", dir.string(), "--method", v.method,
+                                    "--accept-unconverged"};
+    reg.insert(reg.end(), pass.begin(), pass.end());
+    for (const std::string& o : v.overrides) reg.insert(reg.end(), {"--set", o});
+    run_register(Arguments(reg));
+    std::ifstream in(dir / "provenance.json");
+    const nlohmann::json provenance = nlohmann::json::parse(in);
+    const nlohmann::json& registration = provenance["registration"];
+    const std::string status = v.method == "rigid" ? "rigid" : registration.value("status", "?");
+    const auto rows = [&](const char* kind) {
+      return registration.contains("constraints") && registration["constraints"].contains(kind)
+                 ? registration["constraints"][kind].value("rows", 0)
+                 : 0;
+    };
+    const int beta = rows("beta_probe_unilateral"), phi = rows("phi_vessel_bounded"),
+              dura = rows("omega_dura_bilateral") + rows("psi_dura_unilateral");
+    const ComponentFrame frame =
+        parse_component_frame(provenance.at("component_frames").at("displacement_field.nii").get<std::string>(),
+                              (dir / "provenance.json").string());
+    const CaseScore s = score_case(truth, true_field, read_vector_volume((dir / "displacement_field.nii").string(), frame));
+    char vessel[64], tumor[64], field[64] = "-";
+    std::snprintf(vessel, sizeof vessel, "%.2f (%.1f%%)", s.landmarks.vessel.after.mean_mm,
+                  s.landmarks.vessel.percent_shift_corrected);
+    std::snprintf(tumor, sizeof tumor, "%.2f (%.1f%%)", s.landmarks.tumor.after.mean_mm,
+                  s.landmarks.tumor.percent_shift_corrected);
+    if (s.dense) std::snprintf(field, sizeof field, "%.2f", s.dense->after_mean_mm);
+    std::fprintf(text, "  %-15s %-10s %5d %5d %5d  %-22s %-22s %9.2f %s\n", v.name.c_str(), status.c_str(), beta, phi,
+                 dura, vessel, tumor, s.landmarks.structure_after.stats.mean_mm, field);
+    nlohmann::json j = {{"variant", v.name},
+                        {"status", status},
+                        {"beta_rows", beta},
+                        {"phi_rows", phi},
+                        {"dura_rows", dura},
+                        {"vessel_before_mm", s.landmarks.vessel.before.mean_mm},
+                        {"vessel_after_mm", s.landmarks.vessel.after.mean_mm},
+                        {"vessel_corrected_percent", s.landmarks.vessel.percent_shift_corrected},
+                        {"tumor_before_mm", s.landmarks.tumor.before.mean_mm},
+                        {"tumor_after_mm", s.landmarks.tumor.after.mean_mm},
+                        {"tumor_corrected_percent", s.landmarks.tumor.percent_shift_corrected},
+                        {"structure_after_mm", s.landmarks.structure_after.stats.mean_mm}};
+    if (s.dense) j["field_after_mm"] = s.dense->after_mean_mm;
+    all.push_back(j);
+  }
+  std::fprintf(text, "  before: vessel %.2f mm, tumor %.2f mm\n", all[0]["vessel_before_mm"].get<double>(),
+               all[0]["tumor_before_mm"].get<double>());
+  if (args.has("json")) std::printf("%s\n", all.dump(2).c_str());
+  return 0;
+}
+
+}  // namespace brainshift::cli
