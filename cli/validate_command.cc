@@ -39,7 +39,8 @@ the preop time), then ours (register, defaults), rigid (register --method rigid)
 elastix (MRI to B-mode, intraop/elastix_reference.h; --no-elastix: "not run"), each scored
 by evaluate's path: vessel and tumor landmarks, structure (Table 6), and the dense error
 against the true field over the brain. Every row is kept in DIR/results as it ends: a
-rerun (after a kill, say) computes only the missing rows. Writes DIR/validation.csv,
+rerun (after a kill, say) computes only the missing rows; DIR keeps the parameters of its
+rows (parameters.yaml) and refuses a rerun with other ones. Writes DIR/validation.csv,
 DIR/validation.md and DIR/validation.png, and prints the summary per method: % corrected =
 per case 100 (before - after) / before, averaged over the cases, and the worst case; and
 the realism checks on the FE cases (rigid corrects 45-75% of the vessel shift in the mean,
@@ -175,6 +176,20 @@ int run_validate(const Arguments& args) {
   if (args.has("config")) pass.insert(pass.end(), {"--config", args.get("config", "")});
   for (const std::string& s : args.all("set")) pass.insert(pass.end(), {"--set", s});
   const Parameters parameters = load_parameters(args);
+  // Rows and models are reused only under the parameters that made them.
+  const std::string parameters_yaml = to_yaml(parameters);
+  const fs::path parameters_file = out / "parameters.yaml";
+  if (fs::exists(parameters_file)) {
+    std::ifstream in(parameters_file);
+    std::stringstream stored;
+    stored << in.rdbuf();
+    if (stored.str() != parameters_yaml) {
+      throw std::invalid_argument("'" + out.string() + "' holds rows made with other parameters (" +
+                                  parameters_file.string() + "); give another --out");
+    }
+  } else {
+    std::ofstream(parameters_file) << parameters_yaml;
+  }
   const auto suite_start = Clock::now();
 
   int computed = 0, cached = 0;

@@ -4,7 +4,8 @@
 // each method: ours (the biomechanical default), rigid (vessel ICP) and elastix (MI,
 // `--no-elastix`: "not run"). Each (case, method) is scored by cli/case_scoring.h and its
 // row kept in DIR/results/<case>.<method>.json, written atomically: a rerun computes only
-// the rows that are missing (resume), with the phantoms and models cached in DIR/cases.
+// the rows that are missing (resume), with the phantoms and models cached in DIR/cases,
+// under the same parameters only (DIR/parameters.yaml; other ones are refused).
 // Then DIR/validation.csv and validation.md (one row per case and method: vessel, tumor,
 // structure and dense-field residuals, % corrected, status, intraop and preop time), a
 // summary per method (% corrected defined once: per case 100 (before - after) / before,

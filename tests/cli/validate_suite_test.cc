@@ -57,6 +57,11 @@ TEST_CASE("the short validation suite fills every row, and resumes computing onl
   CHECK(text_of(out / "validation.csv").find("missing") == std::string::npos);
   CHECK(fs::exists(row));
 
+  const Outcome other = run_brainshift(
+      {"validate", "--suite", "short", "--out", out.string(), "--no-elastix", "--set", "solver.max_steps=5"}, "validate-4");
+  CHECK(other.status != 0);
+  CHECK(other.log.find("holds rows made with other parameters") != std::string::npos);
+
   const Outcome unknown = run_brainshift({"validate", "--suite", "huge", "--out", out.string()}, "validate-3");
   CHECK(unknown.status != 0);
   CHECK(unknown.log.find("unknown suite 'huge' (known: default, short)") != std::string::npos);
