@@ -9,10 +9,10 @@ add_executable(brainshift_cli_tests register_bad_input_test.cc register_phantom_
                validate_suite_test.cc)
 target_link_libraries(brainshift_cli_tests PRIVATE brainshift_cli_test_fixture brainshift_imaging
   nlohmann_json::nlohmann_json Catch2::Catch2WithMain)
-catch_discover_tests(brainshift_cli_tests TEST_PREFIX "cli/")
+catch_discover_tests(brainshift_cli_tests TEST_PREFIX "cli/" EXTRA_ARGS -w NoTests)
 
 # Runs `brainshift serve` itself, so it needs the binary's path (as the fixture does).
 add_executable(brainshift_cli_status_test status_command_test.cc)
 target_link_libraries(brainshift_cli_status_test PRIVATE brainshift_cli_test_fixture Catch2::Catch2WithMain)
 target_compile_definitions(brainshift_cli_status_test PRIVATE BRAINSHIFT_BINARY="$<TARGET_FILE:brainshift>")
-catch_discover_tests(brainshift_cli_status_test TEST_PREFIX "cli/")
+catch_discover_tests(brainshift_cli_status_test TEST_PREFIX "cli/" EXTRA_ARGS -w NoTests)

@@ -15,4 +15,6 @@ add_executable(core_tests
 )
 target_link_libraries(core_tests PRIVATE brainshift_core Catch2::Catch2WithMain)
 target_compile_definitions(core_tests PRIVATE BRAINSHIFT_DEFAULT_CONFIG="${PROJECT_SOURCE_DIR}/config/brainshift.yaml")
-catch_discover_tests(core_tests)
+# -w NoTests (in every catch_discover_tests here): a ctest entry whose name matches no
+# test fails instead of passing silently, as 13 names with ';' did (CMake split them).
+catch_discover_tests(core_tests EXTRA_ARGS -w NoTests)

@@ -131,7 +131,7 @@ TEST_CASE("probe rows push along the beam, at the beam's hit on the surface", "[
                     Catch::Contains("force bound"));
 }
 
-TEST_CASE("probe rows: one row per triangle, the deepest; depths far from the median rejected", "[detection]") {
+TEST_CASE("probe rows: one row per triangle, the deepest, depths far from the median rejected", "[detection]") {
   const SurfaceMesh plane = square_facing_up();
   // Four points on the first triangle (x > y), depths 0.5 to 2 mm; one on the second at
   // 1 mm; one 9 mm deep on the second: an extraction outlier.

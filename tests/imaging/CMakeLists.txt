@@ -11,7 +11,7 @@ add_executable(imaging_tests
 )
 target_link_libraries(imaging_tests PRIVATE brainshift_imaging Catch2::Catch2WithMain)
 target_compile_definitions(imaging_tests PRIVATE BRAINSHIFT_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
-catch_discover_tests(imaging_tests)
+catch_discover_tests(imaging_tests EXTRA_ARGS -w NoTests)
 
 # Timings of skeleton, MRA, Doppler and footprint extraction (prints figures, no pass/fail).
 add_executable(imaging_bench imaging_bench.cc synthetic_vessels.cc)

@@ -78,7 +78,7 @@ TEST_CASE("footprint: the transducer face, flat, covered, beam direction into th
   CHECK(kept.size() <= 12);  // disjoint 5 mm discs in the face grown by 5 mm: 40 x 34 / (pi 25)
 }
 
-TEST_CASE("footprint: an operator threshold overrides; determinism", "[footprint]") {
+TEST_CASE("footprint: an operator threshold overrides, determinism", "[footprint]") {
   const ScalarVolume bmode = make_bmode();
   FootprintOptions options;
   options.threshold = 150.f;

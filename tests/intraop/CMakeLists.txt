@@ -8,7 +8,7 @@ add_executable(intraop_tests
   markups_io_test.cc
 )
 target_link_libraries(intraop_tests PRIVATE brainshift_intraop Catch2::Catch2WithMain)
-catch_discover_tests(intraop_tests)
+catch_discover_tests(intraop_tests EXTRA_ARGS -w NoTests)
 
 add_executable(image_update_bench image_update_bench.cc)
 target_link_libraries(image_update_bench PRIVATE brainshift_intraop)

@@ -12,4 +12,4 @@ add_executable(phantom_tests
   vascular_tree_test.cc
 )
 target_link_libraries(phantom_tests PRIVATE brainshift_phantom brainshift_preop nlohmann_json::nlohmann_json Catch2::Catch2WithMain)
-catch_discover_tests(phantom_tests)
+catch_discover_tests(phantom_tests EXTRA_ARGS -w NoTests)

@@ -62,9 +62,11 @@ TEST_CASE("analytic truth: a sag towards the craniotomy that decays with depth, 
   CHECK(midline_nodes > 0);
 }
 
-TEST_CASE("analytic truth: the same seed gives the same shift; a deformation over the bound is refused",
-          "[analytic_truth]") {
+TEST_CASE("analytic truth: the same seed gives the same shift", "[analytic_truth]") {
   CHECK(analytic(7).deformed_positions_mm() == analytic(7).deformed_positions_mm());
+}
+
+TEST_CASE("analytic truth: a deformation over the gradient bound is refused", "[analytic_truth]") {
   // A 15 mm sag attenuated over 3 mm folds the tissue near the falx.
   CHECK_THROWS_WITH(analytic(15, 3), Catch::Contains("max ||grad u||"));
   CHECK_THROWS_WITH(analytic(20), Catch::Contains("amplitude"));

@@ -9,4 +9,4 @@ add_executable(preop_tests
 )
 target_link_libraries(preop_tests PRIVATE brainshift_preop Catch2::Catch2WithMain)
 target_compile_definitions(preop_tests PRIVATE BRAINSHIFT_DEFAULT_CONFIG="${PROJECT_SOURCE_DIR}/config/brainshift.yaml")
-catch_discover_tests(preop_tests)
+catch_discover_tests(preop_tests EXTRA_ARGS -w NoTests)

@@ -38,7 +38,7 @@ TetMesh box_with_ear(double apex_height_mm) {
 
 }  // namespace
 
-TEST_CASE("mesh gate: a Kuhn box's corner nodes in 1-2 tets are ears; the repair keeps one valid component",
+TEST_CASE("mesh gate: a Kuhn box's corner nodes in 1-2 tets are ears, the repair keeps one valid component",
           "[preop][gate]") {
   TetMesh mesh = test::box(20, 20, 20, 4, 4, 4);
   MeshGateOptions options;

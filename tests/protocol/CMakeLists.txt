@@ -20,7 +20,7 @@ target_link_libraries(brainshift_protocol_tests PRIVATE brainshift_protocol Catc
 target_compile_definitions(brainshift_protocol_tests PRIVATE
   BRAINSHIFT_RECORDING_TOOL="$<TARGET_FILE:brainshift_recording>")
 add_dependencies(brainshift_protocol_tests brainshift_recording)
-catch_discover_tests(brainshift_protocol_tests TEST_PREFIX "protocol/")
+catch_discover_tests(brainshift_protocol_tests TEST_PREFIX "protocol/" EXTRA_ARGS -w NoTests)
 
 add_executable(brainshift_protocol_interop_test interop_test.cc
   ${PROJECT_SOURCE_DIR}/tests/support/child_process.cc ${PROJECT_SOURCE_DIR}/tests/support/openigtlink_examples.cc)

@@ -21,7 +21,7 @@ TEST_CASE("header encodes to the 58-byte layout of header.md", "[header]") {
   CHECK(back.crc == h.crc);
 }
 
-TEST_CASE("a 20-byte device name fills its field without terminator; 21 bytes are refused", "[header]") {
+TEST_CASE("a 20-byte device name fills its field without terminator, 21 bytes are refused", "[header]") {
   const std::string twenty(20, 'D');
   Header h{HeaderVersion::kV1, "STRING", twenty, 0, 0, 0};
   const RawHeader raw = encode_header(h);

@@ -29,7 +29,7 @@ target_link_libraries(brainshift_fake PRIVATE brainshift_server_test_support spd
 
 target_compile_definitions(brainshift_server_tests PRIVATE BRAINSHIFT_FAKE_BINARY="$<TARGET_FILE:brainshift_fake>")
 add_dependencies(brainshift_server_tests brainshift_fake)
-catch_discover_tests(brainshift_server_tests TEST_PREFIX "server/")
+catch_discover_tests(brainshift_server_tests TEST_PREFIX "server/" EXTRA_ARGS -w NoTests)
 
 # Interop with Debian's openigtlink-examples (one ctest; builds the examples itself, exits 77
 # = skipped only if package openigtlink-examples is not installed).

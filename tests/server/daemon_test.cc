@@ -98,7 +98,7 @@ TEST_CASE("commands work as COMMAND and as legacy CMD_/ACK_ STRING", "[daemon]")
   CHECK_THAT(*unknown.attribute("Message"), Catch::Contains("StartRegistration"));
 }
 
-TEST_CASE("Help lists every command with its usage; an unknown command names the known ones", "[daemon]") {
+TEST_CASE("Help lists every command with its usage, an unknown command names the known ones", "[daemon]") {
   TempDir store("daemon");
   DaemonFixture d(store.path());
   Client c(d.port());
@@ -167,7 +167,7 @@ TEST_CASE("upload, build, register: results come back on the MRI grid with the j
   CHECK(json::parse(protocol::decode_string(by_name("PROVENANCE")).text)["case"] == "case1");
 }
 
-TEST_CASE("ready meshes and skeletons upload as POLYDATA; MRA_VESSELS replaces the MRA", "[daemon]") {
+TEST_CASE("ready meshes and skeletons upload as POLYDATA, MRA_VESSELS replaces the MRA", "[daemon]") {
   TempDir store("daemon");
   DaemonFixture d(store.path());
   Client c(d.port());
@@ -299,7 +299,7 @@ TEST_CASE("ContinueFromLast starts from the last result, ResetToPreop returns to
   CHECK(first_vector(receive_results(c).displacement)[0] == Approx(1.0f));
 }
 
-TEST_CASE("intraop parameters change during surgery; model parameters are refused or rebuild", "[daemon]") {
+TEST_CASE("intraop parameters change during surgery, model parameters are refused or rebuild", "[daemon]") {
   TempDir store("daemon");
   DaemonFixture d(store.path());
   Client c(d.port());
@@ -356,7 +356,7 @@ TEST_CASE("a model build of one case does not hold back the registration of anot
   CHECK(json::parse(planning.wait_job("Done").message)["case"] == "tomorrow");
 }
 
-TEST_CASE("a new acquisition while one runs supersedes it (latest wins); Cancel stops a job", "[daemon]") {
+TEST_CASE("a new acquisition while one runs supersedes it (latest wins), Cancel stops a job", "[daemon]") {
   TempDir store("daemon");
   DaemonFixture d(store.path());
   Client c(d.port());

@@ -45,7 +45,7 @@ nlohmann::json wait_status(Client& c, const std::function<bool(const nlohmann::j
 
 }  // namespace
 
-TEST_CASE("ImagerClient's IMAGE completes an acquisition; ReceiveClient reads the results", "[interop]") {
+TEST_CASE("ImagerClient's IMAGE completes an acquisition, ReceiveClient reads the results", "[interop]") {
   TempDir dir("interop");
   DaemonFixture d(dir.path() / "store");
   Client console(d.port());
@@ -76,7 +76,7 @@ TEST_CASE("ImagerClient's IMAGE completes an acquisition; ReceiveClient reads th
   CHECK_THAT(out, Catch::Contains("Error Name: Done"));
 }
 
-TEST_CASE("TrackerClient streams TRANSFORM while a registration runs; an IMAGE takes its pose", "[interop]") {
+TEST_CASE("TrackerClient streams TRANSFORM while a registration runs, an IMAGE takes its pose", "[interop]") {
   TempDir dir("interop");
   DaemonFixture d(dir.path() / "store");
   Client console(d.port());

@@ -132,7 +132,7 @@ TEST_CASE("latest wins: a new job of the same kind and case cancels the queued a
   CHECK(rec.wait_terminal(third).state == JobState::kDone);
 }
 
-TEST_CASE("cancel by id and by case; unknown ids are reported", "[jobs]") {
+TEST_CASE("cancel by id and by case, unknown ids are reported", "[jobs]") {
   Recorder rec;
   Gate gate;
   gate.close();

@@ -56,7 +56,7 @@ struct ViewerScene {
 
 }  // namespace
 
-TEST_CASE("sessions that sent data receive no results unless they select or subscribe; pure listeners do",
+TEST_CASE("sessions that sent data receive no results unless they select or subscribe, pure listeners do",
           "[outbound]") {
   TempDir store("outbound");
   DaemonFixture d(store.path());

@@ -122,7 +122,7 @@ TEST_CASE("the same spec writes the same recording bytes", "[replay]") {
   CHECK_THROWS_AS(write_session_recording(dir.path() / "c", spec), std::invalid_argument);
 }
 
-TEST_CASE("wire volumes: float, label and vector volumes round trip; bad labels are named", "[wire]") {
+TEST_CASE("wire volumes: float, label and vector volumes round trip, bad labels are named", "[wire]") {
   const auto labels = grid<std::uint16_t>(3, {1, 2, 3}, 40000);
   const auto back = to_label_volume(from_label_volume(labels), "LABELS");
   CHECK(back.voxels == labels.voxels);
