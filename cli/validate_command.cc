@@ -7,6 +7,9 @@
 #include "imaging/image_io.h"
 #include "intraop/elastix_reference.h"
 #include "intraop/ground_truth.h"
+#include "intraop/us_extraction.h"
+#include "intraop/voxel_grid.h"
+#include "preop/model_bundle.h"
 #include "preop/case_manifest.h"
 
 #include <nlohmann/json.hpp>
@@ -43,8 +46,12 @@ rerun (after a kill, say) computes only the missing rows; DIR keeps the paramete
 rows (parameters.yaml) and refuses a rerun with other ones. Writes DIR/validation.csv,
 DIR/validation.md and DIR/validation.png, and prints the summary per method: % corrected =
 per case 100 (before - after) / before, averaged over the cases, and the worst case; and
-the realism checks on the FE cases (rigid corrects 45-75% of the vessel shift in the mean,
-no case under 20%; the best rigid fit leaves at least 30% of the tumor shift).
+the realism checks: on the FE cases, rigid corrects 45-75% of the vessel shift in the
+mean, no case under 20%, and the best rigid fit leaves at least 30% of the tumor shift; on
+all cases, the MRA skeleton (the model's) recovers at least 70% of the true tree's length
+in its crop box, and the Doppler skeleton (the product's extraction) 40-80% of it in the
+sweep with at least 90% of its length within 1.5 mm of a true vessel
+(OUT/results/<case>.skeletons.json).
 Exit code 0 when every row is filled.
 )";
 
@@ -146,6 +153,53 @@ nlohmann::json register_row(const CaseManifest& manifest, const std::optional<Tr
       score_row(manifest, true_field, field, status, provenance["intraop_seconds"].get<double>(), preop_s);
   fs::remove_all(run_dir);  // the figures are in the row; the volumes would fill the disk
   return row;
+}
+
+// The MRA and Doppler skeletons against the true tree (ground_truth.h: match_skeleton,
+// 1.5 mm): the MRA's from the model inside its crop box (the tumor's bounding box grown by
+// model.mra_crop_margin_mm) against the rest tree, the Doppler's (the product's
+// extraction) inside the B-mode's swept region against the deformed tree.
+nlohmann::json skeleton_row(const CaseManifest& manifest, const fs::path& bundle, const Parameters& parameters) {
+  constexpr double kToleranceMm = 1.5;
+  const nlohmann::json tree_json = read_json(manifest.path("vessel_tree"));
+  SkeletonGraph before, after;
+  for (const auto& p : tree_json["points_before"]) before.points_ras_mm.push_back({p[0], p[1], p[2]});
+  for (const auto& p : tree_json["points_after"]) after.points_ras_mm.push_back({p[0], p[1], p[2]});
+  for (const auto& e : tree_json["edges"]) before.edges.push_back({e[0], e[1]});
+  after.edges = before.edges;
+
+  const LabelVolume labels = read_label_volume(manifest.path("labels"));
+  Eigen::Vector3d low = Eigen::Vector3d::Constant(1e9), high = Eigen::Vector3d::Constant(-1e9);
+  for (std::int64_t k = 0; k < labels.size[2]; ++k)
+    for (std::int64_t j = 0; j < labels.size[1]; ++j)
+      for (std::int64_t i = 0; i < labels.size[0]; ++i) {
+        if (labels.at(i, j, k) != parameters.labels.tumor) continue;
+        const auto p = labels.ras_of_index(static_cast<double>(i), static_cast<double>(j), static_cast<double>(k));
+        low = low.cwiseMin(Eigen::Vector3d(p[0], p[1], p[2]));
+        high = high.cwiseMax(Eigen::Vector3d(p[0], p[1], p[2]));
+      }
+  low.array() -= parameters.model.mra_crop_margin_mm;
+  high.array() += parameters.model.mra_crop_margin_mm;
+  const auto in_crop = [&](const Eigen::Vector3d& p) {
+    return (p.array() >= low.array()).all() && (p.array() <= high.array()).all();
+  };
+  const ModelBundle model = load_model_bundle(bundle.string());
+  SkeletonGraph mra;
+  const VesselSkeleton& v = model.model.vessels;
+  for (Eigen::Index r = 0; r < v.points_mm.rows(); ++r) mra.points_ras_mm.push_back({v.points_mm(r, 0), v.points_mm(r, 1), v.points_mm(r, 2)});
+  for (Eigen::Index e = 0; e < v.edges.rows(); ++e) mra.edges.push_back({v.edges(e, 0), v.edges(e, 1)});
+  const SkeletonMatch m = match_skeleton(before, mra, in_crop, kToleranceMm);
+
+  const ScalarVolume bmode = read_scalar_volume(manifest.path("bmode"));
+  const VoxelGrid grid(bmode);
+  const auto in_sweep = [&](const Eigen::Vector3d& p) {
+    const auto v = sample_trilinear(bmode, grid, p);
+    return v && *v > 0;
+  };
+  const UsExtraction us = extract_us_data(read_scalar_volume(manifest.path("doppler")), bmode, parameters);
+  const SkeletonMatch d = match_skeleton(after, us.vessels, in_sweep, kToleranceMm);
+  return {{"mra_tree_length_mm", m.true_length_mm}, {"mra_recall", m.recall},       {"mra_precision", m.precision},
+          {"doppler_tree_length_mm", d.true_length_mm}, {"doppler_recall", d.recall}, {"doppler_precision", d.precision}};
 }
 
 // Sums over the scored rows of one method (not the "not run" ones).
@@ -250,6 +304,15 @@ int run_validate(const Arguments& args) {
     }
   }
 
+  // The skeletons against the true tree, once per case (cached like the rows).
+  for (const SuiteCase& c : cases) {
+    const std::string name = case_name(c);
+    const fs::path file = out / "results" / (name + ".skeletons.json");
+    if (fs::exists(file) || !fs::exists(out / "cases" / name / "model.bsm")) continue;
+    write_json_atomically(file, skeleton_row(read_case_manifest((out / "cases" / name).string()),
+                                             out / "cases" / name / "model.bsm", parameters));
+  }
+
   // The tables, from the rows on disk, in suite order.
   std::ofstream csv(out / "validation.csv");
   csv << "case,method,status,vessel_before_mm,vessel_after_mm,vessel_corrected_percent,tumor_before_mm,tumor_after_mm,"
@@ -329,6 +392,26 @@ int run_validate(const Arguments& args) {
     const double least = *std::min_element(fe_rigid_floor.begin(), fe_rigid_floor.end());
     lines << "realism (FE cases): the best rigid fit leaves at least " << fixed(100 * least)
           << "% of the tumor shift (target >= 30%: " << (least >= 0.3 ? "met" : "NOT met") << ")\n";
+  }
+  double mra_recall = 0, doppler_recall = 0, doppler_precision = 0;
+  int skeletons = 0;
+  for (const SuiteCase& c : cases) {
+    const fs::path file = out / "results" / (case_name(c) + ".skeletons.json");
+    if (!fs::exists(file)) continue;
+    const nlohmann::json k = read_json(file);
+    mra_recall += k["mra_recall"].get<double>();
+    doppler_recall += k["doppler_recall"].get<double>();
+    doppler_precision += k["doppler_precision"].get<double>();
+    ++skeletons;
+  }
+  if (skeletons > 0) {
+    mra_recall /= skeletons, doppler_recall /= skeletons, doppler_precision /= skeletons;
+    lines << "realism (all cases): the MRA skeleton recovers " << fixed(100 * mra_recall)
+          << "% of the tree length in its crop box (target >= 70%: " << (mra_recall >= 0.7 ? "met" : "NOT met")
+          << "); the Doppler skeleton " << fixed(100 * doppler_recall) << "% in the sweep (target 40-80%: "
+          << (doppler_recall >= 0.4 && doppler_recall <= 0.8 ? "met" : "NOT met") << "), "
+          << fixed(100 * doppler_precision) << "% of its points within 1.5 mm of a true vessel (target >= 90%: "
+          << (doppler_precision >= 0.9 ? "met" : "NOT met") << ")\n";
   }
   md << "\n" << lines.str();
   md.close();

@@ -9,9 +9,10 @@
 // Then DIR/validation.csv and validation.md (one row per case and method: vessel, tumor,
 // structure and dense-field residuals, % corrected, status, intraop and preop time), a
 // summary per method (% corrected defined once: per case 100 (before - after) / before,
-// averaged over the cases, with the worst case beside it), the realism checks of the FE
-// cases, and a chart (validation.png, Debian's matplotlib). Exit 0 when every row is
-// filled, 1 otherwise.
+// averaged over the cases, with the worst case beside it), the realism checks (the rigid
+// baseline and rigid floor on the FE cases; the MRA and Doppler skeletons against the true
+// tree, intraop/ground_truth.h match_skeleton), and a chart (validation.png, Debian's
+// matplotlib). Exit 0 when every row is filled, 1 otherwise.
 #pragma once
 
 #include "cli/command_line.h"

@@ -2,6 +2,8 @@
 
 #include "intraop/voxel_grid.h"
 
+#include "core/spatial_search.h"
+
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -150,6 +152,50 @@ DenseFieldScore score_dense_field(const VectorVolume& true_field_mm, const Label
   score.after_p95_mm = after[static_cast<std::size_t>(0.95 * static_cast<double>(after.size() - 1))];
   score.after_max_mm = after.back();
   return score;
+}
+
+namespace {
+
+// Samples every 0.5 mm along the edges of a skeleton: all of them, and those of the edges
+// whose two ends pass `inside` (one sample per 0.5 mm of their length).
+void sample_edges(const SkeletonGraph& g, const std::function<bool(const Eigen::Vector3d&)>& inside,
+                  std::vector<Eigen::Vector3d>* all, std::vector<Eigen::Vector3d>* counted) {
+  const auto point = [](const std::array<double, 3>& p) { return Eigen::Vector3d(p[0], p[1], p[2]); };
+  for (const auto& e : g.edges) {
+    const Eigen::Vector3d a = point(g.points_ras_mm[e[0]]), b = point(g.points_ras_mm[e[1]]);
+    const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / 0.5)));
+    const bool in = inside(a) && inside(b);
+    for (int k = 0; k <= n; ++k) {
+      const Eigen::Vector3d p = a + (b - a) * (static_cast<double>(k) / n);
+      all->push_back(p);
+      if (in && k < n) counted->push_back(p);
+    }
+  }
+}
+
+// The fraction of `samples` within tolerance_mm of `reference` (0 when either is empty).
+double fraction_near(const std::vector<Eigen::Vector3d>& samples, const std::vector<Eigen::Vector3d>& reference,
+                     double tolerance_mm) {
+  if (samples.empty() || reference.empty()) return 0;
+  const PointCloudIndex index(reference);
+  int near = 0;
+  for (const auto& p : samples) near += (reference[index.k_nearest(p, 1)[0]] - p).norm() <= tolerance_mm;
+  return static_cast<double>(near) / static_cast<double>(samples.size());
+}
+
+}  // namespace
+
+SkeletonMatch match_skeleton(const SkeletonGraph& truth, const SkeletonGraph& extracted,
+                             const std::function<bool(const Eigen::Vector3d&)>& inside, double tolerance_mm) {
+  std::vector<Eigen::Vector3d> truth_all, truth_counted, extracted_all, extracted_counted;
+  sample_edges(truth, inside, &truth_all, &truth_counted);
+  sample_edges(extracted, inside, &extracted_all, &extracted_counted);
+  SkeletonMatch m;
+  m.true_length_mm = 0.5 * static_cast<double>(truth_counted.size());
+  m.extracted_length_mm = 0.5 * static_cast<double>(extracted_counted.size());
+  m.recall = fraction_near(truth_counted, extracted_all, tolerance_mm);
+  m.precision = fraction_near(extracted_counted, truth_all, tolerance_mm);
+  return m;
 }
 
 }  // namespace brainshift

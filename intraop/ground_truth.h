@@ -18,6 +18,8 @@
 #include "core/volume.h"
 #include "intraop/landmark_metrics.h"
 
+#include <array>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -66,6 +68,22 @@ struct DenseFieldScore {
   double after_p95_mm = 0;
   double after_max_mm = 0;
 };
+// How well an extracted vessel skeleton matches the true tree (issue 13's realism
+// checks). Both are sampled every 0.5 mm along their edges; the edges counted are those
+// whose two ends pass `inside`:
+//   recall    = the fraction of the true length counted that lies within tolerance_mm of
+//               the extracted skeleton (any of its edges),
+//   precision = the fraction of the extracted length counted that lies within
+//               tolerance_mm of the true tree (any of its edges).
+struct SkeletonMatch {
+  double true_length_mm = 0;
+  double extracted_length_mm = 0;
+  double recall = 0;
+  double precision = 0;
+};
+SkeletonMatch match_skeleton(const SkeletonGraph& truth, const SkeletonGraph& extracted,
+                             const std::function<bool(const Eigen::Vector3d&)>& inside, double tolerance_mm);
+
 // Throws std::invalid_argument when the labels and the truth differ in grid size, or no
 // voxel carries a brain label.
 DenseFieldScore score_dense_field(const VectorVolume& true_field_mm, const LabelVolume& labels,

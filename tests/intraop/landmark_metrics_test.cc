@@ -183,3 +183,33 @@ TEST_CASE("the dense field score compares a field with the true field over the b
                     Catch::Contains("grids of different sizes"));
   CHECK_THROWS_WITH(score_dense_field(truth, labels, {7}, truth), Catch::Contains("no voxel carries a brain label"));
 }
+
+TEST_CASE("skeleton recall and precision against a true tree, by length", "[landmarks][skeleton]") {
+  // True tree: two 10 mm vessels along x, at y = 0 and y = 20.
+  SkeletonGraph truth;
+  truth.points_ras_mm = {{0, 0, 0}, {10, 0, 0}, {0, 20, 0}, {10, 20, 0}};
+  truth.edges = {{0, 1}, {2, 3}};
+  const auto everywhere = [](const Eigen::Vector3d&) { return true; };
+  // Extracted: the first half of vessel 1, 1 mm off its axis, and a 5 mm spurious vessel
+  // far from both.
+  SkeletonGraph extracted;
+  extracted.points_ras_mm = {{0, 1, 0}, {5, 1, 0}, {0, 10, 0}, {5, 10, 0}};
+  extracted.edges = {{0, 1}, {2, 3}};
+  const SkeletonMatch m = match_skeleton(truth, extracted, everywhere, 1.5);
+  CHECK(m.true_length_mm == Approx(20));
+  CHECK(m.extracted_length_mm == Approx(10));
+  // Within 1.5 mm of the extracted half, 1 mm off axis: x in [0, 5 + sqrt(1.5^2 - 1)], 6.1
+  // of 20 mm; on the 0.5 mm samples, 13 of 40.
+  CHECK(m.recall == Approx(13.0 / 40).margin(1e-9));
+  CHECK(m.precision == Approx(0.5).margin(0.03));  // 5 of 10 mm
+  // Counting only y < 15: the second true vessel and the spurious one (y = 10, inside) count.
+  const auto near_origin = [](const Eigen::Vector3d& p) { return p.y() < 15; };
+  const SkeletonMatch first = match_skeleton(truth, extracted, near_origin, 1.5);
+  CHECK(first.true_length_mm == Approx(10));
+  CHECK(first.recall == Approx(13.0 / 20).margin(1e-9));
+  // An empty extraction recovers nothing; the tree against itself everything.
+  CHECK(match_skeleton(truth, SkeletonGraph{}, everywhere, 1.5).recall == 0);
+  const SkeletonMatch self = match_skeleton(truth, truth, everywhere, 1.5);
+  CHECK(self.recall == Approx(1));
+  CHECK(self.precision == Approx(1));
+}
