@@ -1,7 +1,5 @@
 #include "preop/phantom/ground_truth_simulation.h"
 
-#include <Eigen/SVD>
-
 #include "core/corotational_fem.h"
 #include "core/sparse_cholesky.h"
 #include "core/spatial_search.h"
@@ -11,6 +9,7 @@
 #include <Eigen/SparseCore>
 
 #include <Eigen/LU>
+#include <Eigen/SVD>
 
 #include <algorithm>
 #include <limits>
@@ -171,7 +170,7 @@ TruthSurface truth_surface(const TetMesh& mesh, const Tumor& tumor, double spaci
       s.normal_sum.row(n) += face_area_normal[f].transpose();
     }
   }
-  // TrueCraniotomy: at the tumor's cortex point, normal = mean surface normal within 12 mm.
+  // The craniotomy: at the tumor's cortex point, normal = mean surface normal within 12 mm.
   s.craniotomy.centre_ras_mm = tumor.cortex_point_ras_mm;
   s.craniotomy.radius_mm = craniotomy_radius_mm;
   const Eigen::Vector3d centre(tumor.cortex_point_ras_mm[0], tumor.cortex_point_ras_mm[1], tumor.cortex_point_ras_mm[2]);
