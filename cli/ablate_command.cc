@@ -74,9 +74,8 @@ int run_ablate(const Arguments& args) {
     reg.insert(reg.end(), pass.begin(), pass.end());
     for (const std::string& o : v.overrides) reg.insert(reg.end(), {"--set", o});
     run_register(Arguments(reg));
-    std::ifstream in(dir / "provenance.json");
-    const nlohmann::json provenance = nlohmann::json::parse(in);
-    const nlohmann::json& registration = provenance["registration"];
+    const RegistrationOutput output = read_registration_output(dir);
+    const nlohmann::json& registration = output.provenance["registration"];
     const std::string status = v.method == "rigid" ? "rigid" : registration.value("status", "?");
     const auto rows = [&](const char* kind) {
       return registration.contains("constraints") && registration["constraints"].contains(kind)
@@ -85,10 +84,7 @@ int run_ablate(const Arguments& args) {
     };
     const int beta = rows("beta_probe_unilateral"), phi = rows("phi_vessel_bounded"),
               dura = rows("omega_dura_bilateral") + rows("psi_dura_unilateral");
-    const ComponentFrame frame =
-        parse_component_frame(provenance.at("component_frames").at("displacement_field.nii").get<std::string>(),
-                              (dir / "provenance.json").string());
-    const CaseScore s = score_case(truth, true_field, read_vector_volume((dir / "displacement_field.nii").string(), frame));
+    const CaseScore s = score_case(truth, true_field, output.field_mm);
     char vessel[64], tumor[64], field[64] = "-";
     std::snprintf(vessel, sizeof vessel, "%.2f (%.1f%%)", s.landmarks.vessel.after.mean_mm,
                   s.landmarks.vessel.percent_shift_corrected);
@@ -97,19 +93,12 @@ int run_ablate(const Arguments& args) {
     if (s.dense) std::snprintf(field, sizeof field, "%.2f", s.dense->after_mean_mm);
     std::fprintf(text, "  %-15s %-10s %5d %5d %5d  %-22s %-22s %9.2f %s\n", v.name.c_str(), status.c_str(), beta, phi,
                  dura, vessel, tumor, s.landmarks.structure_after.stats.mean_mm, field);
-    nlohmann::json j = {{"variant", v.name},
-                        {"status", status},
-                        {"beta_rows", beta},
-                        {"phi_rows", phi},
-                        {"dura_rows", dura},
-                        {"vessel_before_mm", s.landmarks.vessel.before.mean_mm},
-                        {"vessel_after_mm", s.landmarks.vessel.after.mean_mm},
-                        {"vessel_corrected_percent", s.landmarks.vessel.percent_shift_corrected},
-                        {"tumor_before_mm", s.landmarks.tumor.before.mean_mm},
-                        {"tumor_after_mm", s.landmarks.tumor.after.mean_mm},
-                        {"tumor_corrected_percent", s.landmarks.tumor.percent_shift_corrected},
-                        {"structure_after_mm", s.landmarks.structure_after.stats.mean_mm}};
-    if (s.dense) j["field_after_mm"] = s.dense->after_mean_mm;
+    nlohmann::json j = score_json(s);
+    j["variant"] = v.name;
+    j["status"] = status;
+    j["beta_rows"] = beta;
+    j["phi_rows"] = phi;
+    j["dura_rows"] = dura;
     all.push_back(j);
   }
   std::fprintf(text, "  before: vessel %.2f mm, tumor %.2f mm\n", all[0]["vessel_before_mm"].get<double>(),

@@ -2,6 +2,8 @@
 
 #include "imaging/image_io.h"
 
+#include <fstream>
+
 namespace brainshift::cli {
 
 std::optional<TrueField> read_true_field(const CaseManifest& manifest, const Parameters& parameters) {
@@ -19,6 +21,33 @@ CaseScore score_case(const CaseTruth& truth, const std::optional<TrueField>& tru
     score.dense = score_dense_field(true_field->field_mm, true_field->labels, true_field->brain_labels, field_mm);
   }
   return score;
+}
+
+nlohmann::json score_json(const CaseScore& s) {
+  nlohmann::json j = {{"vessel_before_mm", s.landmarks.vessel.before.mean_mm},
+                      {"vessel_after_mm", s.landmarks.vessel.after.mean_mm},
+                      {"vessel_corrected_percent", s.landmarks.vessel.percent_shift_corrected},
+                      {"tumor_before_mm", s.landmarks.tumor.before.mean_mm},
+                      {"tumor_after_mm", s.landmarks.tumor.after.mean_mm},
+                      {"tumor_corrected_percent", s.landmarks.tumor.percent_shift_corrected},
+                      {"structure_after_mm", s.landmarks.structure_after.stats.mean_mm}};
+  if (s.dense) {
+    j["field_before_mm"] = s.dense->before_mean_mm;
+    j["field_after_mm"] = s.dense->after_mean_mm;
+  }
+  return j;
+}
+
+RegistrationOutput read_registration_output(const std::filesystem::path& folder) {
+  const std::filesystem::path provenance_path = folder / "provenance.json";
+  std::ifstream in(provenance_path);
+  if (!in) throw std::runtime_error("no provenance '" + provenance_path.string() + "'");
+  RegistrationOutput out;
+  out.provenance = nlohmann::json::parse(in);
+  const ComponentFrame frame = parse_component_frame(
+      out.provenance.at("component_frames").at("displacement_field.nii").get<std::string>(), provenance_path.string());
+  out.field_mm = read_vector_volume((folder / "displacement_field.nii").string(), frame);
+  return out;
 }
 
 }  // namespace brainshift::cli

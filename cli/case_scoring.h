@@ -9,6 +9,9 @@
 #include "intraop/ground_truth.h"
 #include "preop/case_manifest.h"
 
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
 #include <optional>
 #include <vector>
 
@@ -31,5 +34,17 @@ struct CaseScore {
 };
 
 CaseScore score_case(const CaseTruth& truth, const std::optional<TrueField>& true_field, const VectorVolume& field_mm);
+
+// The figures of a score as JSON: vessel_/tumor_ before_mm, after_mm, corrected_percent,
+// structure_after_mm, and field_before_mm / field_after_mm when it has a dense part.
+nlohmann::json score_json(const CaseScore& score);
+
+// A `register` output folder's forward field (displacement_field.nii), its components read
+// in the frame its provenance.json states (intraop/provenance.cc), and that provenance.
+struct RegistrationOutput {
+  VectorVolume field_mm;      // RAS components
+  nlohmann::json provenance;
+};
+RegistrationOutput read_registration_output(const std::filesystem::path& folder);
 
 }  // namespace brainshift::cli

@@ -1,5 +1,7 @@
 #include "cli/speed_accuracy_sweep.h"
 
+#include "cli/case_scoring.h"
+
 #include "cli/build_model_command.h"
 #include "cli/phantom_command.h"
 #include "cli/register_command.h"
@@ -89,14 +91,9 @@ Run run_configuration(const CaseManifest& manifest, const fs::path& bundle, cons
   reg.insert(reg.end(), pass.begin(), pass.end());
   for (const std::string& o : overrides) reg.insert(reg.end(), {"--set", o});
   run_register(Arguments(reg));
-  const nlohmann::json provenance = nlohmann::json::parse(std::ifstream(out / "provenance.json"));
-  const std::string status = method == "rigid" ? "rigid" : provenance["registration"].value("status", "?");
-  // The field's components in the frame its provenance states (intraop/provenance.cc).
-  const ComponentFrame components =
-      parse_component_frame(provenance.at("component_frames").at("displacement_field.nii").get<std::string>(),
-                            (out / "provenance.json").string());
-  return score(manifest, read_vector_volume((out / "displacement_field.nii").string(), components),
-               provenance["intraop_seconds"].get<double>(), status);
+  const RegistrationOutput output = read_registration_output(out);
+  const std::string status = method == "rigid" ? "rigid" : output.provenance["registration"].value("status", "?");
+  return score(manifest, output.field_mm, output.provenance["intraop_seconds"].get<double>(), status);
 }
 
 }  // namespace

@@ -110,27 +110,14 @@ nlohmann::json read_json(const fs::path& path) {
   return nlohmann::json::parse(in);
 }
 
-double percent(double before, double after) { return before > 0 ? 100 * (before - after) / before : 0; }
-
 // One (case, method) row from a field.
 nlohmann::json score_row(const CaseManifest& manifest, const std::optional<TrueField>& true_field,
                          const VectorVolume& field, const std::string& status, double intraop_s, double preop_s) {
   const CaseTruth truth = read_landmarks_json(manifest.path("landmarks"));
-  const CaseScore s = score_case(truth, true_field, field);
-  nlohmann::json row = {{"status", status},
-                        {"intraop_seconds", intraop_s},
-                        {"preop_seconds", preop_s},
-                        {"vessel_before_mm", s.landmarks.vessel.before.mean_mm},
-                        {"vessel_after_mm", s.landmarks.vessel.after.mean_mm},
-                        {"vessel_corrected_percent", s.landmarks.vessel.percent_shift_corrected},
-                        {"tumor_before_mm", s.landmarks.tumor.before.mean_mm},
-                        {"tumor_after_mm", s.landmarks.tumor.after.mean_mm},
-                        {"tumor_corrected_percent", s.landmarks.tumor.percent_shift_corrected},
-                        {"structure_after_mm", s.landmarks.structure_after.stats.mean_mm}};
-  if (s.dense) {
-    row["field_before_mm"] = s.dense->before_mean_mm;
-    row["field_after_mm"] = s.dense->after_mean_mm;
-  }
+  nlohmann::json row = score_json(score_case(truth, true_field, field));
+  row["status"] = status;
+  row["intraop_seconds"] = intraop_s;
+  row["preop_seconds"] = preop_s;
   return row;
 }
 
@@ -143,14 +130,11 @@ nlohmann::json register_row(const CaseManifest& manifest, const std::optional<Tr
                                   "--method", method == "ours" ? "biomechanical" : "rigid", "--accept-unconverged"};
   reg.insert(reg.end(), pass.begin(), pass.end());
   run_register(Arguments(reg));
-  const nlohmann::json provenance = read_json(run_dir / "provenance.json");
+  const RegistrationOutput output = read_registration_output(run_dir);
+  const nlohmann::json& provenance = output.provenance;
   const std::string status = method == "rigid" ? "done" : provenance["registration"].value("status", "?");
-  const ComponentFrame frame =
-      parse_component_frame(provenance.at("component_frames").at("displacement_field.nii").get<std::string>(),
-                            (run_dir / "provenance.json").string());
-  const VectorVolume field = read_vector_volume((run_dir / "displacement_field.nii").string(), frame);
   nlohmann::json row =
-      score_row(manifest, true_field, field, status, provenance["intraop_seconds"].get<double>(), preop_s);
+      score_row(manifest, true_field, output.field_mm, status, provenance["intraop_seconds"].get<double>(), preop_s);
   fs::remove_all(run_dir);  // the figures are in the row; the volumes would fill the disk
   return row;
 }
