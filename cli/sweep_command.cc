@@ -20,6 +20,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 
 namespace brainshift::cli {
@@ -28,7 +29,8 @@ const char* const kSweepHelp = R"(brainshift sweep - the robustness grid (paper 
 
 Usage:
   brainshift sweep robustness (--phantom colin27|ellipsoid | --case DIR) --seed S --out DIR
-                              [--removed 0,25,50,75,96] [--added 0,25,50,100] [--draws 3]
+                              [--grid truth] [--removed 0,25,50,75,96] [--added 0,25,50,100] [--draws 3]
+                              | --grid extraction [--threshold-factors 0.5,0.75,1,1.5,2]
   brainshift sweep speed-accuracy (--case DIR ... | --phantom KIND --seeds 1,2,3 [--site SITE])
                               --out DIR [--configs NAME,...] [--no-elastix]
 
@@ -46,15 +48,26 @@ marked; scripts/plot_speed_accuracy.py).
 robustness:
 
 Generates the phantom case (DIR/case, once; or uses the phantom folder --case) and its
-model bundle (once, when the case has no model.bsm), then for every
-cell applies the §7.2.2 noise model (+-0.5 mm perturbation, PCT % of the nodes removed with
-their 1st-5th level neighbours, PCT % added as spurious vessels) to the true deformed
-vessel tree inside the US sweep, `--draws` times with different seeds, registers each
-draw with our method and the rigid baseline, and scores both fields on the landmarks.
-Each cell holds the median over the draws of the mean vessel and tumor landmark errors.
-Writes DIR/robustness.csv (removed_percent, added_percent, method, vessel_mm, tumor_mm,
-vessel_before_mm, tumor_before_mm) and DIR/robustness.png (heatmaps, drawn by
-scripts/plot_robustness.py with /usr/bin/python3 and matplotlib, when present).
+model bundle (once, when the case has no model.bsm), then registers grids of degraded US
+vessel data with our method and the rigid baseline and scores both fields on the
+landmarks. The probe footprint always comes from the product's B-mode extraction.
+  --grid truth (default): the paper's Fig. 12 (§7.2.2). The US vessels are the phantom's
+    TRUE deformed vessel tree inside the US sweep, not an extraction, degraded by the noise
+    model: +-0.5 mm perturbation, PCT % of the nodes removed with their 1st-5th level
+    neighbours, PCT % added as spurious vessels; `--draws` seeds a cell, and each cell holds
+    the median over its draws of the mean vessel and tumor landmark errors. Writes
+    DIR/robustness.csv.
+  --grid extraction: the product's own Doppler extraction, its threshold set to the
+    automatic value times each of --threshold-factors (default 0.5,0.75,1,1.5,2: -50% to
+    +100%, as an operator would turn it). Writes DIR/robustness_extraction.csv.
+A draw fails when a method refuses its data (too few vessel points, say) or its solve
+diverges: it counts as no correction (the preop error) and in the failed_draws column. A
+draw whose biomechanical solve did not converge (max_steps, stopped) is scored as it is and
+counted in unconverged_draws. Columns: grid, removed_percent, added_percent (truth grid) or
+threshold_factor, doppler_threshold (extraction grid), method, vessel_mm, tumor_mm,
+vessel_before_mm, tumor_before_mm, draws, failed_draws, unconverged_draws. DIR/robustness.png
+or DIR/robustness_extraction.png is drawn by scripts/plot_robustness.py (/usr/bin/python3
+and matplotlib, when present): failed draws are marked in their cells.
 )";
 
 namespace {
@@ -74,11 +87,78 @@ double median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
+// The draws of one cell for one method: their landmark errors and how many failed or did
+// not converge (the help text).
+struct CellDraws {
+  std::vector<double> vessel_mm, tumor_mm;
+  int failed = 0, unconverged = 0;
+};
+
+// What a grid shares: the case, its engine and truth.
+struct GridScene {
+  const ModelBundle& bundle;
+  const RegistrationEngine& engine;
+  const CaseTruth& truth;
+  const VoxelGrid& mri_grid;
+  double vessel_before_mm = 0, tumor_before_mm = 0;
+};
+
+constexpr RegistrationMethod kGridMethods[] = {RegistrationMethod::kBiomechanical, RegistrationMethod::kRigid};
+
+// A failed draw: no correction, the preop error.
+void add_failed_draw(const GridScene& scene, CellDraws& draws) {
+  ++draws.failed;
+  draws.vessel_mm.push_back(scene.vessel_before_mm);
+  draws.tumor_mm.push_back(scene.tumor_before_mm);
+}
+
+// Registers one draw's data with `method` and adds its scores to `draws`.
+void register_draw(const GridScene& scene, const UsData& data, const Parameters& parameters, RegistrationMethod method,
+                   const std::string& cell, CellDraws& draws) {
+  try {
+    const IntraopResult result = register_intraop(scene.engine, data, parameters, method);
+    if (!result.fell_back_to_preop) {
+      if (method == RegistrationMethod::kBiomechanical && !result.solve.converged()) ++draws.unconverged;
+      const FieldScore score = score_field(
+          scene.truth,
+          forward_displacement_field(scene.bundle.model.mesh, result.node_positions_mm, scene.mri_grid).displacement_mm);
+      draws.vessel_mm.push_back(score.vessel.after.mean_mm);
+      draws.tumor_mm.push_back(score.tumor.after.mean_mm);
+      return;
+    }
+    spdlog::warn("{} {}: the solve diverged, no correction", cell, to_string(method));
+  } catch (const std::invalid_argument& e) {
+    spdlog::warn("{} {}: {}", cell, to_string(method), e.what());
+  }
+  add_failed_draw(scene, draws);
+}
+
+// One CSV row per method of a cell (`prefix`: the grid's own columns), and its log line.
+void write_cell(std::ofstream& csv, const std::string& prefix, const std::string& cell, const GridScene& scene,
+                const std::map<RegistrationMethod, CellDraws>& cells) {
+  for (RegistrationMethod method : kGridMethods) {
+    const CellDraws& d = cells.at(method);
+    csv << prefix << "," << to_string(method) << "," << median(d.vessel_mm) << "," << median(d.tumor_mm) << ","
+        << scene.vessel_before_mm << "," << scene.tumor_before_mm << "," << d.vessel_mm.size() << "," << d.failed << ","
+        << d.unconverged << "\n";
+    spdlog::info("{}  {:<13} vessel {:.2f} mm  tumor {:.2f} mm  (before {:.2f} / {:.2f}); {} of {} draws failed, {} unconverged",
+                 cell, to_string(method), median(d.vessel_mm), median(d.tumor_mm), scene.vessel_before_mm,
+                 scene.tumor_before_mm, d.failed, d.vessel_mm.size(), d.unconverged);
+  }
+}
+
+void draw_chart(const std::filesystem::path& csv_file, const std::filesystem::path& png_file) {
+  const std::string script = std::string(BRAINSHIFT_SOURCE_DIR) + "/scripts/plot_robustness.py";
+  const std::string command = "/usr/bin/python3 '" + script + "' '" + csv_file.string() + "' '" + png_file.string() + "'";
+  if (std::system(command.c_str()) != 0) spdlog::warn("no chart drawn ({} failed); the CSV is written", command);
+  spdlog::info("robustness grid: {} and {}", csv_file.string(), png_file.string());
+}
+
 }  // namespace
 
 int run_sweep(const Arguments& args) {
   if (args.positional().size() == 1 && args.positional()[0] == "speed-accuracy") return run_speed_accuracy_sweep(args);
-  args.check_known({"phantom", "case", "seed", "out", "removed", "added", "draws", "config", "set"});
+  args.check_known({"phantom", "case", "seed", "out", "grid", "removed", "added", "draws", "threshold-factors", "config", "set"});
   if (args.positional().size() != 1 || args.positional()[0] != "robustness")
     throw std::invalid_argument("sweep needs one kind: robustness or speed-accuracy");
   if ((!args.has("phantom") && !args.has("case")) || !args.has("out"))
@@ -87,8 +167,15 @@ int run_sweep(const Arguments& args) {
   const std::filesystem::path out(args.get("out", ""));
   std::filesystem::create_directories(out);
   const std::filesystem::path case_dir = args.has("case") ? std::filesystem::path(args.get("case", "")) : out / "case";
+  const std::string grid = args.get("grid", "truth");
+  if (grid != "truth" && grid != "extraction")
+    throw std::invalid_argument("--grid must be truth or extraction, not '" + grid + "'");
   const std::vector<double> removed = list_of(args.get("removed", "0,25,50,75,96"));
   const std::vector<double> added = list_of(args.get("added", "0,25,50,100"));
+  const std::vector<double> factors = list_of(args.get("threshold-factors", "0.5,0.75,1,1.5,2"));
+  for (double f : factors) {
+    if (!(f > 0)) throw std::invalid_argument("--threshold-factors must be > 0, not " + std::to_string(f));
+  }
   const int draws = args.get_int("draws", 3);
   if (draws < 1) throw std::invalid_argument("--draws must be >= 1");
   std::vector<std::string> pass;
@@ -113,52 +200,78 @@ int run_sweep(const Arguments& args) {
   CaseTruth truth = read_landmarks_json(manifest.path("landmarks"));
   read_vessel_tree_json(manifest.path("vessel_tree"), &truth);
   const ScalarVolume bmode = read_scalar_volume(manifest.path("bmode"));
-  const SkeletonGraph seen = tree_inside_volume(truth.vessel_tree_after, bmode);
   const VoxelGrid mri_grid(bundle.mri);
+  GridScene scene{bundle, engine, truth, mri_grid};
+  {
+    const FieldScore preop =
+        score_field(truth, make_volume<std::array<float, 3>>(bundle.mri.size, bundle.mri.X_ras_ijk, {0, 0, 0}));
+    scene.vessel_before_mm = preop.vessel.before.mean_mm;
+    scene.tumor_before_mm = preop.tumor.before.mean_mm;
+  }
+  const std::string header =
+      "method,vessel_mm,tumor_mm,vessel_before_mm,tumor_before_mm,draws,failed_draws,unconverged_draws\n";
 
-  std::ofstream csv(out / "robustness.csv");
-  csv << "removed_percent,added_percent,method,vessel_mm,tumor_mm,vessel_before_mm,tumor_before_mm\n";
+  if (grid == "extraction") {
+    const ScalarVolume doppler = read_scalar_volume(manifest.path("doppler"));
+    Parameters automatic = parameters;
+    automatic.intraop.doppler_threshold = 0;
+    const double auto_threshold = extract_us_data(doppler, bmode, automatic).doppler_threshold;
+    spdlog::info("automatic Doppler threshold {:.1f}", auto_threshold);
+    const std::filesystem::path csv_file = out / "robustness_extraction.csv";
+    std::ofstream csv(csv_file);
+    csv << "grid,threshold_factor,doppler_threshold," << header;
+    for (double f : factors) {
+      Parameters p = parameters;
+      p.intraop.doppler_threshold = f * auto_threshold;
+      const std::string cell = "threshold x" + std::to_string(f).substr(0, 4);
+      std::map<RegistrationMethod, CellDraws> cells;
+      std::optional<UsExtraction> x;
+      try {
+        x = extract_us_data(doppler, bmode, p);
+      } catch (const std::exception& e) {
+        spdlog::warn("{}: the extraction failed: {}", cell, e.what());
+      }
+      for (RegistrationMethod method : kGridMethods) {
+        if (x) {
+          register_draw(scene, x->data, p, method, cell, cells[method]);
+        } else {
+          add_failed_draw(scene, cells[method]);
+        }
+      }
+      write_cell(csv, "extraction," + std::to_string(f) + "," + std::to_string(p.intraop.doppler_threshold), cell, scene,
+                 cells);
+    }
+    csv.close();
+    draw_chart(csv_file, out / "robustness_extraction.png");
+    return 0;
+  }
+
+  const SkeletonGraph seen = tree_inside_volume(truth.vessel_tree_after, bmode);
+  const std::filesystem::path csv_file = out / "robustness.csv";
+  std::ofstream csv(csv_file);
+  csv << "grid,removed_percent,added_percent," << header;
   for (double r : removed) {
     for (double a : added) {
-      std::map<RegistrationMethod, std::vector<double>> vessel, tumor;
-      double vessel_before = 0, tumor_before = 0;
+      std::map<RegistrationMethod, CellDraws> cells;
+      const std::string cell = "removed " + std::to_string(static_cast<int>(r)) + "% added " +
+                               std::to_string(static_cast<int>(a)) + "%";
       for (int d = 0; d < draws; ++d) {
         SkeletonNoiseOptions noise;
         noise.removed_percent = r;
         noise.added_percent = a;
         const SkeletonGraph noisy = add_skeleton_noise(seen, noise, std::stoull(seed) * 1000 + static_cast<std::uint64_t>(d));
         const UsExtraction x = extract_us_data(noisy, bmode, parameters);
-        for (RegistrationMethod method : {RegistrationMethod::kBiomechanical, RegistrationMethod::kRigid}) {
-          FieldScore score;
-          try {
-            const IntraopResult result = register_intraop(engine, x.data, parameters, method);
-            score = score_field(truth, forward_displacement_field(bundle.model.mesh, result.node_positions_mm, mri_grid)
-                                           .displacement_mm);
-          } catch (const std::invalid_argument& e) {
-            // Too little data for the method (e.g. fewer than 3 vessel points): no correction.
-            spdlog::warn("removed {}% added {}% draw {} {}: {}", r, a, d, to_string(method), e.what());
-            score = score_field(truth, make_volume<std::array<float, 3>>(bundle.mri.size, bundle.mri.X_ras_ijk, {0, 0, 0}));
-          }
-          vessel[method].push_back(score.vessel.after.mean_mm);
-          tumor[method].push_back(score.tumor.after.mean_mm);
-          vessel_before = score.vessel.before.mean_mm;
-          tumor_before = score.tumor.before.mean_mm;
+        for (RegistrationMethod method : kGridMethods) {
+          register_draw(scene, x.data, parameters, method, cell + " draw " + std::to_string(d), cells[method]);
         }
       }
-      for (RegistrationMethod method : {RegistrationMethod::kBiomechanical, RegistrationMethod::kRigid}) {
-        csv << r << "," << a << "," << to_string(method) << "," << median(vessel[method]) << "," << median(tumor[method])
-            << "," << vessel_before << "," << tumor_before << "\n";
-        spdlog::info("removed {:3.0f}% added {:3.0f}%  {:<13} vessel {:.2f} mm  tumor {:.2f} mm  (before {:.2f} / {:.2f})", r,
-                     a, to_string(method), median(vessel[method]), median(tumor[method]), vessel_before, tumor_before);
-      }
+      std::ostringstream prefix;
+      prefix << "truth_skeleton," << r << "," << a;
+      write_cell(csv, prefix.str(), cell, scene, cells);
     }
   }
   csv.close();
-  const std::string script = std::string(BRAINSHIFT_SOURCE_DIR) + "/scripts/plot_robustness.py";
-  const std::string command = "/usr/bin/python3 '" + script + "' '" + (out / "robustness.csv").string() + "' '" +
-                              (out / "robustness.png").string() + "'";
-  if (std::system(command.c_str()) != 0) spdlog::warn("no chart drawn ({} failed); the CSV is written", command);
-  spdlog::info("robustness grid: {} and {}", (out / "robustness.csv").string(), (out / "robustness.png").string());
+  draw_chart(csv_file, out / "robustness.png");
   return 0;
 }
 
