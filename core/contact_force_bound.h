@@ -11,6 +11,12 @@
 // footprint of any size (its neighbours carry the load with it), but a single row
 // cannot dent the surface by more than d_max against the surface around it.
 //   E = 1.5e-3 N/mm^2, nu = 0.45, h = 5 mm, d_max = 2 mm: F = 2.12e-2 N.
+// Probe rows (beta): h = the footprint decimation step, d_max = constraints.probe_max_indentation_mm.
+// Vessel rows (Phi, eq. 25) when constraints.max_vessel_force_n = 0: h = the vessel
+// decimation step, d_max = the outlier distance d_t of eq. 24 (a pairing farther than d_t is
+// rejected, so no row should pull its point by more than d_t on its own): h = 2.5 mm,
+// d_t = 1.5 mm give F = 7.96e-3 N, eight times the paper's 1e-3 N (a number in SOFA's
+// units for their model, DESIGN.md section 10).
 #pragma once
 
 namespace brainshift {

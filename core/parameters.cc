@@ -61,7 +61,7 @@ const std::vector<Entry>& entries() {
        [](Parameters& p) -> double& { return p.constraints.footprint_decimation_mm; }, {}},
       {"constraints.outlier_threshold_mm", "d_t of eq. 24, mm",
        [](Parameters& p) -> double& { return p.constraints.outlier_threshold_mm; }, {}},
-      {"constraints.max_vessel_force_n", "f_max of eq. 25, N per vessel row",
+      {"constraints.max_vessel_force_n", "f_max of eq. 25, N per vessel row; 0: derived (core/contact_force_bound.h)",
        [](Parameters& p) -> double& { return p.constraints.max_vessel_force_n; }, {}},
       {"constraints.probe_max_indentation_mm", "deepest local dent of one probe row (sets its force bound), mm",
        [](Parameters& p) -> double& { return p.constraints.probe_max_indentation_mm; }, {}},
@@ -176,7 +176,7 @@ void Parameters::validate() const {
   require(c.footprint_decimation_mm > 0, "constraints.footprint_decimation_mm",
           c.footprint_decimation_mm, "> 0");
   require(c.outlier_threshold_mm > 0, "constraints.outlier_threshold_mm", c.outlier_threshold_mm, "> 0");
-  require(c.max_vessel_force_n > 0, "constraints.max_vessel_force_n", c.max_vessel_force_n, "> 0");
+  require(c.max_vessel_force_n >= 0, "constraints.max_vessel_force_n", c.max_vessel_force_n, ">= 0 (0: derived)");
   require(in(c.probe_max_indentation_mm, 1e-9, 20), "constraints.probe_max_indentation_mm",
           c.probe_max_indentation_mm, "in (0, 20]");
   require(c.probe_rows == 0 || c.probe_rows == 1, "constraints.probe_rows", c.probe_rows, "0 or 1");

@@ -254,7 +254,12 @@ RegistrationEngine::StepSetup RegistrationEngine::make_setup(const IntraopTarget
                                                   cp.footprint_decimation_mm, cp.probe_max_indentation_mm);
   setup.probe.outlier_threshold_mm = cp.outlier_threshold_mm;
   setup.vessel_threshold_mm = cp.outlier_threshold_mm;
-  setup.vessel_force_n = cp.max_vessel_force_n;
+  // f_max given, or derived by the probe rows' rule: a vessel row may drag the patch of one
+  // vessel step by at most the outlier distance d_t against the tissue around it.
+  setup.vessel_force_n = cp.max_vessel_force_n > 0
+                             ? cp.max_vessel_force_n
+                             : contact_force_bound_n(mp.youngs_modulus_brain_n_per_mm2, mp.poisson_ratio,
+                                                     cp.vessel_decimation_mm, cp.outlier_threshold_mm);
   setup.f_ext = targets.external_forces_n.size() ? targets.external_forces_n : Eigen::VectorXd::Zero(3 * n);
   setup.pgs.max_iterations = parameters.solver.pgs_max_iterations;
   setup.barrier_volume_ratio = parameters.solver.barrier_volume_ratio;

@@ -1,4 +1,5 @@
 #include "core/registration_engine.h"
+#include "core/contact_force_bound.h"
 #include "core/synthetic_scene.h"
 #include "test_meshes.h"
 
@@ -84,6 +85,25 @@ TEST_CASE("registration reduces the vessel error of the synthetic shift", "[engi
   CAPTURE(before, error);
   REQUIRE(before > 3.0);
   CHECK(error < 0.5 * before);
+}
+
+TEST_CASE("a vessel force bound of 0 is derived by the probe rows' rule from the vessel step and d_t", "[engine]") {
+  const SceneFixture& f = fixture();
+  Parameters p = f.parameters;
+  p.constraints.max_vessel_force_n = 0;
+  const SolveResult r = f.engine->solve(f.scene.targets, p);
+  const double expected = contact_force_bound_n(p.material.youngs_modulus_brain_n_per_mm2, p.material.poisson_ratio,
+                                                p.constraints.vessel_decimation_mm, p.constraints.outlier_threshold_mm);
+  int vessel_rows = 0;
+  for (std::size_t j = 0; j < r.rows.size(); ++j) {
+    if (r.rows[j].kind != ConstraintKind::kVessel) continue;
+    ++vessel_rows;
+    CHECK(r.rows[j].upper_force_n == Approx(expected));
+    CHECK(std::abs(r.lambda_n[j]) <= expected * (1 + 1e-12));
+  }
+  CHECK(vessel_rows > 0);
+  // 2 a E / (1 - nu^2) d_t with a = 2.5 mm / sqrt(pi): 7.96e-3 N for the defaults.
+  CHECK(expected == Approx(7.96e-3).epsilon(1e-3));
 }
 
 TEST_CASE("registration is deterministic", "[engine]") {
