@@ -14,6 +14,9 @@ namespace brainshift {
 namespace {
 
 constexpr int kBins = 256;
+// A Gumbel density exp(-(z + e^-z)) (the maximum of many Gaussian samples: a MIP ray
+// through tissue) falls to half its mode at z = 1.460 and to 5% at z = 3.977.
+constexpr double kGumbelTailPerHalfWidth = 3.977 / 1.460;
 
 // Range of the values; throws on empty, non-finite or constant input.
 std::pair<float, float> checked_range(const std::vector<float>& values, const std::string& what) {
@@ -70,9 +73,15 @@ HistogramThreshold second_peak_threshold(const std::vector<float>& values, const
     peaks.push_back(static_cast<int>(std::max_element(smooth.begin(), smooth.end()) - smooth.begin()));
   }
   const int peak = peaks.size() >= 2 ? peaks[1] : peaks[0];
-  const double floor_count = 0.05 * smooth[static_cast<std::size_t>(peak)];
-  int b = peak;
-  while (b + 1 < kBins && smooth[static_cast<std::size_t>(b)] >= floor_count) ++b;
+  // The first bin above the peak below a fraction of the peak's count.
+  const auto first_below = [&](double fraction) {
+    int b = peak;
+    while (b + 1 < kBins && smooth[static_cast<std::size_t>(b)] >= fraction * smooth[static_cast<std::size_t>(peak)]) ++b;
+    return b;
+  };
+  const int half_width_bins = first_below(0.5) - peak;
+  const int b = std::min({first_below(0.05), peak + static_cast<int>(std::ceil(kGumbelTailPerHalfWidth * half_width_bins)),
+                          kBins - 1});
   result.peak = static_cast<float>(lo + (peak + 0.5) * width);
   result.threshold = static_cast<float>(lo + (b + 0.5) * width);
   return result;

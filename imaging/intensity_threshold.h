@@ -11,8 +11,16 @@
 //  4. the second peak is the second such peak in increasing intensity (the first when
 //     there is only one: a crop without background);
 //  5. the threshold is the centre of the first bin above that peak whose smoothed count
-//     drops below 5% of the peak's: just past the tissue tail, so that only the bright
-//     (contrast-filled) vessels remain above it.
+//     drops below 5% of the peak's, or, if lower, of bin peak + ceil(2.72 w), w the bins
+//     from the peak to the first one below half its count: just past the tissue tail, so
+//     that only the bright (flow- or contrast-filled) vessels remain above it. A MIP ray
+//     through tissue holds the maximum of many noisy voxels, a Gumbel-shaped peak, which
+//     falls to 5% of its mode at 2.72 times its upper half width (z = 3.977 against
+//     1.460), so on a tissue-only tail both give the same bin (tested on noise MIPs).
+//     The second one matters when vessels fill many MIP pixels: their counts then hold
+//     the histogram above 5% of the tissue peak far past the tissue tail (on the colin27
+//     phantom, up to about 150 in two of the three MIPs, brighter than the 0.5 mm
+//     vessels), while the tissue's own half width is not touched by them.
 // otsu_threshold: Otsu's between-class-variance threshold on a 256-bin histogram of the
 // values on [min, max] (ITK's OtsuThresholdCalculator); values >= it are the bright class.
 #pragma once

@@ -12,6 +12,10 @@
 
 namespace brainshift {
 
+float flow_brightness(const MraOptions& o, double radius_mm) {
+  return static_cast<float>(o.vessel_min + (o.vessel_max - o.vessel_min) * std::clamp((radius_mm - 0.5) / 1.5, 0.0, 1.0));
+}
+
 ScalarVolume render_mra(const Anatomy& anatomy, const Tumor& tumor, const SkeletonGraph& tree, const MraOptions& o,
                         std::uint64_t seed) {
   const auto& labels = anatomy.labels;
@@ -51,13 +55,12 @@ ScalarVolume render_mra(const Anatomy& anatomy, const Tumor& tumor, const Skelet
     }
   }
 
-  // Bright structures on their own layer, kept as the maximum with the background.
-  ScalarVolume bright = make_volume<float>(size, labels.X_ras_ijk, 0.0f);
+  // Bright structures by partial volume over the background (tube_painter.h).
+  PartialVolumeTubes bright(size, labels.X_ras_ijk);
   // Vessels.
   for (const auto& e : tree.edges) {
     const double r = tree.radii_mm.empty() ? 0.5 : 0.5 * (tree.radii_mm[e[0]] + tree.radii_mm[e[1]]);
-    const float value = static_cast<float>(o.vessel_min + (o.vessel_max - o.vessel_min) * std::clamp((r - 0.5) / 1.5, 0.0, 1.0));
-    paint_tube(bright, tree.points_ras_mm[e[0]], tree.points_ras_mm[e[1]], {r, value, 0});
+    bright.add(tree.points_ras_mm[e[0]], tree.points_ras_mm[e[1]], r, flow_brightness(o, r));
   }
   // Superior sagittal sinus: along the midline, 4 mm above the top brain voxel of each
   // coronal row within 2 mm of the midline.
@@ -80,7 +83,7 @@ ScalarVolume render_mra(const Anatomy& anatomy, const Tumor& tumor, const Skelet
     }
     for (std::size_t n = 1; n < axis.size(); ++n) {
       if (axis[n][2] > anatomy.centre_ras_mm[2] && axis[n - 1][2] > anatomy.centre_ras_mm[2]) {
-        paint_tube(bright, axis[n - 1], axis[n], {3.0, o.sinus_value, 0});
+        bright.add(axis[n - 1], axis[n], 3.0, o.sinus_value);
       }
     }
   }
@@ -91,13 +94,13 @@ ScalarVolume render_mra(const Anatomy& anatomy, const Tumor& tumor, const Skelet
     std::array<double, 3> p;
     for (int a = 0; a < 3; ++a) p[a] = tumor.centre_ras_mm[a] + 40 * (2 * unit(rng) - 1);
     if (!phantom_labels::is_tissue(label_at(labels, p))) continue;
-    paint_tube(bright, p, p, {1.0 + 1.5 * unit(rng), o.blob_value, 0});
+    bright.add(p, p, 1.0 + 1.5 * unit(rng), o.blob_value);
     ++b;
   }
+  bright.blend_into(mra);
   std::normal_distribution<double> gauss(0.0, o.noise_sd);
   for (std::int64_t v = 0; v < labels.voxel_count(); ++v) {
     float& m = mra.voxels[v];
-    m = std::max(m, bright.voxels[v]);
     if (m > 0) m = static_cast<float>(std::max(0.0, m + gauss(rng)));
   }
   return mra;

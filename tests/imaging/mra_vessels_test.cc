@@ -70,6 +70,41 @@ TEST_CASE("second-peak threshold: just past the tissue peak of a background + ti
   REQUIRE_THROWS_WITH(second_peak_threshold({}, "empty MIP"), Catch::Contains("empty MIP: no value"));
 }
 
+TEST_CASE("second-peak threshold: many vessel pixels above a Gumbel tissue peak do not lift the threshold", "[mra]") {
+  // MIP-like values: air (masked) at 0; tissue rays, each the maximum of 80 voxels of
+  // N(60, 8), a Gumbel-shaped peak; and vessel rays spread evenly over [90, 230], 35% of
+  // all rays, as in a dense tree's MIP. A Gumbel density falls to 5% of its mode at its
+  // 98th percentile (F = exp(-e^-3.977)), so the threshold belongs near the tissue rays'
+  // 98th percentile: above their 93rd, and below their 99.7th plus 3 bins (the smoothing
+  // of sd 2 bins widens the measured half width, and the ceil adds up to one bin). The
+  // vessels hold the smoothed count above 5% of the tissue peak up to 230: the 5% rule
+  // alone would put the threshold there, above every vessel.
+  std::mt19937 random(3);
+  std::normal_distribution<float> voxel(60, 8);
+  std::uniform_real_distribution<float> vessel(90, 230);
+  std::vector<float> values(1500, 0.0f), tissue;
+  for (int n = 0; n < 6000; ++n) {
+    float ray = -std::numeric_limits<float>::infinity();
+    for (int v = 0; v < 80; ++v) ray = std::max(ray, voxel(random));
+    tissue.push_back(ray);
+  }
+  values.insert(values.end(), tissue.begin(), tissue.end());
+  for (int n = 0; n < 4000; ++n) values.push_back(vessel(random));
+  std::sort(tissue.begin(), tissue.end());
+  const float p93 = tissue[tissue.size() * 93 / 100], p997 = tissue[tissue.size() * 997 / 1000];
+  const HistogramThreshold with_vessels = second_peak_threshold(values, "test");
+  CAPTURE(with_vessels.threshold, with_vessels.peak, p93, p997);
+  const float bin = 230.0f / 256;
+  CHECK(with_vessels.peaks_found == 2);
+  CHECK(with_vessels.threshold > p93);
+  CHECK(with_vessels.threshold < p997 + 3 * bin);
+  // Without the vessels, the same bounds (the bins are narrower: [0, max tissue]).
+  values.resize(1500 + tissue.size());
+  const HistogramThreshold tissue_only = second_peak_threshold(values, "test");
+  CHECK(tissue_only.threshold > p93);
+  CHECK(tissue_only.threshold < p997 + 3 * bin);
+}
+
 TEST_CASE("MRA vessels: the tree is recovered, blob, noise and vessels outside the crop are not", "[mra]") {
   const auto spacing = GENERATE(std::array<double, 3>{0.8, 0.8, 0.8}, std::array<double, 3>{0.9, 1.0, 0.8});
   const double angle = GENERATE(0.0, 20.0);

@@ -4,6 +4,7 @@ add_executable(phantom_tests
   anatomy_test.cc
   colin27_anatomy_test.cc
   ground_truth_test.cc
+  mra_contrast_test.cc
   mra_test.cc
   phantom_case_test.cc
   skeleton_noise_test.cc
