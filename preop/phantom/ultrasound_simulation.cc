@@ -48,13 +48,31 @@ double speckle(const Eigen::Vector3d& x, double cell_mm, std::uint64_t seed) {
 
 UltrasoundAcquisition simulate_ultrasound(const Anatomy& anatomy, const GroundTruth& truth, const SkeletonGraph& tree,
                                           const UltrasoundOptions& o, std::uint64_t seed) {
-  if (!(o.voxel_mm >= 0.1 && o.voxel_mm <= 2) || !(o.width_mm > 0) || !(o.sweep_mm > 0) || !(o.depth_mm > 0) ||
-      !(o.fan_widening >= 0) || !(std::abs(o.tilt_deg) < 60) || !(o.standoff_mm > 0) || !(o.dropout_fraction >= 0 && o.dropout_fraction < 1) ||
-      !(o.dropout_cell_mm > 0) || o.false_blob_count < 0 || !(o.speckle_cell_mm > 0)) {
-    throw std::invalid_argument("ultrasound options out of range (voxel " + std::to_string(o.voxel_mm) + " mm, width " +
-                                std::to_string(o.width_mm) + " mm, depth " + std::to_string(o.depth_mm) + " mm, tilt " +
-                                std::to_string(o.tilt_deg) + " deg)");
-  }
+  std::string problems;
+  const auto require = [&](bool ok, const char* name, double value, const char* range) {
+    if (!ok) problems += std::string(name) + " = " + std::to_string(value) + " (need " + range + "); ";
+  };
+  require(o.voxel_mm >= 0.1 && o.voxel_mm <= 2, "voxel_mm", o.voxel_mm, "[0.1, 2]");
+  require(o.width_mm > 0, "width_mm", o.width_mm, "> 0");
+  require(o.sweep_mm > 0, "sweep_mm", o.sweep_mm, "> 0");
+  require(o.depth_mm > 0, "depth_mm", o.depth_mm, "> 0");
+  require(o.fan_widening >= 0, "fan_widening", o.fan_widening, ">= 0");
+  require(std::abs(o.tilt_deg) < 60, "tilt_deg", o.tilt_deg, "|tilt| < 60");
+  require(o.standoff_mm > 0, "standoff_mm", o.standoff_mm, "> 0");
+  require(o.dropout_fraction >= 0 && o.dropout_fraction < 1, "dropout_fraction", o.dropout_fraction, "[0, 1)");
+  require(o.dropout_cell_mm > 0, "dropout_cell_mm", o.dropout_cell_mm, "> 0");
+  require(o.flow_reference_radius_mm > 0, "flow_reference_radius_mm", o.flow_reference_radius_mm, "> 0");
+  require(o.angle_floor >= 0 && o.angle_floor <= 1, "angle_floor", o.angle_floor, "[0, 1]");
+  require(o.flow_variation >= 0 && o.flow_variation < 1, "flow_variation", o.flow_variation, "[0, 1)");
+  require(o.wall_filter_cutoff >= 0, "wall_filter_cutoff", o.wall_filter_cutoff, ">= 0");
+  require(o.doppler_attenuation_per_mm >= 0, "doppler_attenuation_per_mm", o.doppler_attenuation_per_mm, ">= 0");
+  require(o.flash_count >= 0, "flash_count", o.flash_count, ">= 0");
+  require(o.flash_radius_mm > 0, "flash_radius_mm", o.flash_radius_mm, "> 0");
+  require(o.flash_thickness_mm > 0, "flash_thickness_mm", o.flash_thickness_mm, "> 0");
+  require(o.flash_speckle_mm > 0, "flash_speckle_mm", o.flash_speckle_mm, "> 0");
+  require(o.false_blob_count >= 0, "false_blob_count", o.false_blob_count, ">= 0");
+  require(o.speckle_cell_mm > 0, "speckle_cell_mm", o.speckle_cell_mm, "> 0");
+  if (!problems.empty()) throw std::invalid_argument("ultrasound options out of range: " + problems);
   namespace L = phantom_labels;
   std::mt19937_64 rng(derive_seed(seed, "ultrasound"));
   std::uniform_real_distribution<double> unit(0.0, 1.0);
@@ -202,20 +220,46 @@ UltrasoundAcquisition simulate_ultrasound(const Anatomy& anatomy, const GroundTr
     }
   }
 
-  // Doppler: deformed vessels, thicker, blurred, angle-weighted, with missing pieces.
-  const std::uint64_t dropout_seed = derive_seed(seed, "doppler-dropout");
+  // Doppler (power Doppler): the deformed vessels the wall filter passes, thicker, blurred,
+  // fainter with depth, with missing pieces, flashes and false blobs.
+  const std::uint64_t dropout_seed = derive_seed(seed, "doppler-dropout"), flow_seed = derive_seed(seed, "doppler-flow");
   for (const auto& e : tree.edges) {
     const Eigen::Vector3d a0 = vec(tree.points_ras_mm[e[0]]), b0 = vec(tree.points_ras_mm[e[1]]);
-    const Eigen::Vector3d mid = 0.5 * (a0 + b0) / o.dropout_cell_mm;
-    if (lattice_uniform(static_cast<std::int64_t>(std::floor(mid.x())), static_cast<std::int64_t>(std::floor(mid.y())),
-                        static_cast<std::int64_t>(std::floor(mid.z())), dropout_seed) <= o.dropout_fraction) {
-      continue;
-    }
+    const Eigen::Vector3d cell = (0.5 * (a0 + b0) / o.dropout_cell_mm).array().floor();
+    const auto ci = static_cast<std::int64_t>(cell.x()), cj = static_cast<std::int64_t>(cell.y()),
+               ck = static_cast<std::int64_t>(cell.z());
+    if (lattice_uniform(ci, cj, ck, dropout_seed) <= o.dropout_fraction) continue;
     const Eigen::Vector3d a = truth.forward(a0), b = truth.forward(b0);
     const double r = tree.radii_mm.empty() ? 0.5 : 0.5 * (tree.radii_mm[e[0]] + tree.radii_mm[e[1]]);
-    const double along_beam = (b - a).norm() > 0 ? std::abs((b - a).normalized().dot(w)) : 1.0;
-    const float value = static_cast<float>(o.doppler_value * (0.4 + 0.6 * along_beam) * (0.7 + 0.3 * std::min(1.0, r / 1.5)));
+    const double cos_beam = (b - a).norm() > 0 ? std::abs((b - a).normalized().dot(w)) : 1.0;
+    const double flow = 1 + o.flow_variation * (2 * lattice_uniform(ci, cj, ck, flow_seed) - 1);
+    const double shift = r / o.flow_reference_radius_mm * (o.angle_floor + (1 - o.angle_floor) * cos_beam) * flow;
+    if (shift < o.wall_filter_cutoff) continue;
+    const double depth_mm = std::max(0.0, (0.5 * (a + b) - centre_def).dot(w));
+    const float value = static_cast<float>(o.doppler_value * (0.7 + 0.3 * std::min(1.0, r / 1.5)) *
+                                           std::exp(-o.doppler_attenuation_per_mm * depth_mm));
     paint_tube(us.doppler, arr(a), arr(b), {r + o.vessel_thickening_mm, value, o.doppler_blur_mm});
+  }
+  // Flashes: tissue motion during a frame fills a patch of that frame's plane (constant v,
+  // the sweep direction) with speckled colour.
+  const std::uint64_t flash_seed = derive_seed(seed, "doppler-flash");
+  for (int flash = 0, tries = 0; flash < o.flash_count && tries < 10000; ++tries) {
+    const std::size_t q = static_cast<std::size_t>(unit(rng) * static_cast<double>(swept.size())) % swept.size();
+    if (!swept[q] || !tissue[q]) continue;
+    const std::int64_t i0 = q % size[0], j0 = (q / size[0]) % size[1], k0 = q / (size[0] * size[1]);
+    const double patch_mm = o.flash_radius_mm * (0.5 + unit(rng));
+    const std::int64_t half_thickness = static_cast<std::int64_t>(std::lround(0.5 * o.flash_thickness_mm / h));
+    const std::int64_t reach_voxels = static_cast<std::int64_t>(std::ceil(patch_mm / h));
+    for (std::int64_t j = std::max<std::int64_t>(0, j0 - half_thickness); j <= std::min(size[1] - 1, j0 + half_thickness); ++j)
+      for (std::int64_t k = std::max<std::int64_t>(0, k0 - reach_voxels); k <= std::min(size[2] - 1, k0 + reach_voxels); ++k)
+        for (std::int64_t i = std::max<std::int64_t>(0, i0 - reach_voxels); i <= std::min(size[0] - 1, i0 + reach_voxels); ++i) {
+          const std::size_t p = us.doppler.linear_index(i, j, k);
+          if (!swept[p] || std::hypot(double(i - i0), double(k - k0)) * h > patch_mm) continue;
+          const auto x = us.doppler.ras_of_index(double(i), double(j), double(k));
+          float& d = us.doppler.voxels[p];
+          d = std::max(d, static_cast<float>(o.flash_value * speckle(vec(x), o.flash_speckle_mm, flash_seed + flash)));
+        }
+    ++flash;
   }
   for (int blob = 0, tries = 0; blob < o.false_blob_count && tries < 10000; ++tries) {
     const std::size_t q = static_cast<std::size_t>(unit(rng) * static_cast<double>(swept.size())) % swept.size();

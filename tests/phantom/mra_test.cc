@@ -17,20 +17,44 @@ float nearest_value(const ScalarVolume& v, const std::array<double, 3>& p) {
 
 }  // namespace
 
-TEST_CASE("MRA is bright on the thick vessels and dim in the brain around them", "[mra]") {
+// Brightest voxel of the 3 x 3 x 3 block around p.
+float block_peak(const ScalarVolume& v, const std::array<double, 3>& p) {
+  const auto ijk = index_of_ras(v.X_ras_ijk, p);
+  float peak = 0;
+  for (int dk = -1; dk <= 1; ++dk)
+    for (int dj = -1; dj <= 1; ++dj)
+      for (int di = -1; di <= 1; ++di) {
+        const std::int64_t i = std::llround(ijk[0]) + di, j = std::llround(ijk[1]) + dj, k = std::llround(ijk[2]) + dk;
+        if (i >= 0 && j >= 0 && k >= 0 && i < v.size[0] && j < v.size[1] && k < v.size[2]) peak = std::max(peak, v.at(i, j, k));
+      }
+  return peak;
+}
+
+TEST_CASE("MRA is bright on the thick vessels, still visible on the thin ones, dim in the brain around them", "[mra]") {
   const auto& c = test::simulated_case(1);
   const MraOptions o;
   const ScalarVolume mra = render_mra(c.anatomy, c.tumor, c.tree, o, 1);
   REQUIRE(mra.size == c.anatomy.t1.size);
   CHECK(mra.X_ras_ijk == c.anatomy.t1.X_ras_ijk);
-  int thick = 0, bright = 0;
+  int thick = 0, bright = 0, thin = 0, thin_visible = 0;
   for (std::size_t n = 0; n < c.tree.points_ras_mm.size(); ++n) {
-    if (c.tree.radii_mm[n] < 1.0) continue;
-    ++thick;
-    bright += nearest_value(mra, c.tree.points_ras_mm[n]) > 0.5 * (o.background_brain + o.vessel_min);
+    const auto& p = c.tree.points_ras_mm[n];
+    if (c.tree.radii_mm[n] >= 1.0) {
+      ++thick;
+      bright += nearest_value(mra, p) > 0.5 * (o.background_brain + o.vessel_min);
+    } else if (c.tree.radii_mm[n] < 0.6) {
+      // The ellipsoid's 1.5 mm voxels: a 0.5 mm vessel covers at most pi 0.25 / 2.25 = 35%
+      // of one, 0.35 (170 - 60) = 38 over the background at best. Visible: the block's
+      // peak 3 noise sd over it (the peak of 27 noise-only voxels reaches 2 sd on average).
+      ++thin;
+      thin_visible += block_peak(mra, p) > o.background_brain + 3 * o.noise_sd;
+    }
   }
   REQUIRE(thick > 10);
+  REQUIRE(thin > 100);
+  CAPTURE(thick, bright, thin, thin_visible);
   CHECK(bright > 0.9 * thick);
+  CHECK(thin_visible > 0.9 * thin);
   // Brain voxels (not CSF): the median stays at the tissue background.
   std::vector<float> brain;
   for (std::int64_t v = 0; v < mra.voxel_count(); ++v) {

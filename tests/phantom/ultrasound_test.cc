@@ -113,21 +113,30 @@ TEST_CASE("US face follows the sagging brain, below its rest surface", "[ultraso
   CHECK(depth > 0.5 * (moved - centre).norm());
 }
 
-TEST_CASE("Doppler shows the deformed vessels inside the swept region, with some missing", "[ultrasound]") {
+TEST_CASE("Doppler shows the deformed vessels inside the swept region, thin ones missing more often", "[ultrasound]") {
+  // A power Doppler: dropout cells and the wall filter (ultrasound_simulation.h) remove
+  // pieces of the tree, thin vessels (slow flow) more often than thick ones.
   const auto& us = acquisition();
   const auto& c = test::simulated_case(1);
-  int in_region = 0, bright = 0;
-  for (const auto& p : c.tree.points_ras_mm) {
-    const Eigen::Vector3d q = c.truth->forward(vec(p));
+  int in_region = 0, bright = 0, thin = 0, thin_bright = 0, thick = 0, thick_bright = 0;
+  for (std::size_t n = 0; n < c.tree.points_ras_mm.size(); ++n) {
+    const Eigen::Vector3d q = c.truth->forward(vec(c.tree.points_ras_mm[n]));
     if (value_at(us.bmode, q) <= 0) continue;  // outside the swept region
+    const bool seen = value_at(us.doppler, q) > 60;
     ++in_region;
-    bright += value_at(us.doppler, q) > 60;
+    bright += seen;
+    if (c.tree.radii_mm[n] < 0.6) ++thin, thin_bright += seen;
+    if (c.tree.radii_mm[n] >= 1.0) ++thick, thick_bright += seen;
   }
   REQUIRE(in_region > 100);
-  const double fraction = double(bright) / in_region;
-  CAPTURE(in_region, fraction);
-  CHECK(fraction > 0.6);
-  CHECK(fraction < 0.99);  // dropouts
+  REQUIRE(thin > 20);
+  REQUIRE(thick > 20);
+  const double fraction = double(bright) / in_region, thin_fraction = double(thin_bright) / thin,
+               thick_fraction = double(thick_bright) / thick;
+  CAPTURE(in_region, fraction, thin, thin_fraction, thick, thick_fraction);
+  CHECK(fraction > 0.3);
+  CHECK(fraction < 0.9);  // dropouts and the wall filter
+  CHECK(thick_fraction > thin_fraction + 0.1);
   // The rest positions (undeformed tree) are not where the Doppler shows vessels: the
   // shift is visible. Count rest nodes that happen to be bright.
   int bright_at_rest = 0, rest_in_region = 0;
@@ -147,7 +156,7 @@ TEST_CASE("US simulation refuses a voxel size out of range by name", "[ultrasoun
   const auto& c = test::simulated_case(1);
   UltrasoundOptions o;
   o.voxel_mm = 0;
-  CHECK_THROWS_WITH(simulate_ultrasound(c.anatomy, *c.truth, c.tree, o, 1), Catch::Contains("voxel 0"));
+  CHECK_THROWS_WITH(simulate_ultrasound(c.anatomy, *c.truth, c.tree, o, 1), Catch::Contains("voxel_mm = 0"));
 }
 
 }  // namespace brainshift
