@@ -17,7 +17,8 @@ model:                           # preop model building (§5.1); changes need a 
   omega_distance_mm: 4.0         # surface this close to falx/tentorium slides (Omega)
   fixed_base_height_mm: 20.0     # nodes this close above the brainstem base are fixed
   mra_crop_margin_mm: 40.0       # MRA crop box = tumor bounding box grown by this
-  skeleton_spacing_mm: 1.0       # skeleton B-spline resampling step (§5.1.5)
+  skeleton_spacing_mm: 2.5       # skeleton B-spline resampling step (§5.1.5); 1 -> 2.5 (the vessel decimation step):
+                                 # the same suite accuracy, a third of the MRA collision points (validate suite)
   mesh_seed: 1                   # seed of the mesher's random generator
 material:
   youngs_modulus_brain_n_per_mm2: 1.5e-3   # E brain (1.5 kPa), > 0

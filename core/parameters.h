@@ -66,7 +66,7 @@ struct ModelParameters {
                                        // (6 mm left the hemisphere on 25 nodes and 2 of 3 ellipsoid phantom
                                        // solves diverged; 20 mm: 67 nodes, all 3 converge)
   double mra_crop_margin_mm = 40.0;    // MRA crop box = tumor bounding box grown by this; in [0, 200]
-  double skeleton_spacing_mm = 1.0;    // B-spline resampling of skeleton branches (§5.1.5); in [0.2, 10]
+  double skeleton_spacing_mm = 2.5;    // B-spline resampling of skeleton branches (§5.1.5); in [0.2, 10]
   int mesh_seed = 1;                   // CGAL's random generator; >= 0
 };
 
