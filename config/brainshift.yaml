@@ -28,12 +28,13 @@ constraints:
   vessel_decimation_mm: 2.5      # US vessel skeleton: 1 point / 2.5 mm (§5.2.3)
   footprint_decimation_mm: 5.0   # probe footprint: 1 point / 5 mm (§5.2.3 says 10; 5 measured better, issue 5)
   outlier_threshold_mm: 1.5      # d_t, eq. 24
-  max_vessel_force_n: 1.0e-3     # f_max per vessel row, eq. 25
+  max_vessel_force_n: 0          # f_max per vessel row, eq. 25; 0: derived (7.96e-3 N at these defaults; suite 48.4% / 71.5% against 40.1% / 63.5% at 1e-3 N)
   probe_max_indentation_mm: 10.0 # deepest local dent one probe row may make (1 cm, the largest shift); sets its force bound
   probe_rows: 1                  # 0: no probe (beta) rows, an ablation (brainshift ablate)
   vessel_rows: 1                 # 0: no vessel (Phi) rows, an ablation
 solver:
-  max_steps: 20                  # linearized static steps (§4.3)
+  max_steps: 60                  # linearized static steps (§4.3); the suite's converged solves took 8-42
+  max_redetections: 0            # contact detections after the first, once converged on the rows in use (0: SOFA's one per solve)
   step_tolerance_mm: 0.1         # stop when the residual and the violation < this (core/registration_engine.h)
   pgs_max_iterations: 2000       # Gauss-Seidel sweeps per step (500 left colin27 step 1 unsolved)
   pgs_tolerance_mm: 1.0e-5       # floor of a step's PGS residual (each step stops at 0.1 x the last increment)

@@ -1,6 +1,9 @@
 #include "core/compliance.h"
 
 #include <algorithm>
+#include <map>
+#include <stdexcept>
+#include <string>
 
 namespace brainshift {
 
@@ -18,16 +21,114 @@ Compliance::Compliance(const SparseCholesky& k0, const Eigen::SparseMatrix<doubl
   c_ = (0.5f * (c_ + c_.transpose())).eval();
 }
 
+ExtendedCompliance::ExtendedCompliance(const Compliance& base)
+    : base_(&base), base_vertices_(base.vertex_count()), cross_(3 * base_vertices_, 0), nodal_(0, 0) {}
+
+ExtendedCompliance::ExtendedCompliance(const Compliance& base, const SparseCholesky& k0,
+                                       const Eigen::SparseMatrix<double>& j, std::vector<int> nodes,
+                                       const ExtendedCompliance* previous)
+    : base_(&base), base_vertices_(base.vertex_count()), nodes_(std::move(nodes)) {
+  if (j.rows() != 3 * base_vertices_) {
+    throw std::invalid_argument("extended compliance: the Jacobian has " + std::to_string(j.rows()) +
+                                " rows for " + std::to_string(base_vertices_) + " collision vertices");
+  }
+  if (previous && previous->base_ != base_) throw std::invalid_argument("extended compliance: another base");
+  // Slot of each node in `previous` (-1: new), and the new nodes' columns to solve for.
+  std::map<int, int> previous_slot;
+  if (previous) {
+    for (std::size_t s = 0; s < previous->nodes_.size(); ++s) previous_slot[previous->nodes_[s]] = static_cast<int>(s);
+  }
+  std::vector<int> old_slot(nodes_.size(), -1), new_column(nodes_.size(), -1);
+  std::vector<int> fresh;  // slots of the new nodes
+  for (std::size_t s = 0; s < nodes_.size(); ++s) {
+    if (nodes_[s] < 0 || 3 * nodes_[s] + 2 >= j.cols()) {
+      throw std::invalid_argument("extended compliance: node " + std::to_string(nodes_[s]) + " outside the mesh");
+    }
+    const auto it = previous_slot.find(nodes_[s]);
+    if (it != previous_slot.end()) {
+      old_slot[s] = it->second;
+    } else {
+      new_column[s] = static_cast<int>(fresh.size());
+      fresh.push_back(static_cast<int>(s));
+    }
+  }
+  solved_nodes_ = static_cast<int>(fresh.size());
+  const Eigen::Index k3 = 3 * static_cast<Eigen::Index>(nodes_.size());
+  cross_.resize(j.rows(), k3);
+  nodal_.resize(k3, k3);
+  Eigen::MatrixXd y;  // K0^-1 E^T for the new nodes, #3N x 3 (new nodes)
+  Eigen::MatrixXd cross_new;
+  if (!fresh.empty()) {
+    Eigen::MatrixXd e_t = Eigen::MatrixXd::Zero(j.cols(), 3 * static_cast<Eigen::Index>(fresh.size()));
+    for (std::size_t c = 0; c < fresh.size(); ++c) {
+      for (int axis = 0; axis < 3; ++axis) e_t(3 * nodes_[fresh[c]] + axis, 3 * c + axis) = 1;
+    }
+    y = k0.solve(e_t);
+    cross_new = j * y;
+  }
+  for (std::size_t s = 0; s < nodes_.size(); ++s) {
+    if (old_slot[s] >= 0) {
+      cross_.middleCols<3>(3 * s) = previous->cross_.middleCols<3>(3 * old_slot[s]);
+    } else {
+      cross_.middleCols<3>(3 * s) = cross_new.middleCols<3>(3 * new_column[s]);
+    }
+    for (std::size_t t = 0; t < nodes_.size(); ++t) {
+      Eigen::Matrix3d block;
+      if (new_column[t] >= 0) {
+        block = y.block<3, 3>(3 * nodes_[s], 3 * new_column[t]);  // E_s K0^-1 E_t^T
+      } else if (new_column[s] >= 0) {
+        block = y.block<3, 3>(3 * nodes_[t], 3 * new_column[s]).transpose();  // symmetry
+      } else {
+        block = previous->nodal_.block<3, 3>(3 * old_slot[s], 3 * old_slot[t]);
+      }
+      nodal_.block<3, 3>(3 * s, 3 * t) = block;
+    }
+  }
+  nodal_ = (0.5 * (nodal_ + nodal_.transpose())).eval();
+}
+
+Eigen::Matrix3d ExtendedCompliance::block(int a, int b) const {
+  const int p = base_vertices_;
+  if (a < p && b < p) return base_->matrix().block<3, 3>(3 * a, 3 * b).cast<double>();
+  if (a < p) return cross_.block<3, 3>(3 * a, 3 * (b - p));
+  if (b < p) return cross_.block<3, 3>(3 * b, 3 * (a - p)).transpose();
+  return nodal_.block<3, 3>(3 * (a - p), 3 * (b - p));
+}
+
+Eigen::VectorXd ExtendedCompliance::times(int a, const Eigen::Vector3d& v) const {
+  const int p = base_vertices_;
+  Eigen::VectorXd g(3 * vertex_count());
+  if (a < p) {
+    // Accumulated in float straight from the stored columns (no double copy of C).
+    g.head(3 * p) = (base_->matrix().middleCols<3>(3 * a) * v.cast<float>()).cast<double>();
+    g.tail(nodal_.rows()) = cross_.middleRows<3>(3 * a).transpose() * v;
+  } else {
+    g.head(3 * p) = cross_.middleCols<3>(3 * (a - p)) * v;
+    g.tail(nodal_.rows()) = nodal_.middleCols<3>(3 * (a - p)) * v;
+  }
+  return g;
+}
+
 DelassusOperator::DelassusOperator(const Compliance& compliance, const std::vector<ConstraintRow>& rows)
-    : compliance_(compliance), rows_(rows), diagonal_(rows.size()), columns_(rows.size()), built_(rows.size(), false) {
-  const Eigen::MatrixXf& c = compliance_.matrix();
+    : owned_(std::make_unique<ExtendedCompliance>(compliance)), compliance_(*owned_), rows_(rows) {
+  build_diagonal();
+}
+
+DelassusOperator::DelassusOperator(const ExtendedCompliance& compliance, const std::vector<ConstraintRow>& rows)
+    : compliance_(compliance), rows_(rows) {
+  build_diagonal();
+}
+
+void DelassusOperator::build_diagonal() {
+  diagonal_.resize(rows_.size());
+  columns_.resize(rows_.size());
+  built_.assign(rows_.size(), false);
   for (std::size_t j = 0; j < rows_.size(); ++j) {
     const ConstraintRow& r = rows_[j];
     double w = 0;
     for (int a = 0; a < r.vertex_count; ++a) {
       for (int b = 0; b < r.vertex_count; ++b) {
-        const Eigen::Matrix3d block = c.block<3, 3>(3 * r.vertices[a], 3 * r.vertices[b]).cast<double>();
-        w += r.weights[a] * r.weights[b] * r.normal.dot(block * r.normal);
+        w += r.weights[a] * r.weights[b] * r.normal.dot(compliance_.block(r.vertices[a], r.vertices[b]) * r.normal);
       }
     }
     diagonal_[j] = w;
@@ -36,12 +137,9 @@ DelassusOperator::DelassusOperator(const Compliance& compliance, const std::vect
 
 Eigen::VectorXd DelassusOperator::compliance_times_row(int j) const {
   const ConstraintRow& r = rows_[j];
-  // Accumulated in float straight from the stored columns (no double copy of C).
-  Eigen::VectorXf g = Eigen::VectorXf::Zero(compliance_.matrix().rows());
-  for (int a = 0; a < r.vertex_count; ++a) {
-    g.noalias() += compliance_.matrix().middleCols<3>(3 * r.vertices[a]) * (r.weights[a] * r.normal).cast<float>();
-  }
-  return g.cast<double>();
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(3 * compliance_.vertex_count());
+  for (int a = 0; a < r.vertex_count; ++a) g += compliance_.times(r.vertices[a], r.weights[a] * r.normal);
+  return g;
 }
 
 const Eigen::VectorXd& DelassusOperator::column(int j) {

@@ -11,6 +11,12 @@
 //
 // A step's Delassus operator W = H C H^T (eq. 18) is then formed lazily, column by
 // column, for the rows the Gauss-Seidel actually moves (DelassusOperator).
+//
+// The probe rows act on FE boundary nodes chosen intraop, where the probe face lies
+// (core/probe_contact.h), not on stored collision vertices. ExtendedCompliance appends
+// those k nodes as collision vertices P..P+k-1: with E selecting their DOFs,
+//     C_ext = [J; E] K0^-1 [J; E]^T = [[C, J Y], [(J Y)^T, E Y]],  Y = K0^-1 E^T (#3N x 3k)
+// by one block solve of 3k right-hand sides at each detection.
 #pragma once
 
 #include "core/constraints.h"
@@ -19,6 +25,7 @@
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
 
+#include <memory>
 #include <vector>
 
 namespace brainshift {
@@ -37,9 +44,41 @@ class Compliance {
   Eigen::MatrixXf c_;
 };
 
+// The stored compliance of the P collision vertices extended by k FE nodes.
+class ExtendedCompliance {
+ public:
+  // No extra node.
+  explicit ExtendedCompliance(const Compliance& base);
+  // nodes: FE node indices, appended as collision vertices P, P+1, ...; j: the mapping's
+  // Jacobian (#3P x #3N). With `previous` (the same base), the blocks of nodes it already
+  // holds are copied from it and only the new nodes' columns are solved for.
+  ExtendedCompliance(const Compliance& base, const SparseCholesky& k0, const Eigen::SparseMatrix<double>& j,
+                     std::vector<int> nodes, const ExtendedCompliance* previous = nullptr);
+  int solved_nodes() const { return solved_nodes_; }  // nodes whose columns this one solved for
+
+  int vertex_count() const { return base_vertices_ + static_cast<int>(nodes_.size()); }
+  int base_vertex_count() const { return base_vertices_; }
+  const std::vector<int>& nodes() const { return nodes_; }  // FE node of vertex P + s
+  // The 3 x 3 block (a, b) of C_ext, mm/N.
+  Eigen::Matrix3d block(int a, int b) const;
+  // C_ext times the unit load v on vertex a: column block a of C_ext times v (#3(P + k)).
+  Eigen::VectorXd times(int a, const Eigen::Vector3d& v) const;
+
+ private:
+  const Compliance* base_;
+  int base_vertices_ = 0;
+  std::vector<int> nodes_;
+  int solved_nodes_ = 0;
+  Eigen::MatrixXd cross_;  // J Y, #3P x 3k
+  Eigen::MatrixXd nodal_;  // E Y, #3k x 3k
+};
+
 // W = H C H^T for a set of rows, with columns built on demand and cached.
 class DelassusOperator {
  public:
+  // The compliance must outlive the operator.
+  DelassusOperator(const ExtendedCompliance& compliance, const std::vector<ConstraintRow>& rows);
+  // Rows on the stored collision vertices only.
   DelassusOperator(const Compliance& compliance, const std::vector<ConstraintRow>& rows);
   int size() const { return static_cast<int>(rows_.size()); }
   double diagonal(int j) const { return diagonal_[j]; }
@@ -48,8 +87,10 @@ class DelassusOperator {
   int columns_built() const { return columns_built_; }
 
  private:
-  Eigen::VectorXd compliance_times_row(int j) const;  // C h_j^T (#3P)
-  const Compliance& compliance_;
+  void build_diagonal();
+  Eigen::VectorXd compliance_times_row(int j) const;  // C h_j^T (#3(P + k))
+  std::unique_ptr<ExtendedCompliance> owned_;  // the second constructor's
+  const ExtendedCompliance& compliance_;
   const std::vector<ConstraintRow>& rows_;
   Eigen::VectorXd diagonal_;
   std::vector<Eigen::VectorXd> columns_;

@@ -3,6 +3,7 @@
 #include "core/spatial_search.h"
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/QR>
 
 #include <algorithm>
 #include <cmath>
@@ -12,9 +13,6 @@
 #include <string>
 
 namespace brainshift {
-
-// How far beyond the nearest surface point the beam search looks for triangles (mm).
-constexpr double kBeamSearchMarginMm = 15.0;
 
 void detect_dura_contacts(const PnTriangleSurface& dura, const Positions& rest_normals, const Positions& x,
                           const std::vector<int>& vertices, ConstraintKind kind, std::vector<ConstraintRow>& rows) {
@@ -77,94 +75,137 @@ double median_of(std::vector<double> v) {
 
 }  // namespace
 
-Positions probe_beam_directions(const Positions& footprint, const Eigen::Vector3d& interior, double radius_mm) {
-  Positions directions(footprint.rows(), 3);
-  if (footprint.rows() == 0) return directions;
+Eigen::Vector3d probe_face_normal(const Positions& footprint, const Eigen::Vector3d& interior) {
+  if (footprint.rows() == 0) throw std::invalid_argument("probe face: no footprint point");
+  const Eigen::Vector3d centre = footprint.colwise().mean().transpose();
+  if (footprint.rows() < 3) return (interior - centre).normalized();
   std::vector<int> all(footprint.rows());
   for (int i = 0; i < static_cast<int>(all.size()); ++i) all[i] = i;
-  const Eigen::Vector3d global = footprint.rows() >= 3 ? plane_normal(footprint, all) : Eigen::Vector3d::UnitZ();
-  const PointCloudIndex index(footprint);
-  for (Eigen::Index i = 0; i < footprint.rows(); ++i) {
-    const Eigen::Vector3d p = footprint.row(i).transpose();
-    const std::vector<int> near = index.within(p, radius_mm);
-    Eigen::Vector3d n = near.size() >= 3 ? plane_normal(footprint, near) : global;
-    if (n.dot(interior - p) < 0) n = -n;
-    directions.row(i) = n.normalized().transpose();
-  }
-  return directions;
+  Eigen::Vector3d n = plane_normal(footprint, all);
+  if (n.dot(interior - centre) < 0) n = -n;
+  return n.normalized();
 }
 
-ProbeFilterReport detect_probe_contacts(const Triangles& triangles, const Positions& x, const Positions& footprint,
-                                        const Positions& beams, const ProbeRowOptions& options,
+ProbeFilterReport detect_probe_contacts(const Triangles& faces, const Positions& x, const Positions& footprint,
+                                        const Eigen::Vector3d& beam, const ProbeRowOptions& options,
+                                        int vertex_offset, std::vector<int>& contact_nodes,
                                         std::vector<ConstraintRow>& rows) {
   ProbeFilterReport report;
-  report.candidates = static_cast<int>(footprint.rows());
   if (footprint.rows() == 0) return report;
-  if (beams.rows() != footprint.rows()) {
-    throw std::invalid_argument("probe contacts: " + std::to_string(beams.rows()) + " beam directions for " +
-                                std::to_string(footprint.rows()) + " footprint points");
+  if (!(std::abs(beam.norm() - 1) < 1e-6)) {
+    throw std::invalid_argument("probe contacts: the beam direction has norm " + std::to_string(beam.norm()) +
+                                ", expected a unit vector");
   }
-  if (!(options.max_force_n > 0) || !(options.outlier_threshold_mm > 0)) {
-    throw std::invalid_argument("probe contacts: force bound " + std::to_string(options.max_force_n) +
-                                " N and outlier threshold " + std::to_string(options.outlier_threshold_mm) +
-                                " mm must be > 0");
+  if (!(options.patch_force_bound_n > 0) || !(options.outlier_threshold_mm > 0) || !(options.spacing_mm > 0) ||
+      !(options.search_radius_mm > 0)) {
+    throw std::invalid_argument("probe contacts: force bound " + std::to_string(options.patch_force_bound_n) +
+                                " N, outlier threshold " + std::to_string(options.outlier_threshold_mm) +
+                                " mm, spacing " + std::to_string(options.spacing_mm) + " mm and search radius " +
+                                std::to_string(options.search_radius_mm) + " mm must be > 0");
   }
-  const TriangleSetIndex index(x, triangles);
-  // The deepest row per triangle (ties: lowest footprint index).
-  std::map<int, ConstraintRow> per_triangle;
-  for (Eigen::Index i = 0; i < footprint.rows(); ++i) {
-    const Eigen::Vector3d p = footprint.row(i).transpose();
-    const Eigen::Vector3d beam = beams.row(i).transpose();
-    // The beam line meets the surface in a triangle near p: within the nearest
-    // distance plus kBeamSearchMarginMm.
-    TriangleHit hit = index.closest(p);
-    double best_t = std::numeric_limits<double>::infinity();
-    for (const TriangleHit& candidate : index.within(p, hit.distance_mm + kBeamSearchMarginMm)) {
-      const int f = candidate.triangle;
+  // Area-weighted outward normals and a third of the face areas, per boundary node.
+  std::map<int, std::pair<Eigen::Vector3d, double>> boundary;  // node -> (normal sum, area)
+  for (Eigen::Index f = 0; f < faces.rows(); ++f) {
+    const Eigen::Vector3d a = x.row(faces(f, 0)).transpose(), b = x.row(faces(f, 1)).transpose(),
+                          c = x.row(faces(f, 2)).transpose();
+    const Eigen::Vector3d twice_area_normal = (b - a).cross(c - a);
+    for (int k = 0; k < 3; ++k) {
+      auto& [normal, area] = boundary.try_emplace(faces(f, k), Eigen::Vector3d::Zero(), 0.0).first->second;
+      normal += twice_area_normal;
+      area += twice_area_normal.norm() / 6;
+    }
+  }
+  // A node is shadowed when the ray from it towards the probe crosses a boundary face
+  // that is not its own farther than d_t (the depth noise of the face) and within the
+  // search radius: brain tissue lies between it and the probe. Nearer faces are those of
+  // its own surface cap (thin boundary tets), pressed with it.
+  const TriangleSetIndex face_index(x, faces);
+  const double reach_mm = options.search_radius_mm;
+  const auto shadowed = [&](int node, const Eigen::Vector3d& xb) {
+    for (const TriangleHit& hit : face_index.within(xb - 0.5 * reach_mm * beam, 0.5 * reach_mm)) {
+      const int f = hit.triangle;
+      if (faces(f, 0) == node || faces(f, 1) == node || faces(f, 2) == node) continue;
       double t = 0;
       Eigen::Vector3d w;
-      if (line_hits_triangle(p, beam, x.row(triangles(f, 0)).transpose(), x.row(triangles(f, 1)).transpose(),
-                             x.row(triangles(f, 2)).transpose(), &t, &w) &&
-          std::abs(t) < std::abs(best_t)) {
-        best_t = t;
-        hit.triangle = f;
-        hit.barycentric = w;
-        hit.point = p + t * beam;
+      if (line_hits_triangle(xb, -beam, x.row(faces(f, 0)).transpose(), x.row(faces(f, 1)).transpose(),
+                             x.row(faces(f, 2)).transpose(), &t, &w) &&
+          t > options.outlier_threshold_mm && t <= reach_mm) {
+        return true;
       }
     }
+    return false;
+  };
+  // The face as a height field over the plane across the beam: lateral coordinates
+  // s = (e1 . p, e2 . p), height n . p.
+  const std::array<Eigen::Vector3d, 2> across = orthonormal_complement(beam, Eigen::Vector3d::UnitX());
+  const auto lateral = [&](const Eigen::Vector3d& p) { return Eigen::Vector2d(across[0].dot(p), across[1].dot(p)); };
+  const PointCloudIndex index(footprint);
+  const double rim_mm = 0.75 * options.spacing_mm, fit_radius_mm = 1.5 * options.spacing_mm;
+  const double spacing2 = options.spacing_mm * options.spacing_mm;
+  std::vector<ConstraintRow> candidates;
+  for (const auto& [node, normal_area] : boundary) {
+    const Eigen::Vector3d xb = x.row(node).transpose();
+    const Eigen::Vector2d sb = lateral(xb);
+    // The footprint points near the node across the beam.
+    std::vector<int> near;
+    double nearest_mm = std::numeric_limits<double>::infinity();
+    for (int i : index.within(xb, options.search_radius_mm)) {
+      const double d = (lateral(footprint.row(i).transpose()) - sb).norm();
+      nearest_mm = std::min(nearest_mm, d);
+      if (d <= fit_radius_mm) near.push_back(i);
+    }
+    if (nearest_mm > rim_mm) continue;                                  // beyond the rim of the face
+    if (!(normal_area.first.normalized().dot(beam) < -0.5)) continue;  // a side or the far side of the brain
+    if (shadowed(node, xb)) continue;                          // another fold lies between it and the probe
+    // Face height at the node: the least-squares plane h = c0 + c . (s - sb) through the
+    // nearby points, weighted exp(-|s - sb|^2 / (2 h^2)), its slope c damped by two rows
+    // (h / 2) sqrt(sum w) c_k = 0: a plane whose points spread less than about h / 2 in a
+    // direction (a line of points at the rim) is not trusted to extrapolate across it.
+    Eigen::MatrixXd a(near.size() + 2, 3);
+    Eigen::VectorXd h(near.size() + 2);
+    double weight_sum = 0;
+    for (std::size_t k = 0; k < near.size(); ++k) {
+      const Eigen::Vector3d p = footprint.row(near[k]).transpose();
+      const Eigen::Vector2d ds = lateral(p) - sb;
+      const double w = std::exp(-ds.squaredNorm() / (2 * spacing2));
+      const double root_w = std::sqrt(w);
+      a.row(k) << root_w, root_w * ds.transpose();
+      h[k] = root_w * beam.dot(p);
+      weight_sum += w;
+    }
+    const double damping = 0.5 * options.spacing_mm * std::sqrt(weight_sum);
+    a.row(near.size()) << 0, damping, 0;
+    a.row(near.size() + 1) << 0, 0, damping;
+    h.tail<2>().setZero();
+    const double face_height_mm = a.colPivHouseholderQr().solve(h)[0];
     ConstraintRow row;
     row.kind = ConstraintKind::kProbe;
-    row.vertex_count = 3;
-    for (int a = 0; a < 3; ++a) {
-      row.vertices[a] = triangles(hit.triangle, a);
-      row.weights[a] = hit.barycentric[a];
-    }
+    row.vertex_count = 1;
+    row.vertices = {vertex_offset, 0, 0};  // numbered below
+    row.weights = {1, 0, 0};
     row.normal = beam;
-    row.violation_mm = row.normal.dot(hit.point - p);
+    row.violation_mm = beam.dot(xb) - face_height_mm;
     row.lower_force_n = 0;
-    row.upper_force_n = options.max_force_n;
-    row.source = static_cast<int>(i);
-    auto [it, inserted] = per_triangle.emplace(hit.triangle, row);
-    if (!inserted) {
-      ++report.merged_same_triangle;
-      if (row.violation_mm < it->second.violation_mm) it->second = row;
-    }
+    row.upper_force_n = options.patch_force_bound_n * normal_area.second / spacing2;
+    row.source = node;
+    candidates.push_back(row);
   }
+  report.candidates = static_cast<int>(candidates.size());
+  if (candidates.empty()) return report;
   std::vector<double> depths, deviations;
-  for (const auto& [f, row] : per_triangle) depths.push_back(row.violation_mm);
+  for (const ConstraintRow& row : candidates) depths.push_back(row.violation_mm);
   report.median_depth_mm = median_of(depths);
   for (double d : depths) deviations.push_back(std::abs(d - report.median_depth_mm));
   const double window_mm = std::max(options.outlier_threshold_mm, 3 * 1.4826 * median_of(deviations));
-  std::vector<ConstraintRow> kept;
-  for (const auto& [f, row] : per_triangle) {
-    if (std::abs(row.violation_mm - report.median_depth_mm) <= window_mm) {
-      kept.push_back(row);
-    } else {
+  for (ConstraintRow& row : candidates) {  // ordered by node (std::map)
+    if (std::abs(row.violation_mm - report.median_depth_mm) > window_mm) {
       ++report.rejected_outliers;
+      continue;
     }
+    row.vertices[0] = vertex_offset + static_cast<int>(contact_nodes.size());
+    contact_nodes.push_back(row.source);
+    rows.push_back(row);
   }
-  std::sort(kept.begin(), kept.end(), [](const ConstraintRow& a, const ConstraintRow& b) { return a.source < b.source; });
-  rows.insert(rows.end(), kept.begin(), kept.end());
   return report;
 }
 

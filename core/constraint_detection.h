@@ -13,20 +13,37 @@
 //     (ellipsoid phantom, issue 12). With the fixed vertex normal delta_j stays
 //     continuous across the fold (the nearest point jumps between faces where its
 //     distances to both are equal).
-//   beta (§6.2.3): each footprint point p_j is carried along its probe beam n_j (the
-//     normal of the footprint patch around p_j, into the brain) to where the line
-//     p_j + t n_j meets the current brain-surface triangles, q_j (the hit nearest p_j;
-//     the nearest surface point when the line misses). Depth and force are both along
-//     the beam: delta_j = n_j . (q_j - p_j) >= 0 keeps the brain under the probe (eq. 22).
-//     The paper (and issue 12) push along the normal of q_j's triangle instead; measured
-//     (registration_engine_test, one point pressed 5 mm): that normal turns as the surface
-//     dents and jumps when the hit changes triangle, so the residual + violation jumps from
-//     0.36 to 1.44 mm for a 0.007 mm step and the line search stops unconverged; with
-//     the fixed beam the same press converges. Then at most one row per triangle (the
-//     deepest), the median rule |delta_j - median| <= max(d_t, 3 sigma),
-//     sigma = 1.4826 MAD (eq. 24 with a robust width: the indentation varies across a
-//     tilted footprint), and the force bound 0 <= lambda_j <= f_beta
-//     (contact_force_bound.h).
+//   beta (§6.2.3): the probe face, known by the footprint points p_i, presses along its
+//     normal n (probe_face_normal: the footprint's plane, into the brain) on the FE
+//     boundary nodes under it, one unilateral row per node (node-to-surface contact).
+//     A boundary node b is under the face when
+//       - its nearest footprint point across the beam (lateral coordinates s, the plane
+//         orthogonal to n) is within 3/4 of the footprint spacing h (the rim),
+//       - its outward normal m_b faces the probe, m_b . n < -1/2,
+//       - no other boundary face lies between it and the probe: the ray x_b - t n meets
+//         none for d_t < t <= the search radius (a fold of brain above it; nearer faces
+//         are those of its own thin surface cap, pressed with it).
+//     Its row is
+//         delta_b = n . x_b - h_face(s_b) >= 0,  0 <= lambda_b <= f_beta A_b / h^2   (eq. 22)
+//     with h_face the face height n . p at s_b by a weighted least-squares plane through
+//     the footprint points within 1.5 h (weights exp(-|s - s_b|^2 / (2 h^2)), the slope
+//     damped where the points do not spread across it: at the rim a line of points
+//     tilted the plane into a 10 mm cliff between two nodes 2 mm apart), and A_b a third
+//     of the boundary faces around b: the force bound f_beta of a footprint patch h^2
+//     (contact_force_bound.h) shared by area. Then the median rule
+//     |delta_b - median| <= max(d_t, 3 sigma), sigma = 1.4826 MAD (eq. 24 with a robust
+//     width: the indentation varies across a tilted footprint).
+//     Measured on colin27 (issue 12): the paper's rows, one per footprint point on a
+//     triangle of the 9 mm collision surface, load 42 points of a 4260-node boundary,
+//     each through one small cap tet, and crush it (a point load on a soft solid dents
+//     without bound as the mesh is refined); the K0 iteration then creeps and stops
+//     unconverged (0 of 12 suite cases converged, at 20 steps and 2 redetections). Rows on
+//     every node under the face spread the force as a contact pressure (9 of 12 converged
+//     at 60 steps without redetection, min V / V0 0.16-0.54). One direction for the
+//     whole face: the local plane normals of the footprint turned by up to 50 degrees at
+//     its rim and pushed rim nodes sideways by 11 mm; and the normal of the deforming
+//     brain surface turns as it dents (registration_engine_test, one point pressed 5 mm:
+//     the residual + violation jumped from 0.36 to 1.44 mm for a 0.007 mm step).
 //   Phi (§6.2.4-5): each US vessel point p_j -> its nearest current MRA segment
 //     point q_j; two normals orthogonal to the segment (the first along q_j - p_j);
 //     delta_jk = n_jk . (q_j - p_j)                                           (eq. 23)
@@ -47,30 +64,35 @@ void detect_dura_contacts(const PnTriangleSurface& dura, const Positions& rest_v
                           const Positions& surface_positions_mm, const std::vector<int>& vertices,
                           ConstraintKind kind, std::vector<ConstraintRow>& rows);
 
-// Beam direction at each footprint point (#F x 3, unit): the normal of the least-squares
-// plane through the footprint points within radius_mm (all of them when fewer than 3
-// are near), turned to point towards interior_mm (a point inside the brain).
-Positions probe_beam_directions(const Positions& footprint_points_mm, const Eigen::Vector3d& interior_mm,
-                                double radius_mm);
+// The probe face's normal into the brain: the least-squares plane normal of the footprint
+// points, turned towards interior_mm (a point inside the brain); with 1 or 2 points, the
+// direction from them to interior_mm. Throws std::invalid_argument without a point.
+Eigen::Vector3d probe_face_normal(const Positions& footprint_points_mm, const Eigen::Vector3d& interior_mm);
 
 struct ProbeRowOptions {
-  double max_force_n = 0;             // f_beta, per row (contact_force_bound.h); > 0
-  double outlier_threshold_mm = 1.5;  // d_t of the median rule; > 0
+  double spacing_mm = 5;                // h: the footprint decimation step; > 0
+  double patch_force_bound_n = 0;       // f_beta of one footprint patch h^2 (contact_force_bound.h); > 0
+  double outlier_threshold_mm = 1.5;    // d_t of the median rule; > 0
+  double search_radius_mm = 25;         // boundary nodes farther than this from every footprint point
+                                        // are not under the face (2 d_max + h at the defaults); > 0
 };
 
 struct ProbeFilterReport {
-  int candidates = 0;            // footprint points
-  int merged_same_triangle = 0;  // a deeper row hit the same surface triangle
+  int candidates = 0;            // boundary nodes under the probe face and facing it
   int rejected_outliers = 0;     // depth outside the median window
-  double median_depth_mm = 0;    // median delta over the one-per-triangle rows
-  int kept() const { return candidates - merged_same_triangle - rejected_outliers; }
+  double median_depth_mm = 0;    // median delta over the candidates
+  int kept() const { return candidates - rejected_outliers; }
 };
 
-// beta rows, at most one per surface triangle, pushing along the beam at its hit. Rows are ordered by footprint point. Throws std::invalid_argument when the
-// beam count differs from the footprint's or the options are out of range.
-ProbeFilterReport detect_probe_contacts(const Triangles& surface_triangles, const Positions& surface_positions_mm,
-                                        const Positions& footprint_points_mm, const Positions& beam_directions,
-                                        const ProbeRowOptions& options, std::vector<ConstraintRow>& rows);
+// beta rows on the boundary nodes under the probe face. boundary_faces: the FE
+// boundary (tet_mesh.h boundary_faces, counter-clockwise seen from outside) over the
+// nodes node_positions_mm. Row b acts on collision vertex vertex_offset + s with
+// contact_nodes[s] its FE node (appended; rows ordered by node). Throws
+// std::invalid_argument when the beam is not a unit vector or an option is out of range.
+ProbeFilterReport detect_probe_contacts(const Triangles& boundary_faces, const Positions& node_positions_mm,
+                                        const Positions& footprint_points_mm, const Eigen::Vector3d& beam_direction,
+                                        const ProbeRowOptions& options, int vertex_offset,
+                                        std::vector<int>& contact_nodes, std::vector<ConstraintRow>& rows);
 
 // A candidate pairing of a US vessel point with its nearest MRA segment.
 struct VesselPairing {

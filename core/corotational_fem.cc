@@ -66,8 +66,11 @@ Eigen::Matrix<double, 4, 3> element_positions(const TetMesh& mesh, int t, const 
   return p;
 }
 
-// Adds the compression barrier's force f_a = kappa (J_min - J) dV/dx_a of tet t (header)
-// when its volume ratio j is below j_min.
+// The barrier's force is evaluated at this volume ratio or above (header).
+constexpr double kBarrierSmallestRatio = 0.01;
+
+// Adds the compression barrier's force f_a = kappa (J_min - J) / J dV/dx_a of tet t
+// (header) when its volume ratio j is below j_min.
 void add_barrier_forces(const TetMesh& mesh, int t, const Positions& x, double j, double j_min,
                         Eigen::VectorXd& forces_n) {
   const Material& m = mesh.materials[t];
@@ -81,7 +84,7 @@ void add_barrier_forces(const TetMesh& mesh, int t, const Positions& x, double j
   grad.row(2) = e3.cross(e1).transpose() / 6;
   grad.row(3) = e1.cross(e2).transpose() / 6;
   grad.row(0) = -(grad.row(1) + grad.row(2) + grad.row(3));
-  const double scale = kappa * (j_min - j);
+  const double scale = kappa * (j_min - j) / std::max(j, kBarrierSmallestRatio);
   for (int a = 0; a < 4; ++a) forces_n.segment<3>(3 * mesh.tets(t, a)) += scale * grad.row(a).transpose();
 }
 

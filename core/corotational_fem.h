@@ -21,11 +21,16 @@
 // small boundary tets crush them to ~1% of their volume in one linear step. With a
 // barrier ratio J_min > 0, a tet whose volume ratio J = V(x) / V0 falls below J_min
 // adds the energy
-//     Psi_b = kappa V0 (J_min - J)^2 / 2,   kappa = E / (3 (1 - 2 nu))   (bulk modulus)
-// whose force on node a is f_a = kappa (J_min - J) dV/dx_a: it pushes the tet back
-// open, stiffening it in volume by its own bulk modulus, and is zero above J_min (so
-// at small strains the model is the paper's). It is a force only: the step stiffness
-// K(x) and K0 leave it out.
+//     Psi_b = kappa V0 (J - J_min - J_min ln(J / J_min)),   kappa = E / (3 (1 - 2 nu))
+// (kappa the bulk modulus), zero with zero slope at J_min, whose force on node a is
+//     f_a = kappa (J_min - J) / J dV/dx_a:
+// it pushes the tet back open, stiffening it in volume by about its own bulk modulus near
+// J_min and without bound as J -> 0 (evaluated at max(J, 0.01), so that it stays finite
+// at and past zero volume, states the solve rejects). It is zero above J_min (at small
+// strains the model is the paper's). The quadratic barrier kappa V0 (J_min - J)^2 / 2
+// it replaced has a finite force at J = 0 and let the probe rows crush tets to J = 0.000
+// (3 of 12 suite cases stopped there; with this one 10 of 12 converged, the smallest J
+// 0.28-0.61). It is a force only: the step stiffness K(x) and K0 leave it out.
 #pragma once
 
 #include "core/geometry.h"

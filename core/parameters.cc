@@ -71,6 +71,8 @@ const std::vector<Entry>& entries() {
        {}, [](Parameters& p) -> int& { return p.constraints.vessel_rows; }},
       {"solver.max_steps", "linearized static steps, count",
        {}, [](Parameters& p) -> int& { return p.solver.max_steps; }},
+      {"solver.max_redetections", "contact detections after the first, count",
+       {}, [](Parameters& p) -> int& { return p.solver.max_redetections; }},
       {"solver.step_tolerance_mm", "stop when residual and violation < this, mm",
        [](Parameters& p) -> double& { return p.solver.step_tolerance_mm; }, {}},
       {"solver.pgs_max_iterations", "Gauss-Seidel sweeps per step, count",
@@ -183,6 +185,8 @@ void Parameters::validate() const {
   require(c.vessel_rows == 0 || c.vessel_rows == 1, "constraints.vessel_rows", c.vessel_rows, "0 or 1");
   const auto& s = solver;
   require(s.max_steps >= 1, "solver.max_steps", s.max_steps, ">= 1");
+  require(s.max_redetections >= 0 && s.max_redetections <= 10, "solver.max_redetections", s.max_redetections,
+          "in [0, 10]");
   require(s.step_tolerance_mm > 0, "solver.step_tolerance_mm", s.step_tolerance_mm, "> 0");
   require(s.pgs_max_iterations >= 1, "solver.pgs_max_iterations", s.pgs_max_iterations, ">= 1");
   require(s.pgs_tolerance_mm > 0, "solver.pgs_tolerance_mm", s.pgs_tolerance_mm, "> 0");

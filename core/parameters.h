@@ -24,7 +24,7 @@ struct ConstraintParameters {
   double vessel_decimation_mm = 2.5;      // US skeleton sampling, 1 point / 2.5 mm (§5.2.3); > 0
   double footprint_decimation_mm = 5.0;   // footprint sampling (paper §5.2.3: 10 mm; 5 measured better); > 0
   double outlier_threshold_mm = 1.5;      // d_t of eq. 24; > 0
-  double max_vessel_force_n = 1.0e-3;     // f_max of eq. 25, per Phi row; >= 0; 0: derived, the force that
+  double max_vessel_force_n = 0;          // f_max of eq. 25, per Phi row; >= 0; 0: derived, the force that
                                           // drags a patch of one vessel step by d_t (core/contact_force_bound.h)
   double probe_max_indentation_mm = 10.0; // d_max: deepest local dent one probe row may make on its own; its
                                           // force bound f_beta follows (core/contact_force_bound.h); in (0, 20]
@@ -33,7 +33,9 @@ struct ConstraintParameters {
 };
 
 struct SolverParameters {
-  int max_steps = 20;                  // linearized static steps (§4.3), >= 1
+  int max_steps = 60;                  // linearized static steps (§4.3), >= 1
+  int max_redetections = 0;            // contact detections after the first, once the steps on the rows in use
+                                       // meet the stopping test (core/registration_engine.h); in [0, 10]
   double step_tolerance_mm = 0.1;      // stop when the residual and the violation are below this (mm, the
                                        // stopping test of core/registration_engine.h), > 0
   int pgs_max_iterations = 2000;       // projected Gauss-Seidel sweeps per step, >= 1

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <memory>
 #include <set>
 #include <tuple>
 #include <stdexcept>
@@ -35,12 +36,12 @@ constexpr double kMaxRelaxation = 1.5;
 // The line search rejects a trial state whose merit is more than this many times the
 // current one (the modified Newton iteration is not monotone).
 constexpr double kMaxMeritGrowth = 2.0;
+// A trial state whose smallest volume ratio falls below this fraction of the current one
+// (or of the barrier's J_min, when above it) is rejected: one K0 step leaves the barrier's
+// stiffness out and could crush a tet the barrier then cannot reopen.
+constexpr double kMaxCrushing = 0.5;
 // Step-length halvings tried before the solve stops (alpha down to 1/16 of the relaxation).
 constexpr int kMaxBacktracks = 4;
-// Detections after the first one (registration_engine.h header).
-constexpr int kMaxRedetections = 2;
-// Footprint points within this radius give the local plane of the probe face (mm).
-constexpr double kBeamFitRadiusMm = 15.0;
 
 // Identifies a row across steps: its kind, its source (dura vertex, footprint point,
 // US point) and its rank among the rows of that source (Phi has two).
@@ -148,12 +149,14 @@ RegistrationEngine::RegistrationEngine(BrainModel model, Compliance* precomputed
   t = Clock::now();
   dura_ = std::make_unique<PnTriangleSurface>(model_.surface);
   dura_normals_ = vertex_normals(model_.surface);
+  boundary_faces_ = boundary_faces(model_.mesh);
   timings_.dura_surface_s = seconds_since(t);
 }
 
 struct RegistrationEngine::StepSetup {
   std::vector<int> omega, psi;  // active dura vertices (the craniotomy opens the dura, §5.2.4)
-  Positions footprint_mm, beams, us_vessel_points_mm;
+  Positions footprint_mm, us_vessel_points_mm;
+  Eigen::Vector3d beam = Eigen::Vector3d::UnitZ();  // the probe face's normal into the brain
   ProbeRowOptions probe;
   double vessel_threshold_mm = 0, vessel_force_n = 0;
   double barrier_volume_ratio = 0;  // J_min of the compression barrier (core/corotational_fem.h)
@@ -164,6 +167,7 @@ struct RegistrationEngine::StepSetup {
 struct RegistrationEngine::StepEvaluation {
   bool finite = true;              // elastic forces and the step finite
   std::vector<ConstraintRow> rows;
+  std::shared_ptr<const ExtendedCompliance> compliance;  // over the rows' vertices (probe nodes appended)
   PgsResult pgs;
   Eigen::VectorXd dx;              // #3N, the full step asked for at x
   double residual_mm = 0;          // max_i |dx_i| = max_i |K0^-1 r(x, lambda)|_i
@@ -181,11 +185,20 @@ struct RegistrationEngine::StepEvaluation {
 struct RegistrationEngine::FrozenContacts {
   std::vector<ConstraintRow> rows;
   std::vector<double> offsets_mm;
+  std::shared_ptr<const ExtendedCompliance> compliance;
   VesselFilterReport vessel_filter;
   ProbeFilterReport probe_filter;
 };
 
 namespace {
+
+// The collision positions followed by the probe's contact nodes (ExtendedCompliance order).
+Positions extended_positions(const Positions& collision_x, const Positions& x, const std::vector<int>& nodes) {
+  Positions out(collision_x.rows() + static_cast<Eigen::Index>(nodes.size()), 3);
+  out.topRows(collision_x.rows()) = collision_x;
+  for (std::size_t s = 0; s < nodes.size(); ++s) out.row(collision_x.rows() + s) = x.row(nodes[s]);
+  return out;
+}
 
 void validate_targets(const IntraopTargets& targets, int node_count, int surface_count) {
   if (targets.external_forces_n.size() != 0 && targets.external_forces_n.size() != 3 * node_count) {
@@ -247,12 +260,14 @@ RegistrationEngine::StepSetup RegistrationEngine::make_setup(const IntraopTarget
   const auto& cp = parameters.constraints;
   // An ablation (constraints.probe_rows / vessel_rows = 0) leaves a kind of row out.
   setup.footprint_mm = cp.probe_rows ? targets.footprint_mm : Positions(0, 3);
-  setup.beams = probe_beam_directions(setup.footprint_mm, interior, kBeamFitRadiusMm);
+  if (setup.footprint_mm.rows() > 0) setup.beam = probe_face_normal(setup.footprint_mm, interior);
   setup.us_vessel_points_mm = cp.vessel_rows ? targets.us_vessel_points_mm : Positions(0, 3);
   const auto& mp = parameters.material;
-  setup.probe.max_force_n = contact_force_bound_n(mp.youngs_modulus_brain_n_per_mm2, mp.poisson_ratio,
-                                                  cp.footprint_decimation_mm, cp.probe_max_indentation_mm);
+  setup.probe.spacing_mm = cp.footprint_decimation_mm;
+  setup.probe.patch_force_bound_n = contact_force_bound_n(mp.youngs_modulus_brain_n_per_mm2, mp.poisson_ratio,
+                                                          cp.footprint_decimation_mm, cp.probe_max_indentation_mm);
   setup.probe.outlier_threshold_mm = cp.outlier_threshold_mm;
+  setup.probe.search_radius_mm = 2 * cp.probe_max_indentation_mm + cp.footprint_decimation_mm;
   setup.vessel_threshold_mm = cp.outlier_threshold_mm;
   // f_max given, or derived by the probe rows' rule: a vessel row may drag the patch of one
   // vessel step by at most the outlier distance d_t against the tissue around it.
@@ -285,36 +300,50 @@ RegistrationEngine::StepEvaluation RegistrationEngine::evaluate_step(const Posit
 
   t = Clock::now();
   const Eigen::VectorXd x_free = k0_->solve(Eigen::VectorXd(f_el + setup.f_ext));
-  const Eigen::VectorXd collision_free = jacobian_ * x_free;
   report.timings.free_motion_s += seconds_since(t);
 
   t = Clock::now();
   const Positions collision_x = mapping_.apply(x);
-  const Positions surface_x = collision_x.topRows(surface_count);
-  const Positions vessels_x = collision_x.bottomRows(collision_x.rows() - surface_count);
   if (frozen) {
-    const Eigen::VectorXd collision_flat = flatten(collision_x);
-    for (std::size_t j = 0; j < frozen->rows.size(); ++j) {
-      ConstraintRow row = frozen->rows[j];
-      row.violation_mm = row.dot(collision_flat) - frozen->offsets_mm[j];
-      e.rows.push_back(row);
-    }
+    e.rows = frozen->rows;
+    e.compliance = frozen->compliance;
     e.probe_filter = frozen->probe_filter;
     e.vessel_filter = frozen->vessel_filter;
+    const Eigen::VectorXd flat = flatten(extended_positions(collision_x, x, e.compliance->nodes()));
+    for (std::size_t j = 0; j < e.rows.size(); ++j) e.rows[j].violation_mm = e.rows[j].dot(flat) - frozen->offsets_mm[j];
   } else {
+    const Positions surface_x = collision_x.topRows(surface_count);
+    const Positions vessels_x = collision_x.bottomRows(collision_x.rows() - surface_count);
     detect_dura_contacts(*dura_, dura_normals_, surface_x, setup.omega, ConstraintKind::kDuraBilateral, e.rows);
     detect_dura_contacts(*dura_, dura_normals_, surface_x, setup.psi, ConstraintKind::kDuraUnilateral, e.rows);
-    e.probe_filter =
-        detect_probe_contacts(model_.surface.triangles, surface_x, setup.footprint_mm, setup.beams, setup.probe, e.rows);
+    std::vector<int> probe_nodes;
+    e.probe_filter = detect_probe_contacts(boundary_faces_, x, setup.footprint_mm, setup.beam, setup.probe,
+                                           collision_x.rows(), probe_nodes, e.rows);
     e.vessel_filter = detect_vessel_contacts(model_.vessels, vessels_x, surface_count, setup.us_vessel_points_mm,
                                              setup.vessel_threshold_mm, setup.vessel_force_n, e.rows);
+    report.timings.detection_s += seconds_since(t);
+    t = Clock::now();
+    // The probe nodes' compliance, kept while the detected node set stays the same, else
+    // solved for the nodes the previous one does not hold.
+    const ExtendedCompliance* held = previous && previous->compliance ? previous->compliance.get() : nullptr;
+    e.compliance = held && held->nodes() == probe_nodes
+                       ? previous->compliance
+                       : std::make_shared<const ExtendedCompliance>(compliance_, *k0_, jacobian_, probe_nodes, held);
+    report.timings.compliance_s += seconds_since(t);
+    t = Clock::now();
+  }
+  const std::vector<int>& probe_nodes = e.compliance->nodes();
+  Eigen::VectorXd collision_free(3 * e.compliance->vertex_count());
+  collision_free.head(jacobian_.rows()) = jacobian_ * x_free;
+  for (std::size_t s = 0; s < probe_nodes.size(); ++s) {
+    collision_free.segment<3>(jacobian_.rows() + 3 * s) = x_free.segment<3>(3 * probe_nodes[s]);
   }
   Eigen::VectorXd delta_free(e.rows.size());
   for (std::size_t j = 0; j < e.rows.size(); ++j) delta_free[j] = e.rows[j].violation_mm + e.rows[j].dot(collision_free);
   report.timings.detection_s += seconds_since(t);
 
   t = Clock::now();
-  DelassusOperator w(compliance_, e.rows);
+  DelassusOperator w(*e.compliance, e.rows);
   report.timings.compliance_s += seconds_since(t);
   t = Clock::now();
   PgsOptions options = setup.pgs;
@@ -328,10 +357,16 @@ RegistrationEngine::StepEvaluation RegistrationEngine::evaluate_step(const Posit
   report.pgs_columns_built += w.columns_built();
 
   t = Clock::now();
-  Eigen::VectorXd collision_forces = Eigen::VectorXd::Zero(3 * collision_x.rows());
+  Eigen::VectorXd collision_forces = Eigen::VectorXd::Zero(collision_free.size());
   for (std::size_t j = 0; j < e.rows.size(); ++j) e.rows[j].add_force(e.pgs.lambda_n[j], collision_forces);
   e.dx = x_free;
-  if (!e.rows.empty()) e.dx += k0_->solve(Eigen::VectorXd(jacobian_.transpose() * collision_forces));
+  if (!e.rows.empty()) {
+    Eigen::VectorXd nodal_forces = jacobian_.transpose() * collision_forces.head(jacobian_.rows());
+    for (std::size_t s = 0; s < probe_nodes.size(); ++s) {
+      nodal_forces.segment<3>(3 * probe_nodes[s]) += collision_forces.segment<3>(jacobian_.rows() + 3 * s);
+    }
+    e.dx += k0_->solve(nodal_forces);
+  }
   report.timings.corrective_s += seconds_since(t);
   e.residual_mm = unflatten(e.dx).rowwise().norm().maxCoeff();
   e.finite = std::isfinite(e.residual_mm);
@@ -353,10 +388,12 @@ SolveResult RegistrationEngine::solve(const IntraopTargets& targets, const Param
   SolveResult result;
   SolveReport& report = result.report;
   Positions x = targets.initial_positions_mm.rows() ? targets.initial_positions_mm : model_.mesh.rest_positions_mm;
-  // The rows of `e` at collision positions collision_x, frozen (FrozenContacts).
-  const auto freeze = [](const StepEvaluation& e, const Positions& collision_x) {
+  // The rows of `e`, detected at state x, frozen (FrozenContacts).
+  const auto freeze = [this](const StepEvaluation& e, const Positions& x) {
     FrozenContacts f;
-    const Eigen::VectorXd flat = flatten(collision_x);
+    if (!e.compliance) return f;  // not finite: the solve stops as diverged
+    const Eigen::VectorXd flat = flatten(extended_positions(mapping_.apply(x), x, e.compliance->nodes()));
+    f.compliance = e.compliance;
     for (const ConstraintRow& row : e.rows) {
       f.rows.push_back(row);
       f.offsets_mm.push_back(row.dot(flat) - row.violation_mm);
@@ -372,7 +409,7 @@ SolveResult RegistrationEngine::solve(const IntraopTargets& targets, const Param
     return "residual " + std::to_string(e.residual_mm) + " mm and violation " + std::to_string(e.violation_mm) + " mm";
   };
   StepEvaluation current = evaluate_step(x, setup, nullptr, nullptr, pgs_floor_mm, report);
-  FrozenContacts frozen = freeze(current, mapping_.apply(x));
+  FrozenContacts frozen = freeze(current, x);
   bool current_is_fresh = true;  // current's rows were detected at x
   double relaxation = 1.0;
   const auto stop = [&](SolveStatus status, const std::string& message) {
@@ -390,7 +427,7 @@ SolveResult RegistrationEngine::solve(const IntraopTargets& targets, const Param
       StepEvaluation fresh = evaluate_step(x, setup, &current, nullptr, pgs_floor_mm, report);
       report.fresh_residual_mm = fresh.residual_mm;
       report.fresh_violation_mm = fresh.violation_mm;
-      if (!passes(fresh) && report.redetections == kMaxRedetections) {
+      if (!passes(fresh) && report.redetections == parameters.solver.max_redetections) {
         stop(SolveStatus::kConverged,
              describe(current) + " < " + std::to_string(tolerance_mm) + " mm after " + std::to_string(report.steps) +
                  " steps, on the contact rows detected at step " + std::to_string(report.rows_detected_at_step) +
@@ -398,7 +435,7 @@ SolveResult RegistrationEngine::solve(const IntraopTargets& targets, const Param
         break;
       }
       current = std::move(fresh);
-      frozen = freeze(current, mapping_.apply(x));
+      frozen = freeze(current, x);
       current_is_fresh = true;
       report.rows_detected_at_step = report.steps;
       ++report.redetections;
@@ -437,6 +474,12 @@ SolveResult RegistrationEngine::solve(const IntraopTargets& targets, const Param
         rejection = "a step of " + std::to_string(increment_mm) + " mm inverts " +
                     std::to_string(trial.elements.inverted_elements - current.elements.inverted_elements) +
                     " more elements";
+      } else if (setup.barrier_volume_ratio > 0 &&
+                 trial.elements.min_volume_ratio <
+                     kMaxCrushing * std::min(current.elements.min_volume_ratio, setup.barrier_volume_ratio)) {
+        rejection = "a step of " + std::to_string(increment_mm) + " mm compresses an element to V / V0 = " +
+                    std::to_string(trial.elements.min_volume_ratio) + " from " +
+                    std::to_string(current.elements.min_volume_ratio);
       } else if (trial.merit() > kMaxMeritGrowth * current.merit()) {
         rejection = "a step of " + std::to_string(increment_mm) + " mm raises the residual + violation from " +
                     std::to_string(current.merit()) + " to " + std::to_string(trial.merit()) + " mm";
@@ -488,6 +531,7 @@ SolveResult RegistrationEngine::solve(const IntraopTargets& targets, const Param
   report.barrier_elements = current.elements.barrier_elements;
   report.min_volume_ratio = current.elements.min_volume_ratio;
   result.rows = std::move(current.rows);
+  if (current.compliance) result.probe_contact_nodes = current.compliance->nodes();
   result.lambda_n = current.pgs.lambda_n;
   result.node_positions_mm = x;
   result.collision_positions_mm = mapping_.apply(x);

@@ -7,6 +7,8 @@
 //   1. free motion        x_free = K0^-1 b,  b = f_el(x) + f_ext            (§4.4.1)
 //   2. collision detection at x: Omega, Psi, beta, Phi rows with their violations
 //      delta(x); delta_free = delta + H J x_free                           (§4.4.2)
+//      (beta rows act on the FE boundary nodes under the probe face, appended to the
+//      collision vertices: constraint_detection.h, compliance.h ExtendedCompliance)
 //   3. compliance         W = H C H^T, built lazily                         (§4.4.3)
 //   4. constraint solving W lambda = delta - delta_free by projected Gauss-Seidel
 //      with bilateral, unilateral and bounded rows                           (§4.4.4)
@@ -25,12 +27,16 @@
 // (FrozenContacts: each row's vertices, weights and normal fixed, its violation
 // delta_j = h_j . x - n_j . p_j taken at each state, the contact linearized as SOFA does
 // once per time step). When those steps meet the stopping test the rows are detected
-// anew at x; the solve goes on from them, at most kMaxRedetections = 2 times, then ends
-// converged on the rows of the last detection, and the report gives the residual and
-// violation of rows detected anew at the returned state (fresh_*): the contacts'
+// anew at x; the solve goes on from them, at most solver.max_redetections times, then
+// ends converged on the rows of the last detection, and the report gives the residual
+// and violation of rows detected anew at the returned state (fresh_*): the contacts'
 // linearization error. Re-detecting at every step does not settle: vessel pairings,
 // probe triangles and dura projections switch and the steps chatter (measured on the
 // ellipsoid phantom, issue 12: 1 of 3 cases converged in 20 steps, 3 of 3 this way).
+// Re-detecting after convergence does not settle on colin27 either: at the registered
+// state the eq. 24 window keeps 60% more vessel pairings, and the solve on them starts
+// again from a residual of 5-13 mm (default suite: 4 of 12 converged within 60 steps
+// with 2 redetections, 9 of 12 with none); so the default is none.
 // Steps are taken as x <- x + alpha dx with Aitken's relaxation (Irons and Tuck 1969),
 // alpha halved by a line search (at most kMaxBacktracks times) while the trial state
 // inverts more elements than x or its merit residual + violation is more than twice x's.
@@ -141,7 +147,8 @@ struct SolveReport {
 struct SolveResult {
   Positions node_positions_mm;       // #N x 3, deformed FE nodes
   Positions collision_positions_mm;  // #P x 3, deformed surface vertices then MRA points
-  std::vector<ConstraintRow> rows;   // detected at the returned state
+  std::vector<ConstraintRow> rows;   // detected at the returned state; vertex P + s is FE node
+  std::vector<int> probe_contact_nodes;  // probe_contact_nodes[s] (the beta rows' nodes)
   Eigen::VectorXd lambda_n;          // their forces
   SolveReport report;
 };
@@ -189,6 +196,7 @@ class RegistrationEngine {
   Compliance compliance_;
   std::unique_ptr<PnTriangleSurface> dura_;
   Positions dura_normals_;  // rest outward vertex normals of the dura (#V x 3)
+  Triangles boundary_faces_;  // of the FE mesh, where the probe rows act
 };
 
 }  // namespace brainshift

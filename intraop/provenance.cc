@@ -107,7 +107,6 @@ std::string provenance_json(const ProvenanceInputs& inputs, const Parameters& pa
                             {"median_distance_mm", s.vessel_filter.median_distance_mm}};
     reg["probe_filter"] = {{"candidates", s.probe_filter.candidates},
                            {"kept", s.probe_filter.kept()},
-                           {"merged_same_triangle", s.probe_filter.merged_same_triangle},
                            {"outliers_rejected", s.probe_filter.rejected_outliers},
                            {"median_depth_mm", s.probe_filter.median_depth_mm}};
   }

@@ -56,3 +56,50 @@ TEST_CASE("precomputed compliance equals J K0^-1 J^T from a dense inverse", "[co
   CAPTURE(relative);
   CHECK(relative < 1e-4);
 }
+
+TEST_CASE("extended compliance appends FE nodes as vertices, built anew or from a previous one", "[compliance]") {
+  const TetMesh mesh = test::box(4, 2, 2, 4, 2, 2, {1.5e-3, 0.45});
+  const CorotationalFem fem(mesh);
+  const SparseCholesky k0(fem.rest_stiffness(), test::nodes_at(mesh, 0, 0.0));
+  Positions points(6, 3);
+  points << 1, 1, 1, 2, 0.5, 1.5, 3, 1.5, 0.5, 3.5, 1, 1, 0.5, 1.5, 1.5, 2.5, 0.5, 0.5;
+  const BarycentricMapping mapping(mesh, points);
+  const Eigen::SparseMatrix<double> j = mapping.jacobian(mesh.node_count());
+  const Compliance c(k0, j);
+  // Nodes as collision vertices: [J; E] K0^-1 [J; E]^T, with E selecting their DOFs.
+  const std::vector<int> nodes = {mesh.node_count() - 1, 7, mesh.node_count() - 5};
+  Eigen::MatrixXd stacked = Eigen::MatrixXd::Zero(j.rows() + 9, j.cols());
+  stacked.topRows(j.rows()) = Eigen::MatrixXd(j);
+  for (int s = 0; s < 3; ++s)
+    for (int a = 0; a < 3; ++a) stacked(j.rows() + 3 * s + a, 3 * nodes[s] + a) = 1;
+  const Eigen::MatrixXd expected = stacked * k0.solve(Eigen::MatrixXd(stacked.transpose()));
+  const auto matches = [&](const ExtendedCompliance& x, const std::vector<int>& order) {
+    // order[s]: the slot in `nodes` of x's vertex P + s.
+    REQUIRE(x.vertex_count() == 6 + static_cast<int>(order.size()));
+    const auto index = [&](int v) { return v < 6 ? v : 6 + order[v - 6]; };
+    double worst = 0;
+    for (int a = 0; a < x.vertex_count(); ++a) {
+      for (int b = 0; b < x.vertex_count(); ++b) {
+        worst = std::max(worst, (x.block(a, b) - expected.block<3, 3>(3 * index(a), 3 * index(b))).norm());
+      }
+      const Eigen::Vector3d v(0.3, -1, 2);
+      const Eigen::VectorXd column = x.times(a, v);
+      for (int b = 0; b < x.vertex_count(); ++b) {
+        worst = std::max(worst, (column.segment<3>(3 * b) - expected.block<3, 3>(3 * index(b), 3 * index(a)) * v).norm());
+      }
+    }
+    CHECK(worst < 1e-6 * expected.norm());  // the base block is stored in float
+  };
+  const ExtendedCompliance fresh(c, k0, j, nodes);
+  CHECK(fresh.solved_nodes() == 3);
+  matches(fresh, {0, 1, 2});
+  // From a previous one over nodes 1 and 0 (in another order): only node 2 is solved for.
+  const ExtendedCompliance previous(c, k0, j, {nodes[1], nodes[0]});
+  const ExtendedCompliance reused(c, k0, j, {nodes[2], nodes[0], nodes[1]}, &previous);
+  CHECK(reused.solved_nodes() == 1);
+  matches(reused, {2, 0, 1});
+  const ExtendedCompliance none(c);
+  CHECK(none.vertex_count() == 6);
+  matches(none, {});
+  CHECK_THROWS_WITH(ExtendedCompliance(c, k0, j, {mesh.node_count()}), Catch::Contains("outside the mesh"));
+}

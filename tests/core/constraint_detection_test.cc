@@ -3,6 +3,8 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+
 using namespace brainshift;
 
 namespace {
@@ -16,17 +18,38 @@ VesselPairing pairing(int us_point, int segment, double distance) {
   return p;
 }
 
-// The z = 0 square [0, 10]^2 as two triangles facing +z (outward), the brain below.
-SurfaceMesh square_facing_up() {
+// The square [0, 10]^2 at height z as a 1 mm grid of 11 x 11 nodes, two triangles a
+// cell, facing +z (outward, the brain below) or -z.
+SurfaceMesh grid_square(double z, bool facing_up) {
   SurfaceMesh plane;
-  plane.vertices_mm.resize(4, 3);
-  plane.vertices_mm << 0, 0, 0, 10, 0, 0, 10, 10, 0, 0, 10, 0;
-  plane.triangles.resize(2, 3);
-  plane.triangles << 0, 1, 2, 0, 2, 3;
+  plane.vertices_mm.resize(121, 3);
+  for (int i = 0; i <= 10; ++i)
+    for (int j = 0; j <= 10; ++j) plane.vertices_mm.row(11 * i + j) << j, i, z;
+  plane.triangles.resize(200, 3);
+  int f = 0;
+  for (int i = 0; i < 10; ++i)
+    for (int j = 0; j < 10; ++j) {
+      const int a = 11 * i + j;
+      if (facing_up) {
+        plane.triangles.row(f++) << a, a + 1, a + 12;
+        plane.triangles.row(f++) << a, a + 12, a + 11;
+      } else {
+        plane.triangles.row(f++) << a, a + 12, a + 1;
+        plane.triangles.row(f++) << a, a + 11, a + 12;
+      }
+    }
   return plane;
 }
 
-const ProbeRowOptions kProbeOptions{0.02, 1.5};
+// A 3 x 3 footprint with spacing 2.5 mm over the middle of the square, at height z.
+Positions footprint_grid(double z) {
+  Positions p(9, 3);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) p.row(3 * i + j) << 2.5 + 2.5 * j, 2.5 + 2.5 * i, z;
+  return p;
+}
+
+const ProbeRowOptions kProbeOptions{2.5, 0.02, 1.5, 25};
 
 }  // namespace
 
@@ -81,103 +104,80 @@ TEST_CASE("dura rows: normal into the brain, delta >= 0 inside and < 0 outside",
   CHECK_FALSE(rows[1].is_bounded());
 }
 
-TEST_CASE("probe rows: brain under the footprint gives delta >= 0, weights on the triangle", "[detection]") {
-  const SurfaceMesh plane = square_facing_up();
-  Positions footprint(2, 3);
-  footprint << 7, 2, 0.5,  // above the surface (first triangle): no contact needed, delta > 0
-      2, 7, -0.5;          // below it (second triangle): the surface must go down, delta < 0
+TEST_CASE("probe rows: one unilateral row per boundary node under the face, along the beam", "[detection]") {
+  const SurfaceMesh plane = grid_square(0, true);
+  const Positions footprint = footprint_grid(-1);  // the face 1 mm under the surface
+  const Eigen::Vector3d beam = probe_face_normal(footprint, Eigen::Vector3d(5, 5, -20));
+  std::vector<int> nodes = {7};  // appended to
   std::vector<ConstraintRow> rows;
-  const Positions beams = probe_beam_directions(footprint, Eigen::Vector3d(5, 5, -20), 15.0);
-  detect_probe_contacts(plane.triangles, plane.vertices_mm, footprint, beams, kProbeOptions, rows);
-  REQUIRE(rows.size() == 2);
-  CHECK(rows[0].normal.z() == Approx(-1));
-  CHECK(rows[0].violation_mm == Approx(0.5));
-  CHECK(rows[1].violation_mm == Approx(-0.5));
-  CHECK(rows[0].weights[0] + rows[0].weights[1] + rows[0].weights[2] == Approx(1));
-  CHECK(rows[0].is_unilateral());
-  CHECK(rows[0].upper_force_n == kProbeOptions.max_force_n);
+  const ProbeFilterReport report =
+      detect_probe_contacts(plane.triangles, plane.vertices_mm, footprint, beam, kProbeOptions, 100, nodes, rows);
+  // Nodes within 3/4 h = 1.875 mm across the beam of a footprint point: x, y in 1..9
+  // but the four corners (1, 1) ... (9, 9), 2.12 mm from the nearest point.
+  CHECK(report.candidates == 77);
+  CHECK(report.rejected_outliers == 0);
+  CHECK(report.median_depth_mm == Approx(-1));
+  REQUIRE(rows.size() == 77);
+  REQUIRE(nodes.size() == 78);
+  for (std::size_t j = 0; j < rows.size(); ++j) {
+    const ConstraintRow& row = rows[j];
+    CHECK(row.kind == ConstraintKind::kProbe);
+    CHECK(row.vertex_count == 1);
+    CHECK(row.vertices[0] == 101 + static_cast<int>(j));
+    CHECK(nodes[j + 1] == row.source);
+    const Eigen::Vector3d x = plane.vertices_mm.row(row.source).transpose();
+    CHECK(x.x() >= 1);
+    CHECK(x.x() <= 9);
+    CHECK(row.normal.z() == Approx(-1));
+    CHECK(row.violation_mm == Approx(-1));  // the surface must go down by 1 mm
+    CHECK(row.is_unilateral());
+    // An interior node carries a third of six 0.5 mm^2 triangles: f_beta 1 / h^2.
+    CHECK(row.upper_force_n == Approx(0.02 / 6.25));
+  }
+  CHECK_THROWS_WITH(detect_probe_contacts(plane.triangles, plane.vertices_mm, footprint, 2 * beam, kProbeOptions, 0,
+                                          nodes, rows),
+                    Catch::Contains("unit vector"));
+  CHECK_THROWS_WITH(detect_probe_contacts(plane.triangles, plane.vertices_mm, footprint, beam, {2.5, 0, 1.5, 25}, 0,
+                                          nodes, rows),
+                    Catch::Contains("force bound"));
 }
 
-TEST_CASE("beam directions are the footprint plane's normal, turned into the brain", "[detection]") {
+TEST_CASE("probe rows: nodes facing away are not under the face, depth outliers are rejected", "[detection]") {
+  // The brain as a 6 mm slab: its top faces the probe, its bottom faces away.
+  const SurfaceMesh top = grid_square(0, true), bottom = grid_square(-6, false);
+  Positions x(242, 3);
+  x << top.vertices_mm, bottom.vertices_mm;
+  Triangles faces(400, 3);
+  faces << top.triangles, bottom.triangles.array() + 121;
+  x(11 * 5 + 5, 2) = 8;  // one node 8 mm above the others, 9 mm above the face (a mesh spike)
+  const Positions footprint = footprint_grid(-1);
+  const Eigen::Vector3d beam = probe_face_normal(footprint, Eigen::Vector3d(5, 5, -3));
+  std::vector<int> nodes;
+  std::vector<ConstraintRow> rows;
+  const ProbeFilterReport report = detect_probe_contacts(faces, x, footprint, beam, kProbeOptions, 0, nodes, rows);
+  CHECK(report.candidates <= 77);  // none of the bottom
+  CHECK(report.candidates >= 69);  // the spike's 8 neighbours may turn sideways
+  for (int node : nodes) CHECK(node < 121);
+  // The spike is 9 mm deep against the median -1 mm, outside max(d_t, 3 sigma) = 1.5 mm.
+  CHECK(report.rejected_outliers == 1);
+  CHECK(std::find(nodes.begin(), nodes.end(), 11 * 5 + 5) == nodes.end());
+  CHECK(static_cast<int>(rows.size()) == report.kept());
+}
+
+TEST_CASE("the probe face normal is the footprint plane's normal, turned into the brain", "[detection]") {
   Positions footprint(25, 3);  // a 5 x 5 patch on the tilted plane z = 0.5 x
   for (int i = 0; i < 5; ++i)
     for (int j = 0; j < 5; ++j) footprint.row(5 * i + j) << 3.0 * i, 3.0 * j, 1.5 * i;
   const Eigen::Vector3d into_brain = Eigen::Vector3d(0.5, 0, -1).normalized();
   for (const Eigen::Vector3d& interior : {Eigen::Vector3d(6, 6, -40), Eigen::Vector3d(30, 6, -10)}) {
-    const Positions beams = probe_beam_directions(footprint, interior, 15.0);
-    REQUIRE(beams.rows() == 25);
-    for (int r = 0; r < 25; ++r) CHECK(beams.row(r).dot(into_brain) == Approx(1).margin(1e-9));
+    CHECK(probe_face_normal(footprint, interior).dot(into_brain) == Approx(1).margin(1e-9));
   }
+  // One point has no plane: the probe presses towards the brain's interior.
+  const Positions one = footprint.topRows(1);
+  CHECK((probe_face_normal(one, Eigen::Vector3d(0, 0, -10)) - Eigen::Vector3d(0, 0, -1)).norm() < 1e-12);
+  CHECK_THROWS_WITH(probe_face_normal(Positions(0, 3), Eigen::Vector3d::Zero()), Catch::Contains("no footprint point"));
 }
 
-TEST_CASE("probe rows push along the beam, at the beam's hit on the surface", "[detection]") {
-  const SurfaceMesh plane = square_facing_up();
-  Positions footprint(1, 3);
-  footprint << 3, 5, -1;  // 1 mm under the surface: the surface must go down
-  Positions beam(1, 3);
-  beam.row(0) = Eigen::Vector3d(0.6, 0, -0.8).transpose();  // oblique probe
-  std::vector<ConstraintRow> rows;
-  detect_probe_contacts(plane.triangles, plane.vertices_mm, footprint, beam, kProbeOptions, rows);
-  REQUIRE(rows.size() == 1);
-  CHECK((rows[0].normal - beam.row(0).transpose()).norm() == Approx(0).margin(1e-12));
-  // The line (3, 5, -1) + t (0.6, 0, -0.8) meets z = 0 at t = -1.25, at (2.25, 5, 0).
-  Eigen::Vector3d q = Eigen::Vector3d::Zero();
-  for (int a = 0; a < 3; ++a) q += rows[0].weights[a] * plane.vertices_mm.row(rows[0].vertices[a]).transpose();
-  CHECK((q - Eigen::Vector3d(2.25, 5, 0)).norm() == Approx(0).margin(1e-9));
-  CHECK(rows[0].violation_mm == Approx(-1.25));
-  CHECK_THROWS_WITH(detect_probe_contacts(plane.triangles, plane.vertices_mm, footprint, Positions(0, 3), kProbeOptions, rows),
-                    Catch::Contains("beam directions"));
-  CHECK_THROWS_WITH(detect_probe_contacts(plane.triangles, plane.vertices_mm, footprint, beam, {0, 1.5}, rows),
-                    Catch::Contains("force bound"));
-}
-
-TEST_CASE("probe rows: one row per triangle, the deepest, depths far from the median rejected", "[detection]") {
-  const SurfaceMesh plane = square_facing_up();
-  // Four points on the first triangle (x > y), depths 0.5 to 2 mm; one on the second at
-  // 1 mm; one 9 mm deep on the second: an extraction outlier.
-  Positions footprint(6, 3);
-  footprint << 6, 1, -0.5, 7, 2, -2, 8, 3, -1, 9, 4, -1.5, 2, 5, -1, 3, 8, -9;
-  Positions beams(6, 3);
-  beams.rowwise() = Eigen::RowVector3d(0, 0, -1);
-  std::vector<ConstraintRow> rows;
-  const ProbeFilterReport report =
-      detect_probe_contacts(plane.triangles, plane.vertices_mm, footprint, beams, kProbeOptions, rows);
-  CHECK(report.candidates == 6);
-  // Per triangle the deepest: -2 (point 1) on the first; -9 (point 5) beats -1 (point 4)
-  // on the second, then the median of {-2, -9} is -5.5 and both lie 3.5 mm from it,
-  // outside d_t = 1.5 mm but inside 3 sigma = 3 x 1.4826 x 3.5 mm: both kept.
-  CHECK(report.merged_same_triangle == 4);
-  CHECK(report.rejected_outliers == 0);
-  REQUIRE(rows.size() == 2);
-  CHECK(rows[0].source == 1);
-  CHECK(rows[1].source == 5);
-
-  // A finer surface (the square as 8 triangles) puts the rows on more triangles; the one
-  // 9 mm deep is then far outside the median window.
-  SurfaceMesh fine;
-  fine.vertices_mm.resize(9, 3);
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) fine.vertices_mm.row(3 * i + j) << 5.0 * j, 5.0 * i, 0;
-  fine.triangles.resize(8, 3);
-  int f = 0;
-  for (int i = 0; i < 2; ++i)
-    for (int j = 0; j < 2; ++j) {
-      const int a = 3 * i + j;
-      fine.triangles.row(f++) << a, a + 1, a + 4;
-      fine.triangles.row(f++) << a, a + 4, a + 3;
-    }
-  Positions spread(5, 3);  // one point in each of five triangles, the last the outlier
-  spread << 4, 1, -1, 1, 4, -1.2, 9, 6, -0.8, 6, 9, -1.1, 9, 1, -9;
-  Positions down(5, 3);
-  down.rowwise() = Eigen::RowVector3d(0, 0, -1);
-  rows.clear();
-  const ProbeFilterReport r2 = detect_probe_contacts(fine.triangles, fine.vertices_mm, spread, down, kProbeOptions, rows);
-  CHECK(r2.merged_same_triangle == 0);
-  CHECK(r2.rejected_outliers == 1);
-  CHECK(r2.median_depth_mm == Approx(-1.1));
-  CHECK(rows.size() == 4);
-  for (const ConstraintRow& row : rows) CHECK(row.source != 4);
-}
 TEST_CASE("vessel rows: two normals orthogonal to the segment, bounded by f_max", "[detection]") {
   VesselSkeleton mra;
   mra.points_mm.resize(3, 3);

@@ -175,7 +175,7 @@ TEST_CASE("inverted and collapsed elements are reported, not turned into NaN", "
   CHECK(f.allFinite());
 }
 
-TEST_CASE("compression barrier: zero above J_min, the gradient of kappa V0 (J_min - J)^2 / 2 below", "[fem]") {
+TEST_CASE("compression barrier: zero above J_min, the gradient of kappa V0 (J - J_min - J_min ln(J / J_min)) below", "[fem]") {
   const Material material{1.5e-3, 0.45};
   const TetMesh mesh = test::box(2, 2, 2, 1, 1, 1, material);
   const CorotationalFem fem(mesh);
@@ -207,7 +207,7 @@ TEST_CASE("compression barrier: zero above J_min, the gradient of kappa V0 (J_mi
     for (int t = 0; t < mesh.tet_count(); ++t) {
       const double v0 = mesh.signed_volume(t, mesh.rest_positions_mm);
       const double j = mesh.signed_volume(t, y) / v0;
-      if (j < j_min) e += 0.5 * kappa * v0 * (j_min - j) * (j_min - j);
+      if (j < j_min) e += kappa * v0 * (j - j_min - j_min * std::log(j / j_min));
     }
     return e;
   };

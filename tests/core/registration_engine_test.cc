@@ -244,7 +244,10 @@ TEST_CASE("every solve status is reached, and the report describes the state ret
   SECTION("stopped: a point load whose steps invert elements at every length tried") {
     // A first step of 400 mm: the lengths over half the model (about 60 mm) are refused,
     // the shorter ones crush the tets around the loaded node, at this step or a later one.
-    const SolveResult r = f.engine->solve(point_load(f, 400 / per_newton), f.parameters);
+    // Without the compression barrier: with it the tets resist and the steps creep on.
+    Parameters p = f.parameters;
+    p.solver.barrier_volume_ratio = 0;
+    const SolveResult r = f.engine->solve(point_load(f, 400 / per_newton), p);
     CAPTURE(r.report.message, r.report.steps);
     CHECK(r.report.status == SolveStatus::kStopped);
     CHECK_THAT(r.report.message, Catch::Contains("inverts"));
