@@ -32,6 +32,7 @@ constraints:
   probe_max_indentation_mm: 10.0 # deepest local dent one probe row may make (1 cm, the largest shift); sets its force bound
   probe_rows: 1                  # 0: no probe (beta) rows, an ablation (brainshift ablate)
   vessel_rows: 1                 # 0: no vessel (Phi) rows, an ablation
+  vessel_pairing: 1              # 0: nearest current MRA segment (§6.2.4); 1: nearest after a rigid vessel fit (suite 61.5% / 85.5% against 51.4% / 71.2%)
 solver:
   max_steps: 60                  # linearized static steps (§4.3); the suite's converged solves took 8-42
   max_redetections: 0            # contact detections after the first, once converged on the rows in use (0: SOFA's one per solve)

@@ -246,14 +246,21 @@ std::vector<VesselPairing> filter_vessel_pairings(std::vector<VesselPairing> pai
 }
 
 VesselFilterReport detect_vessel_contacts(const VesselSkeleton& mra_rest, const Positions& mra_x, int offset,
-                                          const Positions& us_points, double threshold_mm, double max_force_n,
-                                          std::vector<ConstraintRow>& rows) {
+                                          const Positions& us_points, const Positions& pairing_points,
+                                          double threshold_mm, double max_force_n, std::vector<ConstraintRow>& rows) {
   VesselFilterReport report;
   if (us_points.rows() == 0 || mra_rest.edges.rows() == 0) return report;
-  const SegmentSetIndex index(mra_x, mra_rest.edges);
+  const bool rest_frame = pairing_points.rows() != 0;
+  if (rest_frame && pairing_points.rows() != us_points.rows()) {
+    throw std::invalid_argument("vessel contacts: " + std::to_string(pairing_points.rows()) + " pairing points for " +
+                                std::to_string(us_points.rows()) + " US vessel points");
+  }
+  // Pairs by the closest segment: of the rest skeleton to the mapped point, or of the
+  // current skeleton to the US point.
+  const SegmentSetIndex index(rest_frame ? mra_rest.points_mm : mra_x, mra_rest.edges);
   std::vector<VesselPairing> pairings(us_points.rows());
   for (Eigen::Index i = 0; i < us_points.rows(); ++i) {
-    const Eigen::Vector3d p = us_points.row(i).transpose();
+    const Eigen::Vector3d p = (rest_frame ? pairing_points : us_points).row(i).transpose();
     const SegmentHit hit = index.closest(p);
     pairings[i] = {static_cast<int>(i), hit.segment, hit.t, hit.point, hit.distance_mm};
   }
@@ -262,15 +269,16 @@ VesselFilterReport detect_vessel_contacts(const VesselSkeleton& mra_rest, const 
     const Eigen::Vector3d xa = mra_x.row(a).transpose(), xb = mra_x.row(b).transpose();
     Eigen::Vector3d axis = xb - xa;
     axis = axis.norm() > 0 ? Eigen::Vector3d(axis.normalized()) : Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d q = (1 - pair.t) * xa + pair.t * xb;  // the paired point, now
     const Eigen::Vector3d p = us_points.row(pair.us_point).transpose();
-    for (const Eigen::Vector3d& n : orthonormal_complement(axis, pair.q_mm - p)) {
+    for (const Eigen::Vector3d& n : orthonormal_complement(axis, q - p)) {
       ConstraintRow row;
       row.kind = ConstraintKind::kVessel;
       row.vertex_count = 2;
       row.vertices = {offset + a, offset + b, 0};
       row.weights = {1 - pair.t, pair.t, 0};
       row.normal = n;
-      row.violation_mm = n.dot(pair.q_mm - p);
+      row.violation_mm = n.dot(q - p);
       row.lower_force_n = -max_force_n;
       row.upper_force_n = max_force_n;
       row.source = pair.us_point;

@@ -117,10 +117,15 @@ std::vector<VesselPairing> filter_vessel_pairings(std::vector<VesselPairing> pai
                                                   VesselFilterReport* report);
 
 // Phi rows (two per kept pairing), bounded by +-max_force_n. vessel_vertex_offset is
-// the global index of the first MRA point.
+// the global index of the first MRA point. pairing_points_mm: empty (§6.2.4: each US
+// point paired with the current MRA segment nearest to it), or the US points mapped
+// into the model's rest frame by a rigid vessel fit (#U x 3): each US point is then
+// paired with the rest MRA segment nearest to its mapped point, the eq. 24 distances are
+// the rigid fit's residuals, and the row pulls that segment point, wherever it is now,
+// to the US point. Throws std::invalid_argument when the two point counts differ.
 VesselFilterReport detect_vessel_contacts(const VesselSkeleton& mra_rest, const Positions& mra_positions_mm,
                                           int vessel_vertex_offset, const Positions& us_points_mm,
-                                          double threshold_mm, double max_force_n,
-                                          std::vector<ConstraintRow>& rows);
+                                          const Positions& pairing_points_mm, double threshold_mm,
+                                          double max_force_n, std::vector<ConstraintRow>& rows);
 
 }  // namespace brainshift

@@ -69,6 +69,8 @@ const std::vector<Entry>& entries() {
        {}, [](Parameters& p) -> int& { return p.constraints.probe_rows; }},
       {"constraints.vessel_rows", "1: Phi rows from the US vessels; 0: none (ablation)",
        {}, [](Parameters& p) -> int& { return p.constraints.vessel_rows; }},
+      {"constraints.vessel_pairing", "0: nearest MRA segment now; 1: nearest after a rigid vessel fit",
+       {}, [](Parameters& p) -> int& { return p.constraints.vessel_pairing; }},
       {"solver.max_steps", "linearized static steps, count",
        {}, [](Parameters& p) -> int& { return p.solver.max_steps; }},
       {"solver.max_redetections", "contact detections after the first, count",
@@ -183,6 +185,7 @@ void Parameters::validate() const {
           c.probe_max_indentation_mm, "in (0, 20]");
   require(c.probe_rows == 0 || c.probe_rows == 1, "constraints.probe_rows", c.probe_rows, "0 or 1");
   require(c.vessel_rows == 0 || c.vessel_rows == 1, "constraints.vessel_rows", c.vessel_rows, "0 or 1");
+  require(c.vessel_pairing == 0 || c.vessel_pairing == 1, "constraints.vessel_pairing", c.vessel_pairing, "0 or 1");
   const auto& s = solver;
   require(s.max_steps >= 1, "solver.max_steps", s.max_steps, ">= 1");
   require(s.max_redetections >= 0 && s.max_redetections <= 10, "solver.max_redetections", s.max_redetections,

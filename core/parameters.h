@@ -30,6 +30,9 @@ struct ConstraintParameters {
                                           // force bound f_beta follows (core/contact_force_bound.h); in (0, 20]
   int probe_rows = 1;                     // 0: no beta rows (an ablation, brainshift ablate); 0 or 1
   int vessel_rows = 1;                    // 0: no Phi rows (an ablation); 0 or 1
+  int vessel_pairing = 1;                 // 0: each US vessel point with the nearest current MRA segment (§6.2.4);
+                                          // 1: with the MRA segment nearest to it after a rigid vessel fit
+                                          // (core/constraint_detection.h); 0 or 1
 };
 
 struct SolverParameters {

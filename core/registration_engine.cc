@@ -2,6 +2,7 @@
 
 #include "core/contact_force_bound.h"
 #include "core/projected_gauss_seidel.h"
+#include "core/rigid_icp.h"
 
 #include <algorithm>
 #include <chrono>
@@ -156,6 +157,7 @@ RegistrationEngine::RegistrationEngine(BrainModel model, Compliance* precomputed
 struct RegistrationEngine::StepSetup {
   std::vector<int> omega, psi;  // active dura vertices (the craniotomy opens the dura, §5.2.4)
   Positions footprint_mm, us_vessel_points_mm;
+  Positions vessel_pairing_points_mm;  // the US points in the model's rest frame, or empty (constraint_detection.h)
   Eigen::Vector3d beam = Eigen::Vector3d::UnitZ();  // the probe face's normal into the brain
   ProbeRowOptions probe;
   double vessel_threshold_mm = 0, vessel_force_n = 0;
@@ -262,6 +264,11 @@ RegistrationEngine::StepSetup RegistrationEngine::make_setup(const IntraopTarget
   setup.footprint_mm = cp.probe_rows ? targets.footprint_mm : Positions(0, 3);
   if (setup.footprint_mm.rows() > 0) setup.beam = probe_face_normal(setup.footprint_mm, interior);
   setup.us_vessel_points_mm = cp.vessel_rows ? targets.us_vessel_points_mm : Positions(0, 3);
+  if (cp.vessel_pairing == 1 && setup.us_vessel_points_mm.rows() >= 3 && model_.vessels.edges.rows() > 0) {
+    // The rigid vessel fit of the baseline (core/rigid_icp.h): US frame -> model rest frame.
+    const IcpResult fit = trimmed_icp(setup.us_vessel_points_mm, closest_on_curves(model_.vessels));
+    setup.vessel_pairing_points_mm = fit.transform.apply(setup.us_vessel_points_mm);
+  }
   const auto& mp = parameters.material;
   setup.probe.spacing_mm = cp.footprint_decimation_mm;
   setup.probe.patch_force_bound_n = contact_force_bound_n(mp.youngs_modulus_brain_n_per_mm2, mp.poisson_ratio,
@@ -320,7 +327,8 @@ RegistrationEngine::StepEvaluation RegistrationEngine::evaluate_step(const Posit
     e.probe_filter = detect_probe_contacts(boundary_faces_, x, setup.footprint_mm, setup.beam, setup.probe,
                                            collision_x.rows(), probe_nodes, e.rows);
     e.vessel_filter = detect_vessel_contacts(model_.vessels, vessels_x, surface_count, setup.us_vessel_points_mm,
-                                             setup.vessel_threshold_mm, setup.vessel_force_n, e.rows);
+                                             setup.vessel_pairing_points_mm, setup.vessel_threshold_mm,
+                                             setup.vessel_force_n, e.rows);
     report.timings.detection_s += seconds_since(t);
     t = Clock::now();
     // The probe nodes' compliance, kept while the detected node set stays the same, else

@@ -1,17 +1,14 @@
 // `brainshift register` and `brainshift evaluate` on the ellipsoid phantom as a user runs
-// them: the biomechanical registration corrects most of the tumor shift and part of the
-// vessel shift, beats the rigid baseline on the vessels and stays close to it on the
-// tumor. Measured (default configuration, seed 1, the phantom of issue 13 items 1-2, whose
-// MRA shows the thin vessels too, so that rigid vessel ICP works): ours 70.6% of the tumor
-// and 59.3% of the vessel shift corrected, rigid 76.6% and 36.8% (1.75 against 1.39 mm
-// of tumor error; seeds 2 and 3: 76.7 / 57.4% against 78.4 / 42.7%, 74.0 / 63.8% against
-// 78.3 / 47.9%). Before the probe rows moved onto the FE boundary nodes under the face
-// (issue 12) ours corrected 74.6% of the tumor shift, partly by over-indenting: a row on
-// the 9 mm collision surface loaded one small boundary tet. The tumor check allows ours
-// 0.5 mm more tumor error than rigid (the measured gap is 0.36 mm; on the 12 colin27
-// cases of the default suite ours corrects more of the tumor shift than rigid in the
-// mean, 71.2% against 60.4%). The other checks ask for half of the tumor shift and a
-// quarter of the vessel shift.
+// them: the biomechanical registration corrects most of the tumor shift and of the
+// vessel shift and beats the rigid baseline on both. Measured (default configuration,
+// seed 1, the phantom of issue 13 items 1-2, whose MRA shows the thin vessels too, so
+// that rigid vessel ICP works): ours 89.8% of the tumor and 76.2% of the vessel shift
+// corrected, rigid 76.6% and 36.8% (0.61 against 1.39 mm of tumor error; seeds 2 and 3:
+// 88.2 / 68.1% against 78.4 / 42.7%, 87.6 / 71.9% against 78.3 / 47.9%). With the
+// vessel pairing of §6.2.4 (constraints.vessel_pairing = 0) ours corrected 70.6% of the
+// tumor shift, less than rigid; with the paper's probe rows 74.6%, partly by
+// over-indenting. The other checks ask for half of the tumor shift and a quarter of the
+// vessel shift.
 #include "tests/cli/cli_fixture.h"
 
 #include <catch2/catch.hpp>
@@ -23,7 +20,7 @@
 
 using namespace brainshift::cli_testing;
 
-TEST_CASE("register corrects the ellipsoid phantom's shift, beats the rigid baseline on the vessels, near it on the tumor", "[cli]") {
+TEST_CASE("register corrects the ellipsoid phantom's shift and beats the rigid baseline on the vessels and the tumor", "[cli]") {
   const std::string case_dir = phantom_case().string();
   REQUIRE(run_brainshift({"register", "--case", case_dir}, "register").status == 0);
   REQUIRE(run_brainshift({"register", "--case", case_dir, "--method", "rigid"}, "register-rigid").status == 0);
@@ -36,7 +33,7 @@ TEST_CASE("register corrects the ellipsoid phantom's shift, beats the rigid base
   INFO(j.dump(2));
   CHECK(j["tumor_after_mm"].get<double>() < 0.5 * j["tumor_before_mm"].get<double>());
   CHECK(j["vessel_after_mm"].get<double>() < 0.75 * j["vessel_before_mm"].get<double>());
-  CHECK(j["tumor_after_mm"].get<double>() < j["tumor_rigid_mm"].get<double>() + 0.5);
+  CHECK(j["tumor_after_mm"].get<double>() < j["tumor_rigid_mm"].get<double>());
   CHECK(j["vessel_after_mm"].get<double>() < j["vessel_rigid_mm"].get<double>());
   // The dense score over the brain voxels, with the true field read in the frame its
   // case.json states: the correction lowers it too.

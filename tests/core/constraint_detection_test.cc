@@ -187,7 +187,7 @@ TEST_CASE("vessel rows: two normals orthogonal to the segment, bounded by f_max"
   Positions us(1, 3);
   us << 4, 1, 0;  // 1 mm from segment 0, at t = 0.4
   std::vector<ConstraintRow> rows;
-  const auto report = detect_vessel_contacts(mra, mra.points_mm, 100, us, 1.5, 1e-3, rows);
+  const auto report = detect_vessel_contacts(mra, mra.points_mm, 100, us, Positions(0, 3), 1.5, 1e-3, rows);
   CHECK(report.kept() == 1);
   REQUIRE(rows.size() == 2);
   for (const auto& r : rows) {
@@ -199,4 +199,38 @@ TEST_CASE("vessel rows: two normals orthogonal to the segment, bounded by f_max"
   }
   CHECK(rows[0].normal.dot(rows[1].normal) == Approx(0).margin(1e-12));
   CHECK(std::hypot(rows[0].violation_mm, rows[1].violation_mm) == Approx(1.0));
+}
+
+TEST_CASE("vessel rows paired in the rigidly fitted frame pull the right vessel, wherever it is now", "[detection]") {
+  // Two parallel vessels 3 mm apart (A on y = 0, B on y = 3). The brain moved by +2 mm in
+  // y: A's US image lies at y = 2, 1 mm from B and 2 mm from A at rest.
+  VesselSkeleton mra;
+  mra.points_mm.resize(4, 3);
+  mra.points_mm << 0, 0, 0, 20, 0, 0, 0, 3, 0, 20, 3, 0;
+  mra.edges.resize(2, 2);
+  mra.edges << 0, 1, 2, 3;
+  Positions us(1, 3);
+  us << 5, 2, 0;
+  std::vector<ConstraintRow> rows;
+  // Nearest now (§6.2.4): vessel B.
+  detect_vessel_contacts(mra, mra.points_mm, 0, us, Positions(0, 3), 1.5, 1e-3, rows);
+  REQUIRE(rows.size() == 2);
+  CHECK(rows[0].vertices[0] == 2);
+  // Through the rigid fit (it maps the US point back by the shift, to y = 0.1): vessel A,
+  // pulled from where it is now (moved by 0.5 mm) to the US point.
+  Positions mapped(1, 3);
+  mapped << 5, 0.1, 0;
+  Positions now = mra.points_mm;
+  now.col(1).array() += 0.5;
+  rows.clear();
+  const VesselFilterReport report = detect_vessel_contacts(mra, now, 0, us, mapped, 1.5, 1e-3, rows);
+  CHECK(report.median_distance_mm == Approx(0.1));  // the fit's residual
+  REQUIRE(rows.size() == 2);
+  CHECK(rows[0].vertices[0] == 0);
+  CHECK(rows[0].vertices[1] == 1);
+  CHECK(rows[0].weights[1] == Approx(0.25));
+  // delta = n . (q - p) with q = (5, 0.5, 0) now: 1.5 mm in all.
+  CHECK(std::hypot(rows[0].violation_mm, rows[1].violation_mm) == Approx(1.5));
+  CHECK_THROWS_WITH(detect_vessel_contacts(mra, now, 0, us, Positions(2, 3), 1.5, 1e-3, rows),
+                    Catch::Contains("pairing points"));
 }

@@ -70,9 +70,9 @@ TEST_CASE("the biomechanical registration reduces the vessel error and opens the
 TEST_CASE("continuing from a previous result moves it by at most the contacts' linearization error", "[intraop]") {
   // The result is an equilibrium of the rows detected at its start (solver.max_redetections
   // = 0); detected anew at the result they differ, by the fresh residual and violation
-  // the report gives (measured on this scene: 0.75 and 0.51 mm). Continuing from the
+  // the report gives (measured on this scene: 0.54 and 0.43 mm). Continuing from the
   // result solves on those rows: it converges, moves the nodes by no more than that
-  // (measured 0.78 mm) and leaves a smaller linearization error (0.22 mm).
+  // (measured 0.52 mm) and leaves a smaller linearization error (0.21 mm).
   const Fixture& f = fixture();
   const Parameters p;
   const IntraopResult first = register_intraop(f.engine, f.data, p, RegistrationMethod::kBiomechanical);
