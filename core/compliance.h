@@ -13,10 +13,11 @@
 // column, for the rows the Gauss-Seidel actually moves (DelassusOperator).
 //
 // The probe rows act on FE boundary nodes chosen intraop, where the probe face lies
-// (core/probe_contact.h), not on stored collision vertices. ExtendedCompliance appends
-// those k nodes as collision vertices P..P+k-1: with E selecting their DOFs,
+// (core/constraint_detection.h), not on stored collision vertices. ExtendedCompliance
+// appends those k nodes as collision vertices P..P+k-1: with E selecting their DOFs,
 //     C_ext = [J; E] K0^-1 [J; E]^T = [[C, J Y], [(J Y)^T, E Y]],  Y = K0^-1 E^T (#3N x 3k)
-// by one block solve of 3k right-hand sides at each detection.
+// by one block solve at each detection, of 3 right-hand sides per node that the previous
+// detection did not hold.
 #pragma once
 
 #include "core/constraints.h"
@@ -57,7 +58,6 @@ class ExtendedCompliance {
   int solved_nodes() const { return solved_nodes_; }  // nodes whose columns this one solved for
 
   int vertex_count() const { return base_vertices_ + static_cast<int>(nodes_.size()); }
-  int base_vertex_count() const { return base_vertices_; }
   const std::vector<int>& nodes() const { return nodes_; }  // FE node of vertex P + s
   // The 3 x 3 block (a, b) of C_ext, mm/N.
   Eigen::Matrix3d block(int a, int b) const;

@@ -156,13 +156,13 @@ ProbeFilterReport detect_probe_contacts(const Triangles& faces, const Positions&
     }
     if (nearest_mm > rim_mm) continue;                                  // beyond the rim of the face
     if (!(normal_area.first.normalized().dot(beam) < -0.5)) continue;  // a side or the far side of the brain
-    if (shadowed(node, xb)) continue;                          // another fold lies between it and the probe
+    if (shadowed(node, xb)) continue;                                   // a fold between it and the probe
     // Face height at the node: the least-squares plane h = c0 + c . (s - sb) through the
     // nearby points, weighted exp(-|s - sb|^2 / (2 h^2)), its slope c damped by two rows
     // (h / 2) sqrt(sum w) c_k = 0: a plane whose points spread less than about h / 2 in a
     // direction (a line of points at the rim) is not trusted to extrapolate across it.
     Eigen::MatrixXd a(near.size() + 2, 3);
-    Eigen::VectorXd h(near.size() + 2);
+    Eigen::VectorXd heights(near.size() + 2);
     double weight_sum = 0;
     for (std::size_t k = 0; k < near.size(); ++k) {
       const Eigen::Vector3d p = footprint.row(near[k]).transpose();
@@ -170,14 +170,14 @@ ProbeFilterReport detect_probe_contacts(const Triangles& faces, const Positions&
       const double w = std::exp(-ds.squaredNorm() / (2 * spacing2));
       const double root_w = std::sqrt(w);
       a.row(k) << root_w, root_w * ds.transpose();
-      h[k] = root_w * beam.dot(p);
+      heights[k] = root_w * beam.dot(p);
       weight_sum += w;
     }
     const double damping = 0.5 * options.spacing_mm * std::sqrt(weight_sum);
     a.row(near.size()) << 0, damping, 0;
     a.row(near.size() + 1) << 0, 0, damping;
-    h.tail<2>().setZero();
-    const double face_height_mm = a.colPivHouseholderQr().solve(h)[0];
+    heights.tail<2>().setZero();
+    const double face_height_mm = a.colPivHouseholderQr().solve(heights)[0];
     ConstraintRow row;
     row.kind = ConstraintKind::kProbe;
     row.vertex_count = 1;

@@ -39,7 +39,8 @@
 // with 2 redetections, 9 of 12 with none); so the default is none.
 // Steps are taken as x <- x + alpha dx with Aitken's relaxation (Irons and Tuck 1969),
 // alpha halved by a line search (at most kMaxBacktracks times) while the trial state
-// inverts more elements than x or its merit residual + violation is more than twice x's.
+// inverts more elements than x, halves its smallest volume ratio (the barrier's J_min
+// when x is above it), or has a merit residual + violation more than twice x's.
 // The report always describes the returned state: its rows, forces, filter counts,
 // residual and violation.
 // Statuses: converged (the test above), max_steps (solver.max_steps steps taken),
