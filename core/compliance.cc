@@ -95,18 +95,16 @@ Eigen::Matrix3d ExtendedCompliance::block(int a, int b) const {
   return nodal_.block<3, 3>(3 * (a - p), 3 * (b - p));
 }
 
-Eigen::VectorXd ExtendedCompliance::times(int a, const Eigen::Vector3d& v) const {
+void ExtendedCompliance::add_times(int a, const Eigen::Vector3d& v, Eigen::VectorXd& out) const {
   const int p = base_vertices_;
-  Eigen::VectorXd g(3 * vertex_count());
   if (a < p) {
-    // Accumulated in float straight from the stored columns (no double copy of C).
-    g.head(3 * p) = (base_->matrix().middleCols<3>(3 * a) * v.cast<float>()).cast<double>();
-    g.tail(nodal_.rows()) = cross_.middleRows<3>(3 * a).transpose() * v;
+    // Straight from the stored float columns (no double copy of C).
+    out.head(3 * p) += (base_->matrix().middleCols<3>(3 * a) * v.cast<float>()).cast<double>();
+    out.tail(nodal_.rows()).noalias() += cross_.middleRows<3>(3 * a).transpose() * v;
   } else {
-    g.head(3 * p) = cross_.middleCols<3>(3 * (a - p)) * v;
-    g.tail(nodal_.rows()) = nodal_.middleCols<3>(3 * (a - p)) * v;
+    out.head(3 * p).noalias() += cross_.middleCols<3>(3 * (a - p)) * v;
+    out.tail(nodal_.rows()).noalias() += nodal_.middleCols<3>(3 * (a - p)) * v;
   }
-  return g;
 }
 
 DelassusOperator::DelassusOperator(const Compliance& compliance, const std::vector<ConstraintRow>& rows)
@@ -138,7 +136,7 @@ void DelassusOperator::build_diagonal() {
 Eigen::VectorXd DelassusOperator::compliance_times_row(int j) const {
   const ConstraintRow& r = rows_[j];
   Eigen::VectorXd g = Eigen::VectorXd::Zero(3 * compliance_.vertex_count());
-  for (int a = 0; a < r.vertex_count; ++a) g += compliance_.times(r.vertices[a], r.weights[a] * r.normal);
+  for (int a = 0; a < r.vertex_count; ++a) compliance_.add_times(r.vertices[a], r.weights[a] * r.normal, g);
   return g;
 }
 

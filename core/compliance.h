@@ -61,8 +61,9 @@ class ExtendedCompliance {
   const std::vector<int>& nodes() const { return nodes_; }  // FE node of vertex P + s
   // The 3 x 3 block (a, b) of C_ext, mm/N.
   Eigen::Matrix3d block(int a, int b) const;
-  // C_ext times the unit load v on vertex a: column block a of C_ext times v (#3(P + k)).
-  Eigen::VectorXd times(int a, const Eigen::Vector3d& v) const;
+  // Adds C_ext times the load v on vertex a (column block a of C_ext times v) to out
+  // (#3(P + k)).
+  void add_times(int a, const Eigen::Vector3d& v, Eigen::VectorXd& out) const;
 
  private:
   const Compliance* base_;

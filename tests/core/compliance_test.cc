@@ -83,7 +83,8 @@ TEST_CASE("extended compliance appends FE nodes as vertices, built anew or from 
         worst = std::max(worst, (x.block(a, b) - expected.block<3, 3>(3 * index(a), 3 * index(b))).norm());
       }
       const Eigen::Vector3d v(0.3, -1, 2);
-      const Eigen::VectorXd column = x.times(a, v);
+      Eigen::VectorXd column = Eigen::VectorXd::Zero(3 * x.vertex_count());
+      x.add_times(a, v, column);
       for (int b = 0; b < x.vertex_count(); ++b) {
         worst = std::max(worst, (column.segment<3>(3 * b) - expected.block<3, 3>(3 * index(b), 3 * index(a)) * v).norm());
       }
