@@ -190,6 +190,9 @@ struct RegistrationEngine::FrozenContacts {
   std::shared_ptr<const ExtendedCompliance> compliance;
   VesselFilterReport vessel_filter;
   ProbeFilterReport probe_filter;
+  // W = H C H^T on these rows, made at the first step on them; its columns, built as the
+  // Gauss-Seidel asks for them, serve every later step.
+  mutable std::unique_ptr<DelassusOperator> delassus;
 };
 
 namespace {
@@ -351,7 +354,13 @@ RegistrationEngine::StepEvaluation RegistrationEngine::evaluate_step(const Posit
   report.timings.detection_s += seconds_since(t);
 
   t = Clock::now();
-  DelassusOperator w(*e.compliance, e.rows);
+  // W depends on the rows' vertices, weights and normals only: on frozen rows it is the
+  // same at every state, and its columns are kept from step to step.
+  std::unique_ptr<DelassusOperator> detected_w;
+  if (frozen && !frozen->delassus) frozen->delassus = std::make_unique<DelassusOperator>(*e.compliance, frozen->rows);
+  if (!frozen) detected_w = std::make_unique<DelassusOperator>(*e.compliance, e.rows);
+  DelassusOperator& w = frozen ? *frozen->delassus : *detected_w;
+  const int columns_before = w.columns_built();
   report.timings.compliance_s += seconds_since(t);
   t = Clock::now();
   PgsOptions options = setup.pgs;
@@ -362,7 +371,7 @@ RegistrationEngine::StepEvaluation RegistrationEngine::evaluate_step(const Posit
   report.timings.pgs_s += seconds_since(t);
   report.pgs_iterations += e.pgs.iterations;
   report.pgs_unconverged_steps += !e.pgs.converged;
-  report.pgs_columns_built += w.columns_built();
+  report.pgs_columns_built += w.columns_built() - columns_before;
 
   t = Clock::now();
   Eigen::VectorXd collision_forces = Eigen::VectorXd::Zero(collision_free.size());
@@ -382,6 +391,97 @@ RegistrationEngine::StepEvaluation RegistrationEngine::evaluate_step(const Posit
   return e;
 }
 
+RegistrationEngine::FrozenContacts RegistrationEngine::freeze(const StepEvaluation& e, const Positions& x) const {
+  FrozenContacts f;
+  if (!e.compliance) return f;  // not finite: the solve stops as diverged
+  const Eigen::VectorXd flat = flatten(extended_positions(mapping_.apply(x), x, e.compliance->nodes()));
+  f.compliance = e.compliance;
+  for (const ConstraintRow& row : e.rows) {
+    f.rows.push_back(row);
+    f.offsets_mm.push_back(row.dot(flat) - row.violation_mm);
+  }
+  f.probe_filter = e.probe_filter;
+  f.vessel_filter = e.vessel_filter;
+  return f;
+}
+
+struct RegistrationEngine::LineSearch {
+  bool accepted = false;
+  bool diverged = false;     // the last rejection was a non-finite state or an overlong step
+  std::string rejection;     // why the last trial length was refused
+  double alpha = 0;          // the accepted fraction of the increment
+  double increment_mm = 0;   // its largest nodal length
+  Positions x;               // the accepted state
+  StepEvaluation evaluation;  // at it, on the frozen rows
+};
+
+RegistrationEngine::LineSearch RegistrationEngine::line_search(const Positions& x, const Positions& increment,
+                                                               const StepEvaluation& current,
+                                                               const FrozenContacts& frozen, const StepSetup& setup,
+                                                               double max_increment_mm, double pgs_tolerance_mm,
+                                                               SolveReport& report) const {
+  LineSearch out;
+  const double full_mm = increment.rowwise().norm().maxCoeff();
+  double alpha = 1.0;
+  for (int attempt = 0; attempt <= kMaxBacktracks; ++attempt, alpha *= 0.5) {
+    const double increment_mm = alpha * full_mm;
+    if (increment_mm > max_increment_mm) {
+      out.rejection = "a step of " + std::to_string(increment_mm) + " mm exceeds half the model size";
+      out.diverged = true;
+      ++report.line_search_backtracks;
+      continue;
+    }
+    const Positions trial_x = x + alpha * increment;
+    StepEvaluation trial = evaluate_step(trial_x, setup, &current, &frozen, pgs_tolerance_mm, report);
+    out.diverged = !trial.finite;
+    if (!trial.finite) {
+      out.rejection = "the forces are not finite after a step of " + std::to_string(increment_mm) + " mm";
+    } else if (trial.elements.inverted_elements > current.elements.inverted_elements) {
+      out.rejection = "a step of " + std::to_string(increment_mm) + " mm inverts " +
+                      std::to_string(trial.elements.inverted_elements - current.elements.inverted_elements) +
+                      " more elements";
+    } else if (setup.barrier_volume_ratio > 0 &&
+               trial.elements.min_volume_ratio <
+                   kMaxCrushing * std::min(current.elements.min_volume_ratio, setup.barrier_volume_ratio)) {
+      out.rejection = "a step of " + std::to_string(increment_mm) + " mm compresses an element to V / V0 = " +
+                      std::to_string(trial.elements.min_volume_ratio) + " from " +
+                      std::to_string(current.elements.min_volume_ratio);
+    } else if (trial.merit() > kMaxMeritGrowth * current.merit()) {
+      out.rejection = "a step of " + std::to_string(increment_mm) + " mm raises the residual + violation from " +
+                      std::to_string(current.merit()) + " to " + std::to_string(trial.merit()) + " mm";
+    } else {
+      out.accepted = true;
+      out.alpha = alpha;
+      out.increment_mm = increment_mm;
+      out.x = trial_x;
+      out.evaluation = std::move(trial);
+      return out;
+    }
+    ++report.line_search_backtracks;
+  }
+  return out;
+}
+
+void RegistrationEngine::describe_returned_state(StepEvaluation current, const Positions& x,
+                                                 SolveResult& result) const {
+  SolveReport& report = result.report;
+  report.residual_mm = current.residual_mm;
+  report.violation_mm = current.violation_mm;
+  report.pgs_residual_mm = current.pgs.residual_mm;
+  report.vessel_filter = current.vessel_filter;
+  report.probe_filter = current.probe_filter;
+  if (current.finite) report.by_kind = kind_statistics(current.rows, current.pgs.lambda_n);
+  report.inverted_elements = current.elements.inverted_elements;
+  report.degenerate_rotations = current.elements.degenerate_rotations;
+  report.barrier_elements = current.elements.barrier_elements;
+  report.min_volume_ratio = current.elements.min_volume_ratio;
+  result.rows = std::move(current.rows);
+  if (current.compliance) result.probe_contact_nodes = current.compliance->nodes();
+  result.lambda_n = current.pgs.lambda_n;
+  result.node_positions_mm = x;
+  result.collision_positions_mm = mapping_.apply(x);
+}
+
 SolveResult RegistrationEngine::solve(const IntraopTargets& targets, const Parameters& parameters) const {
   parameters.validate();
   const auto start = Clock::now();
@@ -396,26 +496,15 @@ SolveResult RegistrationEngine::solve(const IntraopTargets& targets, const Param
   SolveResult result;
   SolveReport& report = result.report;
   Positions x = targets.initial_positions_mm.rows() ? targets.initial_positions_mm : model_.mesh.rest_positions_mm;
-  // The rows of `e`, detected at state x, frozen (FrozenContacts).
-  const auto freeze = [this](const StepEvaluation& e, const Positions& x) {
-    FrozenContacts f;
-    if (!e.compliance) return f;  // not finite: the solve stops as diverged
-    const Eigen::VectorXd flat = flatten(extended_positions(mapping_.apply(x), x, e.compliance->nodes()));
-    f.compliance = e.compliance;
-    for (const ConstraintRow& row : e.rows) {
-      f.rows.push_back(row);
-      f.offsets_mm.push_back(row.dot(flat) - row.violation_mm);
-    }
-    f.probe_filter = e.probe_filter;
-    f.vessel_filter = e.vessel_filter;
-    return f;
-  };
   const auto passes = [&](const StepEvaluation& e) {
     return e.finite && e.residual_mm < tolerance_mm && e.violation_mm < tolerance_mm;
   };
   const auto describe = [](const StepEvaluation& e) {
     return "residual " + std::to_string(e.residual_mm) + " mm and violation " + std::to_string(e.violation_mm) + " mm";
   };
+  // Rows detected anew at a converged state are only measured (fresh_*), to a tenth of the
+  // tolerance they are compared with.
+  const double fresh_pgs_tolerance_mm = std::max(pgs_floor_mm, 0.1 * tolerance_mm);
   StepEvaluation current = evaluate_step(x, setup, nullptr, nullptr, pgs_floor_mm, report);
   FrozenContacts frozen = freeze(current, x);
   bool current_is_fresh = true;  // current's rows were detected at x
@@ -432,7 +521,7 @@ SolveResult RegistrationEngine::solve(const IntraopTargets& targets, const Param
     }
     if (passes(current) && !current_is_fresh) {
       // Converged on the frozen rows: detect them anew at x.
-      StepEvaluation fresh = evaluate_step(x, setup, &current, nullptr, pgs_floor_mm, report);
+      StepEvaluation fresh = evaluate_step(x, setup, &current, nullptr, fresh_pgs_tolerance_mm, report);
       report.fresh_residual_mm = fresh.residual_mm;
       report.fresh_violation_mm = fresh.violation_mm;
       if (!passes(fresh) && report.redetections == parameters.solver.max_redetections) {
@@ -460,67 +549,32 @@ SolveResult RegistrationEngine::solve(const IntraopTargets& targets, const Param
            "stopped at solver.max_steps = " + std::to_string(report.steps) + " with " + describe(current));
       break;
     }
-    // Line search on the merit residual + violation that rejects new inversions.
-    const double pgs_tolerance = std::max(pgs_floor_mm, 0.1 * current.residual_mm);
-    double alpha = relaxation;
-    std::string rejection;
-    bool accepted = false, diverged = false;
-    for (int attempt = 0; attempt <= kMaxBacktracks && !accepted; ++attempt, alpha *= 0.5) {
-      const double increment_mm = alpha * current.residual_mm;
-      if (increment_mm > max_increment_mm) {
-        rejection = "a step of " + std::to_string(increment_mm) + " mm exceeds half the model size";
-        diverged = true;
-        ++report.line_search_backtracks;
-        continue;
-      }
-      const Positions trial_x = x + alpha * unflatten(current.dx);
-      StepEvaluation trial = evaluate_step(trial_x, setup, &current, &frozen, pgs_tolerance, report);
-      diverged = !trial.finite;
-      if (!trial.finite) {
-        rejection = "the forces are not finite after a step of " + std::to_string(increment_mm) + " mm";
-      } else if (trial.elements.inverted_elements > current.elements.inverted_elements) {
-        rejection = "a step of " + std::to_string(increment_mm) + " mm inverts " +
-                    std::to_string(trial.elements.inverted_elements - current.elements.inverted_elements) +
-                    " more elements";
-      } else if (setup.barrier_volume_ratio > 0 &&
-                 trial.elements.min_volume_ratio <
-                     kMaxCrushing * std::min(current.elements.min_volume_ratio, setup.barrier_volume_ratio)) {
-        rejection = "a step of " + std::to_string(increment_mm) + " mm compresses an element to V / V0 = " +
-                    std::to_string(trial.elements.min_volume_ratio) + " from " +
-                    std::to_string(current.elements.min_volume_ratio);
-      } else if (trial.merit() > kMaxMeritGrowth * current.merit()) {
-        rejection = "a step of " + std::to_string(increment_mm) + " mm raises the residual + violation from " +
-                    std::to_string(current.merit()) + " to " + std::to_string(trial.merit()) + " mm";
-      } else {
-        // Aitken's relaxation of the fixed-point iteration x <- x + alpha dx(x) (Irons and
-        // Tuck 1969): alpha' = -alpha (r0 . (r1 - r0)) / |r1 - r0|^2 with r = dx.
-        const Eigen::VectorXd change = trial.dx - current.dx;
-        if (change.squaredNorm() > 0) {
-          relaxation =
-              std::clamp(-alpha * current.dx.dot(change) / change.squaredNorm(), kMinRelaxation, kMaxRelaxation);
-        }
-        x = trial_x;
-        current = std::move(trial);
-        current_is_fresh = false;
-        ++report.steps;
-        report.last_increment_mm = increment_mm;
-        report.largest_increment_mm = std::max(report.largest_increment_mm, increment_mm);
-        accepted = true;
-        break;
-      }
-      ++report.line_search_backtracks;
-    }
-    if (!accepted) {
-      stop(diverged ? SolveStatus::kDiverged : SolveStatus::kStopped,
-           "no step length accepted at step " + std::to_string(report.steps + 1) + " (" + rejection +
+    LineSearch step = line_search(x, relaxation * unflatten(current.dx), current, frozen, setup, max_increment_mm,
+                                  std::max(pgs_floor_mm, 0.1 * current.residual_mm), report);
+    if (!step.accepted) {
+      stop(step.diverged ? SolveStatus::kDiverged : SolveStatus::kStopped,
+           "no step length accepted at step " + std::to_string(report.steps + 1) + " (" + step.rejection +
                "); the state of step " + std::to_string(report.steps) + " is returned with " + describe(current));
       break;
     }
+    // Aitken's relaxation of the fixed-point iteration x <- x + a dx(x) (Irons and Tuck
+    // 1969): a' = -a (r0 . (r1 - r0)) / |r1 - r0|^2 with r = dx, a the length applied.
+    const Eigen::VectorXd change = step.evaluation.dx - current.dx;
+    if (change.squaredNorm() > 0) {
+      relaxation = std::clamp(-step.alpha * relaxation * current.dx.dot(change) / change.squaredNorm(),
+                              kMinRelaxation, kMaxRelaxation);
+    }
+    x = std::move(step.x);
+    current = std::move(step.evaluation);
+    current_is_fresh = false;
+    ++report.steps;
+    report.last_increment_mm = step.increment_mm;
+    report.largest_increment_mm = std::max(report.largest_increment_mm, step.increment_mm);
   }
   report.relaxation = relaxation;
   if (!current_is_fresh && current.finite && report.status != SolveStatus::kConverged) {
     // How far the frozen rows are from the rows detected anew at the returned state.
-    const StepEvaluation fresh = evaluate_step(x, setup, &current, nullptr, pgs_floor_mm, report);
+    const StepEvaluation fresh = evaluate_step(x, setup, &current, nullptr, fresh_pgs_tolerance_mm, report);
     report.fresh_residual_mm = fresh.residual_mm;
     report.fresh_violation_mm = fresh.violation_mm;
   } else if (current_is_fresh) {
@@ -528,21 +582,7 @@ SolveResult RegistrationEngine::solve(const IntraopTargets& targets, const Param
     report.fresh_violation_mm = current.violation_mm;
   }
   // The report describes the returned state x: its rows, forces, filters and residual.
-  report.residual_mm = current.residual_mm;
-  report.violation_mm = current.violation_mm;
-  report.pgs_residual_mm = current.pgs.residual_mm;
-  report.vessel_filter = current.vessel_filter;
-  report.probe_filter = current.probe_filter;
-  if (current.finite) report.by_kind = kind_statistics(current.rows, current.pgs.lambda_n);
-  report.inverted_elements = current.elements.inverted_elements;
-  report.degenerate_rotations = current.elements.degenerate_rotations;
-  report.barrier_elements = current.elements.barrier_elements;
-  report.min_volume_ratio = current.elements.min_volume_ratio;
-  result.rows = std::move(current.rows);
-  if (current.compliance) result.probe_contact_nodes = current.compliance->nodes();
-  result.lambda_n = current.pgs.lambda_n;
-  result.node_positions_mm = x;
-  result.collision_positions_mm = mapping_.apply(x);
+  describe_returned_state(std::move(current), x, result);
   report.timings.total_s = seconds_since(start);
   return result;
 }

@@ -48,7 +48,10 @@
 // step longer than half the model). Only converged is a usable equilibrium.
 // Each step's Gauss-Seidel starts from the previous step's forces (rows matched by
 // kind and source) and stops at a tenth of the last residual (never below
-// solver.pgs_tolerance_mm).
+// solver.pgs_tolerance_mm); the first one goes to solver.pgs_tolerance_mm, and the
+// measurement of rows detected anew (fresh_*) to a tenth of solver.step_tolerance_mm.
+// On frozen rows W = H C H^T is the same at every state: its columns are built once and
+// serve all the steps on those rows.
 //
 // Frames: all positions in patient RAS mm; forces in N.
 #pragma once
@@ -182,12 +185,23 @@ class RegistrationEngine {
   struct StepSetup;       // what every step of one solve shares
   struct StepEvaluation;  // one linearized step at a state, before it is applied
   struct FrozenContacts;  // probe and vessel rows kept fixed for the last steps
+  struct LineSearch;      // the step length accepted at a state, or why none was
   StepSetup make_setup(const IntraopTargets& targets, const Parameters& parameters) const;
   // The Gauss-Seidel starts from the forces of `previous` (rows matched by kind and source).
   // With `frozen`, the probe and vessel rows are those, their violations taken at x; else
   // they are detected at x.
   StepEvaluation evaluate_step(const Positions& x, const StepSetup& setup, const StepEvaluation* previous,
                                const FrozenContacts* frozen, double pgs_tolerance_mm, SolveReport& report) const;
+  // The rows of `e`, detected at x, frozen (FrozenContacts).
+  FrozenContacts freeze(const StepEvaluation& e, const Positions& x) const;
+  // Tries x + alpha increment for alpha = 1, 1/2, ... on the frozen rows; accepts the first
+  // that inverts no more elements than x, does not crush one (kMaxCrushing), and keeps the
+  // merit residual + violation within kMaxMeritGrowth of x's.
+  LineSearch line_search(const Positions& x, const Positions& increment, const StepEvaluation& current,
+                         const FrozenContacts& frozen, const StepSetup& setup, double max_increment_mm,
+                         double pgs_tolerance_mm, SolveReport& report) const;
+  // Fills the report's and the result's description of the returned state x.
+  void describe_returned_state(StepEvaluation current, const Positions& x, SolveResult& result) const;
   BrainModel model_;
   CorotationalFem fem_;
   PrecomputeTimings timings_;
