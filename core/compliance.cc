@@ -1,6 +1,9 @@
 #include "core/compliance.h"
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <stdexcept>
 #include <string>
@@ -26,16 +29,20 @@ ExtendedCompliance::ExtendedCompliance(const Compliance& base)
 
 ExtendedCompliance::ExtendedCompliance(const Compliance& base, const SparseCholesky& k0,
                                        const Eigen::SparseMatrix<double>& j, std::vector<int> nodes,
-                                       const ExtendedCompliance* previous)
-    : base_(&base), base_vertices_(base.vertex_count()), nodes_(std::move(nodes)) {
+                                       const Eigen::Vector3d& direction, const ExtendedCompliance* previous)
+    : base_(&base), base_vertices_(base.vertex_count()), nodes_(std::move(nodes)), direction_(direction) {
   if (j.rows() != 3 * base_vertices_) {
     throw std::invalid_argument("extended compliance: the Jacobian has " + std::to_string(j.rows()) +
                                 " rows for " + std::to_string(base_vertices_) + " collision vertices");
   }
+  if (!(std::abs(direction.norm() - 1) < 1e-9)) {
+    throw std::invalid_argument("extended compliance: the direction is not a unit vector (norm " +
+                                std::to_string(direction.norm()) + ")");
+  }
   if (previous && previous->base_ != base_) throw std::invalid_argument("extended compliance: another base");
   // Slot of each node in `previous` (-1: new), and the new nodes' columns to solve for.
   std::map<int, int> previous_slot;
-  if (previous) {
+  if (previous && previous->direction_ == direction_) {
     for (std::size_t s = 0; s < previous->nodes_.size(); ++s) previous_slot[previous->nodes_[s]] = static_cast<int>(s);
   }
   std::vector<int> old_slot(nodes_.size(), -1), new_column(nodes_.size(), -1);
@@ -53,35 +60,33 @@ ExtendedCompliance::ExtendedCompliance(const Compliance& base, const SparseChole
     }
   }
   solved_nodes_ = static_cast<int>(fresh.size());
-  const Eigen::Index k3 = 3 * static_cast<Eigen::Index>(nodes_.size());
-  cross_.resize(j.rows(), k3);
-  nodal_.resize(k3, k3);
-  Eigen::MatrixXd y;  // K0^-1 E^T for the new nodes, #3N x 3 (new nodes)
+  const Eigen::Index k = static_cast<Eigen::Index>(nodes_.size());
+  cross_.resize(j.rows(), k);
+  nodal_.resize(k, k);
+  Eigen::MatrixXd y;  // K0^-1 E_d^T for the new nodes, #3N x (new nodes)
   Eigen::MatrixXd cross_new;
   if (!fresh.empty()) {
-    Eigen::MatrixXd e_t = Eigen::MatrixXd::Zero(j.cols(), 3 * static_cast<Eigen::Index>(fresh.size()));
-    for (std::size_t c = 0; c < fresh.size(); ++c) {
-      for (int axis = 0; axis < 3; ++axis) e_t(3 * nodes_[fresh[c]] + axis, 3 * c + axis) = 1;
-    }
+    Eigen::MatrixXd e_t = Eigen::MatrixXd::Zero(j.cols(), static_cast<Eigen::Index>(fresh.size()));
+    for (std::size_t c = 0; c < fresh.size(); ++c) e_t.block<3, 1>(3 * nodes_[fresh[c]], c) = direction_;
     y = k0.solve(e_t);
     cross_new = j * y;
   }
+  // Entry (s, t) of E_d Y: node s's motion along d under a unit load along d on node t.
+  const auto along = [&](int s, int column) { return direction_.dot(y.block<3, 1>(3 * nodes_[s], column)); };
   for (std::size_t s = 0; s < nodes_.size(); ++s) {
     if (old_slot[s] >= 0) {
-      cross_.middleCols<3>(3 * s) = previous->cross_.middleCols<3>(3 * old_slot[s]);
+      cross_.col(s) = previous->cross_.col(old_slot[s]);
     } else {
-      cross_.middleCols<3>(3 * s) = cross_new.middleCols<3>(3 * new_column[s]);
+      cross_.col(s) = cross_new.col(new_column[s]);
     }
     for (std::size_t t = 0; t < nodes_.size(); ++t) {
-      Eigen::Matrix3d block;
       if (new_column[t] >= 0) {
-        block = y.block<3, 3>(3 * nodes_[s], 3 * new_column[t]);  // E_s K0^-1 E_t^T
+        nodal_(s, t) = along(static_cast<int>(s), new_column[t]);
       } else if (new_column[s] >= 0) {
-        block = y.block<3, 3>(3 * nodes_[t], 3 * new_column[s]).transpose();  // symmetry
+        nodal_(s, t) = along(static_cast<int>(t), new_column[s]);  // symmetry
       } else {
-        block = previous->nodal_.block<3, 3>(3 * old_slot[s], 3 * old_slot[t]);
+        nodal_(s, t) = previous->nodal_(old_slot[s], old_slot[t]);
       }
-      nodal_.block<3, 3>(3 * s, 3 * t) = block;
     }
   }
   nodal_ = (0.5 * (nodal_ + nodal_.transpose())).eval();
@@ -90,20 +95,25 @@ ExtendedCompliance::ExtendedCompliance(const Compliance& base, const SparseChole
 Eigen::Matrix3d ExtendedCompliance::block(int a, int b) const {
   const int p = base_vertices_;
   if (a < p && b < p) return base_->matrix().block<3, 3>(3 * a, 3 * b).cast<double>();
-  if (a < p) return cross_.block<3, 3>(3 * a, 3 * (b - p));
-  if (b < p) return cross_.block<3, 3>(3 * b, 3 * (a - p)).transpose();
-  return nodal_.block<3, 3>(3 * (a - p), 3 * (b - p));
+  if (a < p) return cross_.block<3, 1>(3 * a, b - p) * direction_.transpose();
+  if (b < p) return direction_ * cross_.block<3, 1>(3 * b, a - p).transpose();
+  return nodal_(a - p, b - p) * direction_ * direction_.transpose();
 }
 
 void ExtendedCompliance::add_times(int a, const Eigen::Vector3d& v, Eigen::VectorXd& out) const {
   const int p = base_vertices_;
+  const Eigen::Index k = nodal_.rows();
+  // On the appended vertices, their motions along d (times d).
   if (a < p) {
     // Straight from the stored float columns (no double copy of C).
     out.head(3 * p) += (base_->matrix().middleCols<3>(3 * a) * v.cast<float>()).cast<double>();
-    out.tail(nodal_.rows()).noalias() += cross_.middleRows<3>(3 * a).transpose() * v;
+    for (Eigen::Index s = 0; s < k; ++s) {
+      out.segment<3>(3 * (p + s)) += cross_.block<3, 1>(3 * a, s).dot(v) * direction_;
+    }
   } else {
-    out.head(3 * p).noalias() += cross_.middleCols<3>(3 * (a - p)) * v;
-    out.tail(nodal_.rows()).noalias() += nodal_.middleCols<3>(3 * (a - p)) * v;
+    const double load = direction_.dot(v);
+    out.head(3 * p).noalias() += load * cross_.col(a - p);
+    for (Eigen::Index s = 0; s < k; ++s) out.segment<3>(3 * (p + s)) += load * nodal_(s, a - p) * direction_;
   }
 }
 
@@ -114,6 +124,15 @@ DelassusOperator::DelassusOperator(const Compliance& compliance, const std::vect
 
 DelassusOperator::DelassusOperator(const ExtendedCompliance& compliance, const std::vector<ConstraintRow>& rows)
     : compliance_(compliance), rows_(rows) {
+  for (std::size_t j = 0; j < rows_.size(); ++j) {
+    const ConstraintRow& r = rows_[j];
+    for (int a = 0; a < r.vertex_count; ++a) {
+      if (r.vertices[a] >= compliance_.base_vertex_count() && r.normal.cross(compliance_.direction()).norm() > 1e-9) {
+        throw std::invalid_argument("Delassus operator: row " + std::to_string(j) + " acts on appended vertex " +
+                                    std::to_string(r.vertices[a]) + " off the direction its compliance holds");
+      }
+    }
+  }
   build_diagonal();
 }
 

@@ -13,11 +13,15 @@
 // column, for the rows the Gauss-Seidel actually moves (DelassusOperator).
 //
 // The probe rows act on FE boundary nodes chosen intraop, where the probe face lies
-// (core/constraint_detection.h), not on stored collision vertices. ExtendedCompliance
-// appends those k nodes as collision vertices P..P+k-1: with E selecting their DOFs,
-//     C_ext = [J; E] K0^-1 [J; E]^T = [[C, J Y], [(J Y)^T, E Y]],  Y = K0^-1 E^T (#3N x 3k)
-// by one block solve at each detection, of 3 right-hand sides per node that the previous
-// detection did not hold.
+// (core/constraint_detection.h), not on stored collision vertices, and all along one
+// direction d, the probe face's normal. ExtendedCompliance appends those k nodes as
+// collision vertices P..P+k-1 that move along d only: with E_d = d^T on each node's DOFs,
+//     C_ext = [J; E_d] K0^-1 [J; E_d]^T = [[C, J Y], [(J Y)^T, E_d Y]],  Y = K0^-1 E_d^T (#3N x k)
+// by one block solve at each detection, of one right-hand side per node that the previous
+// detection did not hold (three, for the full 3 x 3 blocks, cost three times as much:
+// 1.2 s of a 4 s colin27 solve). Its 3 x 3 blocks with an appended vertex are those of
+// the full extension projected on d, C_ext(a, b) d d^T: exact for every row whose normal
+// on an appended vertex is +-d, the only rows DelassusOperator accepts there.
 #pragma once
 
 #include "core/constraints.h"
@@ -45,39 +49,46 @@ class Compliance {
   Eigen::MatrixXf c_;
 };
 
-// The stored compliance of the P collision vertices extended by k FE nodes.
+// The stored compliance of the P collision vertices extended by k FE nodes moving along d.
 class ExtendedCompliance {
  public:
   // No extra node.
   explicit ExtendedCompliance(const Compliance& base);
-  // nodes: FE node indices, appended as collision vertices P, P+1, ...; j: the mapping's
-  // Jacobian (#3P x #3N). With `previous` (the same base), the blocks of nodes it already
-  // holds are copied from it and only the new nodes' columns are solved for.
+  // nodes: FE node indices, appended as collision vertices P, P+1, ...; direction: the
+  // unit vector they move along; j: the mapping's Jacobian (#3P x #3N). With `previous`
+  // (the same base and direction), the columns of nodes it already holds are copied from
+  // it and only the new nodes' are solved for. Throws std::invalid_argument.
   ExtendedCompliance(const Compliance& base, const SparseCholesky& k0, const Eigen::SparseMatrix<double>& j,
-                     std::vector<int> nodes, const ExtendedCompliance* previous = nullptr);
+                     std::vector<int> nodes, const Eigen::Vector3d& direction,
+                     const ExtendedCompliance* previous = nullptr);
   int solved_nodes() const { return solved_nodes_; }  // nodes whose columns this one solved for
 
   int vertex_count() const { return base_vertices_ + static_cast<int>(nodes_.size()); }
+  int base_vertex_count() const { return base_vertices_; }
   const std::vector<int>& nodes() const { return nodes_; }  // FE node of vertex P + s
-  // The 3 x 3 block (a, b) of C_ext, mm/N.
+  const Eigen::Vector3d& direction() const { return direction_; }
+  // The 3 x 3 block (a, b) of C_ext, mm/N, projected on d where a or b is appended.
   Eigen::Matrix3d block(int a, int b) const;
   // Adds C_ext times the load v on vertex a (column block a of C_ext times v) to out
-  // (#3(P + k)).
+  // (#3(P + k)); on an appended vertex, out holds the motion along d (times d), and a load
+  // on one counts by its component along d.
   void add_times(int a, const Eigen::Vector3d& v, Eigen::VectorXd& out) const;
 
  private:
   const Compliance* base_;
   int base_vertices_ = 0;
   std::vector<int> nodes_;
+  Eigen::Vector3d direction_ = Eigen::Vector3d::UnitZ();
   int solved_nodes_ = 0;
-  Eigen::MatrixXd cross_;  // J Y, #3P x 3k
-  Eigen::MatrixXd nodal_;  // E Y, #3k x 3k
+  Eigen::MatrixXd cross_;  // J Y, #3P x k
+  Eigen::MatrixXd nodal_;  // E_d Y, #k x k
 };
 
 // W = H C H^T for a set of rows, with columns built on demand and cached.
 class DelassusOperator {
  public:
-  // The compliance must outlive the operator.
+  // The compliance must outlive the operator. Throws std::invalid_argument when a row on an
+  // appended vertex is not along the compliance's direction.
   DelassusOperator(const ExtendedCompliance& compliance, const std::vector<ConstraintRow>& rows);
   // Rows on the stored collision vertices only.
   DelassusOperator(const Compliance& compliance, const std::vector<ConstraintRow>& rows);

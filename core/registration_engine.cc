@@ -339,7 +339,7 @@ RegistrationEngine::StepEvaluation RegistrationEngine::evaluate_step(const Posit
     const ExtendedCompliance* held = previous && previous->compliance ? previous->compliance.get() : nullptr;
     e.compliance = held && held->nodes() == probe_nodes
                        ? previous->compliance
-                       : std::make_shared<const ExtendedCompliance>(compliance_, *k0_, jacobian_, probe_nodes, held);
+                       : std::make_shared<const ExtendedCompliance>(compliance_, *k0_, jacobian_, probe_nodes, setup.beam, held);
     report.timings.compliance_s += seconds_since(t);
     t = Clock::now();
   }
