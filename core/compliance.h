@@ -19,7 +19,7 @@
 //     C_ext = [J; E_d] K0^-1 [J; E_d]^T = [[C, J Y], [(J Y)^T, E_d Y]],  Y = K0^-1 E_d^T (#3N x k)
 // by one block solve at each detection, of one right-hand side per node that the previous
 // detection did not hold (three, for the full 3 x 3 blocks, cost three times as much:
-// 1.2 s of a 4 s colin27 solve). Its 3 x 3 blocks with an appended vertex are those of
+// 0.89 s of a 3.86 s solve, means over the colin27 suite). Its 3 x 3 blocks with an appended vertex are those of
 // the full extension projected on d, C_ext(a, b) d d^T: exact for every row whose normal
 // on an appended vertex is +-d, the only rows DelassusOperator accepts there.
 #pragma once

@@ -339,7 +339,8 @@ RegistrationEngine::StepEvaluation RegistrationEngine::evaluate_step(const Posit
     const ExtendedCompliance* held = previous && previous->compliance ? previous->compliance.get() : nullptr;
     e.compliance = held && held->nodes() == probe_nodes
                        ? previous->compliance
-                       : std::make_shared<const ExtendedCompliance>(compliance_, *k0_, jacobian_, probe_nodes, setup.beam, held);
+                       : std::make_shared<const ExtendedCompliance>(compliance_, *k0_, jacobian_, probe_nodes,
+                                                                    setup.beam, held);
     report.timings.compliance_s += seconds_since(t);
     t = Clock::now();
   }
@@ -357,7 +358,9 @@ RegistrationEngine::StepEvaluation RegistrationEngine::evaluate_step(const Posit
   // W depends on the rows' vertices, weights and normals only: on frozen rows it is the
   // same at every state, and its columns are kept from step to step.
   std::unique_ptr<DelassusOperator> detected_w;
-  if (frozen && !frozen->delassus) frozen->delassus = std::make_unique<DelassusOperator>(*e.compliance, frozen->rows);
+  if (frozen && !frozen->delassus) {
+    frozen->delassus = std::make_unique<DelassusOperator>(*e.compliance, frozen->rows);
+  }
   if (!frozen) detected_w = std::make_unique<DelassusOperator>(*e.compliance, e.rows);
   DelassusOperator& w = frozen ? *frozen->delassus : *detected_w;
   const int columns_before = w.columns_built();
@@ -502,8 +505,8 @@ SolveResult RegistrationEngine::solve(const IntraopTargets& targets, const Param
   const auto describe = [](const StepEvaluation& e) {
     return "residual " + std::to_string(e.residual_mm) + " mm and violation " + std::to_string(e.violation_mm) + " mm";
   };
-  // Rows detected anew at a converged state are only measured (fresh_*), to a tenth of the
-  // tolerance they are compared with.
+  // Rows detected anew at a converged state are measured (fresh_*) to a tenth of the
+  // tolerance they are compared with; a solve that goes on from them refines them.
   const double fresh_pgs_tolerance_mm = std::max(pgs_floor_mm, 0.1 * tolerance_mm);
   StepEvaluation current = evaluate_step(x, setup, nullptr, nullptr, pgs_floor_mm, report);
   FrozenContacts frozen = freeze(current, x);
