@@ -114,7 +114,7 @@ int run_bench_engine(const Arguments& args) {
   nlohmann::json out = nlohmann::json::array();
   std::vector<double> nodes, t_assembly, t_factor, t_compliance, t_solve, memory;
   std::printf("%8s %8s %7s %6s %6s %9s %9s %9s %9s %9s %5s %6s %9s %9s %9s\n", "nodes", "tets", "h_mm", "surf",
-              "rows", "assemb_s", "factor_s", "mapping_s", "complia_s", "solve_s", "steps", "pgs_it", "peak_MiB",
+              "rows", "assemb_s", "factor_s", "mapping_s", "complia_s", "solve_s", "steps", "as_it", "peak_MiB",
               "err0_mm", "err_mm");
   for (int target : sizes) {
     reset_peak_memory();
@@ -144,7 +144,7 @@ int run_bench_engine(const Arguments& args) {
     std::printf("%8d %8d %7.2f %6ld %6d %9.3f %9.3f %9.3f %9.3f %9.3f %5d %6d %9.0f %9.2f %9.2f\n",
                 scene.model.mesh.node_count(), scene.model.mesh.tet_count(), o.fe_spacing_mm,
                 static_cast<long>(scene.model.surface.vertices_mm.rows()), rows, pt.assembly_s, pt.factorization_s,
-                pt.mapping_s, pt.compliance_s, r.timings.total_s, r.steps, r.pgs_iterations, peak, err0, err);
+                pt.mapping_s, pt.compliance_s, r.timings.total_s, r.steps, r.active_set_iterations, peak, err0, err);
     std::fflush(stdout);
     nodes.push_back(scene.model.mesh.node_count());
     t_assembly.push_back(pt.assembly_s);
@@ -167,11 +167,13 @@ int run_bench_engine(const Arguments& args) {
         {"solve_s", r.timings.total_s},
         {"solve_phases_s",
          {{"forces", r.timings.forces_s}, {"free_motion", r.timings.free_motion_s}, {"detection", r.timings.detection_s},
-          {"compliance", r.timings.compliance_s}, {"pgs", r.timings.pgs_s}, {"corrective", r.timings.corrective_s}}},
+          {"compliance", r.timings.compliance_s}, {"constraint_solve", r.timings.constraint_solve_s}, {"corrective", r.timings.corrective_s}}},
         {"status", to_string(r.status)},
         {"steps", r.steps},
-        {"pgs_iterations", r.pgs_iterations},
-        {"pgs_columns_built", r.pgs_columns_built},
+        {"active_set_iterations", r.active_set_iterations},
+        {"factorizations", r.factorizations},
+        {"pgs_fallbacks", r.pgs_fallbacks},
+        {"w_columns_built", r.w_columns_built},
         {"rows", rows},
         {"peak_memory_mib", peak},
         {"vessel_error_before_mm", err0},

@@ -41,7 +41,7 @@ const std::vector<Configuration>& configurations() {
       {"steps-1", {"solver.max_steps=1"}, "one linear step"},
       {"steps-8", {"solver.max_steps=8"}, "at most 8 steps"},
       {"steps-20", {"solver.max_steps=20"}, "at most 20 steps"},
-      {"pgs-500", {"solver.pgs_max_iterations=500"}, "500 Gauss-Seidel sweeps per step"},
+      {"tolerance-0.01", {"solver.step_tolerance_mm=0.01"}, "step tolerance 0.01 mm"},
       {"footprint-10", {"constraints.footprint_decimation_mm=10"}, "footprint 1 point / 10 mm (paper)"},
       {"footprint-3", {"constraints.footprint_decimation_mm=3"}, "footprint 1 point / 3 mm"},
       {"vessels-5", {"constraints.vessel_decimation_mm=5"}, "US vessels 1 point / 5 mm"},

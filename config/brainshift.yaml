@@ -37,8 +37,8 @@ solver:
   max_steps: 60                  # linearized static steps (§4.3); the suite's converged solves took 8-42
   max_redetections: 0            # contact detections after the first, once converged on the rows in use (0: SOFA's one per solve)
   step_tolerance_mm: 0.1         # stop when the residual and the violation < this (core/registration_engine.h)
-  pgs_max_iterations: 2000       # Gauss-Seidel sweeps per step (500 left colin27 step 1 unsolved)
-  pgs_tolerance_mm: 1.0e-5       # floor of a step's PGS residual (each step stops at 0.1 x the last increment)
+  pgs_max_iterations: 2000       # Gauss-Seidel sweeps of a constraint solve whose active-set guesses cycle
+  pgs_tolerance_mm: 1.0e-5       # floor of a step's constraint-solve residual (each step stops at 0.1 x the last increment)
   barrier_volume_ratio: 0.9      # compression barrier J_min (core/corotational_fem.h); 0: off
 intraop:                         # extraction and registration; settable during surgery
   doppler_threshold: 0           # Doppler vessel threshold (image units); 0: automatic

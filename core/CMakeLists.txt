@@ -15,6 +15,7 @@ add_library(brainshift_core STATIC
   pn_triangle_surface.cc
   procedural_mesh.cc
   projected_gauss_seidel.cc
+  active_set_solver.cc
   registration_engine.cc
   rigid_icp.cc
   smoothing_spline.cc

@@ -30,6 +30,28 @@ bool factor_and_solve(Matrix& a, Vector& b, Factor potrf, Solve potrs) {
 
 bool solve_spd_in_place(Eigen::MatrixXd& a, Eigen::VectorXd& b) { return factor_and_solve(a, b, dpotrf_, dpotrs_); }
 
-bool solve_spd_in_place(Eigen::MatrixXf& a, Eigen::VectorXf& b) { return factor_and_solve(a, b, spotrf_, spotrs_); }
+bool solve_spd_in_place(Eigen::MatrixXf& a, Eigen::VectorXf& b) {
+  if (!cholesky_factor_in_place(a)) return false;
+  cholesky_solve_in_place(a, b);
+  return true;
+}
+
+bool cholesky_factor_in_place(Eigen::MatrixXf& a) {
+  const int n = static_cast<int>(a.rows());
+  if (n == 0) return true;
+  const char uplo = 'L';
+  int info = 0;
+  spotrf_(&uplo, &n, a.data(), &n, &info);
+  return info == 0;
+}
+
+void cholesky_solve_in_place(const Eigen::MatrixXf& factor, Eigen::VectorXf& b) {
+  const int n = static_cast<int>(factor.rows());
+  if (n == 0) return;
+  const char uplo = 'L';
+  const int one = 1;
+  int info = 0;
+  spotrs_(&uplo, &n, &one, factor.data(), &n, b.data(), &n, &info);
+}
 
 }  // namespace brainshift

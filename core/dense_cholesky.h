@@ -14,4 +14,10 @@ bool solve_spd_in_place(Eigen::MatrixXd& a, Eigen::VectorXd& b);
 // twice the speed, for systems whose solution is refined afterwards.
 bool solve_spd_in_place(Eigen::MatrixXf& a, Eigen::VectorXf& b);
 
+// The two halves apart, for several solves on one factor (single precision): `a` is
+// overwritten by its lower Cholesky factor (false: not positive definite), then each
+// solve replaces b by a^-1 b.
+bool cholesky_factor_in_place(Eigen::MatrixXf& a);
+void cholesky_solve_in_place(const Eigen::MatrixXf& factor, Eigen::VectorXf& b);
+
 }  // namespace brainshift

@@ -41,9 +41,10 @@ struct SolverParameters {
                                        // meet the stopping test (core/registration_engine.h); in [0, 10]
   double step_tolerance_mm = 0.1;      // stop when the residual and the violation are below this (mm, the
                                        // stopping test of core/registration_engine.h), > 0
-  int pgs_max_iterations = 2000;       // projected Gauss-Seidel sweeps per step, >= 1
-  double pgs_tolerance_mm = 1.0e-5;    // floor of a step's PGS residual (the natural-map residual of
-                                       // projected_gauss_seidel.h; a step stops at 0.1 x the last increment)
+  int pgs_max_iterations = 2000;       // projected Gauss-Seidel sweeps of a constraint solve whose active-set
+                                       // guesses cycle (core/active_set_solver.h), >= 1
+  double pgs_tolerance_mm = 1.0e-5;    // floor of a step's constraint-solve residual (the natural-map residual
+                                       // of active_set_solver.h; a step stops at 0.1 x the last increment)
   double barrier_volume_ratio = 0.9;   // J_min of the compression barrier (core/corotational_fem.h): a tet
                                        // below this volume ratio is pushed back open; 0: off; in [0, 1)
 };

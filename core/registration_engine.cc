@@ -1,10 +1,12 @@
 #include "core/registration_engine.h"
 
+#include "core/active_set_solver.h"
 #include "core/contact_force_bound.h"
-#include "core/projected_gauss_seidel.h"
 #include "core/rigid_icp.h"
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <chrono>
 #include <cmath>
 #include <map>
@@ -163,14 +165,14 @@ struct RegistrationEngine::StepSetup {
   double vessel_threshold_mm = 0, vessel_force_n = 0;
   double barrier_volume_ratio = 0;  // J_min of the compression barrier (core/corotational_fem.h)
   Eigen::VectorXd f_ext;        // #3N, N
-  PgsOptions pgs;
+  ActiveSetOptions constraint_solver;
 };
 
 struct RegistrationEngine::StepEvaluation {
   bool finite = true;              // elastic forces and the step finite
   std::vector<ConstraintRow> rows;
   std::shared_ptr<const ExtendedCompliance> compliance;  // over the rows' vertices (probe nodes appended)
-  PgsResult pgs;
+  ActiveSetResult solution;  // of the constraint rows
   Eigen::VectorXd dx;              // #3N, the full step asked for at x
   double residual_mm = 0;          // max_i |dx_i| = max_i |K0^-1 r(x, lambda)|_i
   double violation_mm = 0;         // rows not at their force bound, at x
@@ -191,7 +193,7 @@ struct RegistrationEngine::FrozenContacts {
   VesselFilterReport vessel_filter;
   ProbeFilterReport probe_filter;
   // W = H C H^T on these rows, made at the first step on them; its columns, built as the
-  // Gauss-Seidel asks for them, serve every later step.
+  // constraint solver asks for them, serve every later step.
   mutable std::unique_ptr<DelassusOperator> delassus;
 };
 
@@ -286,7 +288,7 @@ RegistrationEngine::StepSetup RegistrationEngine::make_setup(const IntraopTarget
                              : contact_force_bound_n(mp.youngs_modulus_brain_n_per_mm2, mp.poisson_ratio,
                                                      cp.vessel_decimation_mm, cp.outlier_threshold_mm);
   setup.f_ext = targets.external_forces_n.size() ? targets.external_forces_n : Eigen::VectorXd::Zero(3 * n);
-  setup.pgs.max_iterations = parameters.solver.pgs_max_iterations;
+  setup.constraint_solver.fallback_sweeps = parameters.solver.pgs_max_iterations;
   setup.barrier_volume_ratio = parameters.solver.barrier_volume_ratio;
   return setup;
 }
@@ -294,7 +296,7 @@ RegistrationEngine::StepSetup RegistrationEngine::make_setup(const IntraopTarget
 RegistrationEngine::StepEvaluation RegistrationEngine::evaluate_step(const Positions& x, const StepSetup& setup,
                                                                      const StepEvaluation* previous,
                                                                      const FrozenContacts* frozen,
-                                                                     double pgs_tolerance_mm,
+                                                                     double constraint_tolerance_mm,
                                                                      SolveReport& report) const {
   const int surface_count = static_cast<int>(model_.surface.vertices_mm.rows());
   StepEvaluation e;
@@ -366,19 +368,22 @@ RegistrationEngine::StepEvaluation RegistrationEngine::evaluate_step(const Posit
   const int columns_before = w.columns_built();
   report.timings.compliance_s += seconds_since(t);
   t = Clock::now();
-  PgsOptions options = setup.pgs;
-  options.tolerance_mm = pgs_tolerance_mm;
+  ActiveSetOptions options = setup.constraint_solver;
+  options.tolerance_mm = constraint_tolerance_mm;
   const Eigen::VectorXd initial_lambda =
-      previous ? warm_start(keyed_forces(previous->rows, previous->pgs.lambda_n), e.rows) : Eigen::VectorXd();
-  e.pgs = solve_projected_gauss_seidel(w, e.rows, delta_free, options, initial_lambda);
-  report.timings.pgs_s += seconds_since(t);
-  report.pgs_iterations += e.pgs.iterations;
-  report.pgs_unconverged_steps += !e.pgs.converged;
-  report.pgs_columns_built += w.columns_built() - columns_before;
+      previous ? warm_start(keyed_forces(previous->rows, previous->solution.lambda_n), e.rows) : Eigen::VectorXd();
+  e.solution = solve_active_set(w, e.rows, delta_free, options, initial_lambda);
+  report.timings.constraint_solve_s += seconds_since(t);
+  report.active_set_iterations += e.solution.iterations;
+  report.factorizations += e.solution.factorizations;
+  report.pgs_fallbacks += e.solution.fell_back;
+  report.pgs_sweeps += e.solution.sweeps;
+  report.unconverged_constraint_solves += !e.solution.converged;
+  report.w_columns_built += w.columns_built() - columns_before;
 
   t = Clock::now();
   Eigen::VectorXd collision_forces = Eigen::VectorXd::Zero(collision_free.size());
-  for (std::size_t j = 0; j < e.rows.size(); ++j) e.rows[j].add_force(e.pgs.lambda_n[j], collision_forces);
+  for (std::size_t j = 0; j < e.rows.size(); ++j) e.rows[j].add_force(e.solution.lambda_n[j], collision_forces);
   e.dx = x_free;
   if (!e.rows.empty()) {
     Eigen::VectorXd nodal_forces = jacobian_.transpose() * collision_forces.head(jacobian_.rows());
@@ -390,7 +395,7 @@ RegistrationEngine::StepEvaluation RegistrationEngine::evaluate_step(const Posit
   report.timings.corrective_s += seconds_since(t);
   e.residual_mm = unflatten(e.dx).rowwise().norm().maxCoeff();
   e.finite = std::isfinite(e.residual_mm);
-  e.violation_mm = max_violation(e.rows, e.pgs.lambda_n);
+  e.violation_mm = max_violation(e.rows, e.solution.lambda_n);
   return e;
 }
 
@@ -421,7 +426,7 @@ struct RegistrationEngine::LineSearch {
 RegistrationEngine::LineSearch RegistrationEngine::line_search(const Positions& x, const Positions& increment,
                                                                const StepEvaluation& current,
                                                                const FrozenContacts& frozen, const StepSetup& setup,
-                                                               double max_increment_mm, double pgs_tolerance_mm,
+                                                               double max_increment_mm, double constraint_tolerance_mm,
                                                                SolveReport& report) const {
   LineSearch out;
   const double full_mm = increment.rowwise().norm().maxCoeff();
@@ -435,7 +440,7 @@ RegistrationEngine::LineSearch RegistrationEngine::line_search(const Positions& 
       continue;
     }
     const Positions trial_x = x + alpha * increment;
-    StepEvaluation trial = evaluate_step(trial_x, setup, &current, &frozen, pgs_tolerance_mm, report);
+    StepEvaluation trial = evaluate_step(trial_x, setup, &current, &frozen, constraint_tolerance_mm, report);
     out.diverged = !trial.finite;
     if (!trial.finite) {
       out.rejection = "the forces are not finite after a step of " + std::to_string(increment_mm) + " mm";
@@ -470,17 +475,17 @@ void RegistrationEngine::describe_returned_state(StepEvaluation current, const P
   SolveReport& report = result.report;
   report.residual_mm = current.residual_mm;
   report.violation_mm = current.violation_mm;
-  report.pgs_residual_mm = current.pgs.residual_mm;
+  report.constraint_residual_mm = current.solution.residual_mm;
   report.vessel_filter = current.vessel_filter;
   report.probe_filter = current.probe_filter;
-  if (current.finite) report.by_kind = kind_statistics(current.rows, current.pgs.lambda_n);
+  if (current.finite) report.by_kind = kind_statistics(current.rows, current.solution.lambda_n);
   report.inverted_elements = current.elements.inverted_elements;
   report.degenerate_rotations = current.elements.degenerate_rotations;
   report.barrier_elements = current.elements.barrier_elements;
   report.min_volume_ratio = current.elements.min_volume_ratio;
   result.rows = std::move(current.rows);
   if (current.compliance) result.probe_contact_nodes = current.compliance->nodes();
-  result.lambda_n = current.pgs.lambda_n;
+  result.lambda_n = current.solution.lambda_n;
   result.node_positions_mm = x;
   result.collision_positions_mm = mapping_.apply(x);
 }
@@ -491,7 +496,7 @@ SolveResult RegistrationEngine::solve(const IntraopTargets& targets, const Param
   validate_targets(targets, model_.mesh.node_count(), static_cast<int>(model_.surface.vertices_mm.rows()));
   const StepSetup setup = make_setup(targets, parameters);
   const double tolerance_mm = parameters.solver.step_tolerance_mm;
-  const double pgs_floor_mm = parameters.solver.pgs_tolerance_mm;
+  const double constraint_floor_mm = parameters.solver.pgs_tolerance_mm;
   // No step of a brain-shift registration moves a node by half the model's size.
   const double max_increment_mm =
       0.5 * (model_.mesh.rest_positions_mm.colwise().maxCoeff() - model_.mesh.rest_positions_mm.colwise().minCoeff()).norm();
@@ -507,8 +512,8 @@ SolveResult RegistrationEngine::solve(const IntraopTargets& targets, const Param
   };
   // Rows detected anew at a converged state are measured (fresh_*) to a tenth of the
   // tolerance they are compared with; a solve that goes on from them refines them.
-  const double fresh_pgs_tolerance_mm = std::max(pgs_floor_mm, 0.1 * tolerance_mm);
-  StepEvaluation current = evaluate_step(x, setup, nullptr, nullptr, pgs_floor_mm, report);
+  const double fresh_constraint_tolerance_mm = std::max(constraint_floor_mm, 0.1 * tolerance_mm);
+  StepEvaluation current = evaluate_step(x, setup, nullptr, nullptr, constraint_floor_mm, report);
   FrozenContacts frozen = freeze(current, x);
   bool current_is_fresh = true;  // current's rows were detected at x
   double relaxation = 1.0;
@@ -524,7 +529,7 @@ SolveResult RegistrationEngine::solve(const IntraopTargets& targets, const Param
     }
     if (passes(current) && !current_is_fresh) {
       // Converged on the frozen rows: detect them anew at x.
-      StepEvaluation fresh = evaluate_step(x, setup, &current, nullptr, fresh_pgs_tolerance_mm, report);
+      StepEvaluation fresh = evaluate_step(x, setup, &current, nullptr, fresh_constraint_tolerance_mm, report);
       report.fresh_residual_mm = fresh.residual_mm;
       report.fresh_violation_mm = fresh.violation_mm;
       if (!passes(fresh) && report.redetections == parameters.solver.max_redetections) {
@@ -553,7 +558,7 @@ SolveResult RegistrationEngine::solve(const IntraopTargets& targets, const Param
       break;
     }
     LineSearch step = line_search(x, relaxation * unflatten(current.dx), current, frozen, setup, max_increment_mm,
-                                  std::max(pgs_floor_mm, 0.1 * current.residual_mm), report);
+                                  std::max(constraint_floor_mm, 0.1 * current.residual_mm), report);
     if (!step.accepted) {
       stop(step.diverged ? SolveStatus::kDiverged : SolveStatus::kStopped,
            "no step length accepted at step " + std::to_string(report.steps + 1) + " (" + step.rejection +
@@ -577,7 +582,7 @@ SolveResult RegistrationEngine::solve(const IntraopTargets& targets, const Param
   report.relaxation = relaxation;
   if (!current_is_fresh && current.finite && report.status != SolveStatus::kConverged) {
     // How far the frozen rows are from the rows detected anew at the returned state.
-    const StepEvaluation fresh = evaluate_step(x, setup, &current, nullptr, fresh_pgs_tolerance_mm, report);
+    const StepEvaluation fresh = evaluate_step(x, setup, &current, nullptr, fresh_constraint_tolerance_mm, report);
     report.fresh_residual_mm = fresh.residual_mm;
     report.fresh_violation_mm = fresh.violation_mm;
   } else if (current_is_fresh) {

@@ -10,7 +10,8 @@
 //      (beta rows act on the FE boundary nodes under the probe face, appended to the
 //      collision vertices: constraint_detection.h, compliance.h ExtendedCompliance)
 //   3. compliance         W = H C H^T, built lazily                         (§4.4.3)
-//   4. constraint solving W lambda = delta - delta_free by projected Gauss-Seidel
+//   4. constraint solving W lambda = delta - delta_free by a primal-dual active-set
+//      method (core/active_set_solver.h)
 //      with bilateral, unilateral and bounded rows                           (§4.4.4)
 //   5. corrective motion  dx = x_free + K0^-1 J^T H^T lambda                 (§4.4.5)
 // K0 stands in for the tangent K(x) in all three solves (the paper uses K0 in W only):
@@ -46,10 +47,12 @@
 // Statuses: converged (the test above), max_steps (solver.max_steps steps taken),
 // stopped (no step length passed the line search), diverged (non-finite forces or a
 // step longer than half the model). Only converged is a usable equilibrium.
-// Each step's Gauss-Seidel starts from the previous step's forces (rows matched by
+// Each step's constraint solve starts from the previous step's forces (rows matched by
 // kind and source) and stops at a tenth of the last residual (never below
 // solver.pgs_tolerance_mm); the first one goes to solver.pgs_tolerance_mm, and the
 // measurement of rows detected anew (fresh_*) to a tenth of solver.step_tolerance_mm.
+// Where the active-set guesses cycle, projected Gauss-Seidel goes on, for at most
+// solver.pgs_max_iterations sweeps.
 // On frozen rows W = H C H^T is the same at every state: its columns are built once and
 // serve all the steps on those rows.
 //
@@ -113,7 +116,7 @@ struct ConstraintKindStats {
 };
 
 struct SolveTimings {
-  double forces_s = 0, free_motion_s = 0, detection_s = 0, compliance_s = 0, pgs_s = 0, corrective_s = 0,
+  double forces_s = 0, free_motion_s = 0, detection_s = 0, compliance_s = 0, constraint_solve_s = 0, corrective_s = 0,
          total_s = 0;
 };
 
@@ -126,13 +129,17 @@ struct SolveReport {
   int redetections = 0;            // detections after the first (at most 2)
   double fresh_residual_mm = 0;    // residual and violation at the returned state with the rows
   double fresh_violation_mm = 0;   // detected there anew (the contacts' linearization error)
-  int pgs_iterations = 0;          // summed over every step evaluated
-  int pgs_unconverged_steps = 0;   // evaluations whose PGS hit its iteration cap
-  int pgs_columns_built = 0;       // W columns formed, summed
+  // Constraint solves (core/active_set_solver.h), summed over every step evaluated:
+  int active_set_iterations = 0;
+  int factorizations = 0;          // of W_FF
+  int pgs_fallbacks = 0;           // solves that Gauss-Seidel finished
+  int pgs_sweeps = 0;              // of those
+  int unconverged_constraint_solves = 0;  // ended above their tolerance
+  int w_columns_built = 0;         // W columns formed
   // At the returned state (registration_engine.h header):
   double residual_mm = 0;          // max_i |K0^-1 r(x, lambda)|_i
   double violation_mm = 0;         // max violation of the rows not at their force bound
-  double pgs_residual_mm = 0;      // natural-map residual of its Gauss-Seidel
+  double constraint_residual_mm = 0;  // natural-map residual of its constraint solve
   std::array<ConstraintKindStats, kConstraintKindCount> by_kind;  // indexed by ConstraintKind
   VesselFilterReport vessel_filter;
   ProbeFilterReport probe_filter;
@@ -187,11 +194,11 @@ class RegistrationEngine {
   struct FrozenContacts;  // probe and vessel rows kept fixed for the last steps
   struct LineSearch;      // the step length accepted at a state, or why none was
   StepSetup make_setup(const IntraopTargets& targets, const Parameters& parameters) const;
-  // The Gauss-Seidel starts from the forces of `previous` (rows matched by kind and source).
+  // The constraint solve starts from the forces of `previous` (rows matched by kind and source).
   // With `frozen`, the probe and vessel rows are those, their violations taken at x; else
   // they are detected at x.
   StepEvaluation evaluate_step(const Positions& x, const StepSetup& setup, const StepEvaluation* previous,
-                               const FrozenContacts* frozen, double pgs_tolerance_mm, SolveReport& report) const;
+                               const FrozenContacts* frozen, double constraint_tolerance_mm, SolveReport& report) const;
   // The rows of `e`, detected at x, frozen (FrozenContacts).
   FrozenContacts freeze(const StepEvaluation& e, const Positions& x) const;
   // Tries x + alpha increment for alpha = 1, 1/2, ... on the frozen rows; accepts the first
@@ -199,7 +206,7 @@ class RegistrationEngine {
   // merit residual + violation within kMaxMeritGrowth of x's.
   LineSearch line_search(const Positions& x, const Positions& increment, const StepEvaluation& current,
                          const FrozenContacts& frozen, const StepSetup& setup, double max_increment_mm,
-                         double pgs_tolerance_mm, SolveReport& report) const;
+                         double constraint_tolerance_mm, SolveReport& report) const;
   // Fills the report's and the result's description of the returned state x.
   void describe_returned_state(StepEvaluation current, const Positions& x, SolveResult& result) const;
   BrainModel model_;

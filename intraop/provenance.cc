@@ -83,14 +83,17 @@ std::string provenance_json(const ProvenanceInputs& inputs, const Parameters& pa
     reg["redetections"] = s.redetections;
     reg["fresh_residual_mm"] = s.fresh_residual_mm;
     reg["fresh_violation_mm"] = s.fresh_violation_mm;
-    reg["pgs_iterations"] = s.pgs_iterations;
-    reg["pgs_unconverged_steps"] = s.pgs_unconverged_steps;
+    reg["active_set_iterations"] = s.active_set_iterations;
+    reg["factorizations"] = s.factorizations;
+    reg["pgs_fallbacks"] = s.pgs_fallbacks;
+    reg["pgs_sweeps"] = s.pgs_sweeps;
+    reg["unconverged_constraint_solves"] = s.unconverged_constraint_solves;
     reg["inverted_elements"] = s.inverted_elements;
     reg["barrier_elements"] = s.barrier_elements;
     reg["min_volume_ratio"] = s.min_volume_ratio;
     reg["solve_seconds"] = {{"elastic_forces", s.timings.forces_s},   {"free_motion", s.timings.free_motion_s},
                             {"detection", s.timings.detection_s},      {"compliance", s.timings.compliance_s},
-                            {"gauss_seidel", s.timings.pgs_s},         {"corrective_motion", s.timings.corrective_s},
+                            {"constraint_solve", s.timings.constraint_solve_s},         {"corrective_motion", s.timings.corrective_s},
                             {"total", s.timings.total_s}};
     nlohmann::json kinds;
     for (int k = 0; k < kConstraintKindCount; ++k) {

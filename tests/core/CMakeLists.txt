@@ -8,6 +8,7 @@ add_executable(core_tests
   parameters_test.cc
   pn_triangle_surface_test.cc
   projected_gauss_seidel_test.cc
+  active_set_solver_test.cc
   registration_engine_test.cc
   rigid_icp_test.cc
   spatial_search_test.cc

@@ -49,7 +49,7 @@ double mean_vessel_error(const SceneFixture& f, const Positions& vessels) {
 TEST_CASE("registration converges and satisfies every constraint type", "[engine]") {
   const SceneFixture& f = fixture();
   const SolveReport& r = f.result.report;
-  CAPTURE(r.message, r.steps, r.pgs_iterations);
+  CAPTURE(r.message, r.steps, r.active_set_iterations, r.pgs_fallbacks);
   REQUIRE(r.converged());
   const auto& omega = r.by_kind[static_cast<int>(ConstraintKind::kDuraBilateral)];
   const auto& psi = r.by_kind[static_cast<int>(ConstraintKind::kDuraUnilateral)];
@@ -59,10 +59,10 @@ TEST_CASE("registration converges and satisfies every constraint type", "[engine
   REQUIRE(psi.rows > 0);
   REQUIRE(beta.rows > 0);
   REQUIRE(phi.rows > 0);
-  // Linearized violations after the last step's solve: its PGS stopped at a tenth of
+  // Linearized violations after the last step's solve: it stopped at a tenth of
   // the increment before it, so the constraints hold to within the step tolerance.
   const double tol = f.parameters.solver.step_tolerance_mm;
-  CHECK(r.pgs_residual_mm < tol);
+  CHECK(r.constraint_residual_mm < tol);
   CHECK(omega.max_violation_mm < tol);
   CHECK(psi.max_violation_mm < tol);
   CHECK(beta.max_violation_mm < tol);
