@@ -18,6 +18,8 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include <malloc.h>
+
 #include <cstdio>
 #include <exception>
 #include <string>
@@ -49,9 +51,22 @@ Options common to all commands:
   --set KEY=VALUE   override one parameter, e.g. --set solver.max_steps=10 (repeatable)
 )";
 
+// Large temporaries (the compliance's blocks of right-hand sides and CHOLMOD's solutions,
+// 20-30 MB each, core/compliance.h; the probe nodes' compliance at each detection) are
+// served from the heap and reused, not mapped afresh and faulted in page by page: glibc
+// maps every block above its threshold anew, and on our VMs those page faults took 60%
+// of the compliance precompute. The heap keeps up to kKeptFreeBytes of freed memory.
+void reuse_large_allocations() {
+  constexpr int kMmapThresholdBytes = 32 << 20;  // glibc's largest allowed threshold
+  constexpr int kKeptFreeBytes = 512 << 20;
+  mallopt(M_MMAP_THRESHOLD, kMmapThresholdBytes);
+  mallopt(M_TRIM_THRESHOLD, kKeptFreeBytes);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  reuse_large_allocations();
   spdlog::set_default_logger(spdlog::stderr_color_mt("brainshift"));  // stdout stays for results
   std::vector<std::string> args(argv + 1, argv + argc);
   try {

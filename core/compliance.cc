@@ -14,6 +14,9 @@ Compliance::Compliance(const SparseCholesky& k0, const Eigen::SparseMatrix<doubl
   const Eigen::Index p3 = j.rows();
   c_.resize(p3, p3);
   const Eigen::SparseMatrix<double> jt = j.transpose();
+  if (block_columns <= 0) {
+    block_columns = static_cast<int>(std::max<std::size_t>(16, kBlockBytes / (sizeof(double) * std::max<Eigen::Index>(1, j.cols()))));
+  }
   for (Eigen::Index start = 0; start < p3; start += block_columns) {
     const Eigen::Index width = std::min<Eigen::Index>(block_columns, p3 - start);
     const Eigen::MatrixXd rhs = Eigen::MatrixXd(jt.middleCols(start, width));

@@ -30,6 +30,7 @@
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
 
+#include <cstddef>
 #include <memory>
 #include <vector>
 
@@ -38,8 +39,15 @@ namespace brainshift {
 class Compliance {
  public:
   Compliance() = default;
-  // j: the mapping's Jacobian (#3P x #3N); block_columns: RHS per CHOLMOD solve.
-  Compliance(const SparseCholesky& k0, const Eigen::SparseMatrix<double>& j, int block_columns = 384);
+  // j: the mapping's Jacobian (#3P x #3N); block_columns: RHS per CHOLMOD solve, or 0:
+  // as many as keep one dense #3N block under kBlockBytes.
+  Compliance(const SparseCholesky& k0, const Eigen::SparseMatrix<double>& j, int block_columns = 0);
+  // The size of one block of right-hand sides, and so of CHOLMOD's solution and workspace
+  // of the same shape, under glibc's largest threshold for serving an allocation by a
+  // fresh mmap (32 MiB): with the allocator policy of cli/main.cc the blocks are reused
+  // from the heap. Fresh pages cost 60% of this precompute on our VMs (colin27, 1929
+  // collision vertices: 13.4 s in 46 MB blocks of 384 columns, 4.9 s in 256 columns, reused).
+  static constexpr std::size_t kBlockBytes = 24u << 20;
   explicit Compliance(Eigen::MatrixXf matrix) : c_(std::move(matrix)) {}
 
   int vertex_count() const { return static_cast<int>(c_.rows() / 3); }
