@@ -55,7 +55,7 @@ find_package(LAPACK REQUIRED)
 # image-I/O factories are registered explicitly in imaging/image_io.cc.
 find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIONIFTI ITKIOMeta
              ITKIONRRD ITKImageFunction ITKTransform ITKDistanceMap ITKThresholding
-             ITKImageGrid ITKSmoothing ITKImageStatistics ITKImageIntensity)
+             ITKImageGrid ITKSmoothing ITKImageStatistics ITKImageIntensity ITKConnectedComponents)
 find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOLegacy
              FiltersCore FiltersGeneral)
 find_package(CGAL REQUIRED COMPONENTS ImageIO)

@@ -1,4 +1,5 @@
-# Image processing: ITK translation units (image_io, distance_map, intensity_threshold)
+# Image processing: ITK translation units (image_io, distance_map, intensity_threshold,
+# mask_components)
 # and plain C++ ones (skeleton, MRA, Doppler); probe_footprint.cc uses Eigen and core's
 # k-d tree and includes no ITK. ITK include directories stay PRIVATE: ITK bundles its own
 # Eigen 3.3, which must never reach a translation unit that includes the system Eigen
@@ -8,6 +9,7 @@ add_library(brainshift_imaging STATIC
   doppler_vessels.cc
   image_io.cc
   intensity_threshold.cc
+  mask_components.cc
   mra_vessels.cc
   probe_footprint.cc
   vessel_skeleton.cc

@@ -179,7 +179,8 @@ ModelBundle build_model(const PreopImages& images, const Parameters& parameters,
   {
     std::ostringstream s;
     s << domain.brain_voxels << " brain, " << domain.tumor_voxels << " tumor, " << domain.brainstem_voxels
-      << " brainstem voxels on the tumor side of the falx plane";
+      << " brainstem voxels on the tumor side of the falx plane; " << domain.islands << " detached pieces ("
+      << domain.island_voxels << " voxels) dropped";
     timer.end("domain", s.str());
   }
 

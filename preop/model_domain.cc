@@ -1,5 +1,7 @@
 #include "preop/model_domain.h"
 
+#include "imaging/mask_components.h"
+
 #include <Eigen/Eigenvalues>
 
 #include <algorithm>
@@ -73,11 +75,8 @@ ModelDomain select_model_domain(const LabelVolume& labels, const LabelParameters
   domain.falx_points_mm = to_positions(falx);
   domain.tentorium_points_mm = to_positions(tentorium);
 
-  // Model voxels and their bounding box in index space.
-  std::array<std::int64_t, 3> lo{labels.size[0], labels.size[1], labels.size[2]}, hi{-1, -1, -1};
-  std::vector<std::uint8_t> code(labels.voxels.size(), 0);
-  domain.tumor_min_ras_mm = Eigen::Vector3d::Constant(1e300);
-  domain.tumor_max_ras_mm = Eigen::Vector3d::Constant(-1e300);
+  // Model voxels: the codes on the tumor's side of the falx plane.
+  Volume<std::uint8_t> code = make_volume<std::uint8_t>(labels.size, labels.X_ras_ijk, 0);
   for (std::int64_t k = 0; k < labels.size[2]; ++k) {
     for (std::int64_t j = 0; j < labels.size[1]; ++j) {
       for (std::int64_t i = 0; i < labels.size[0]; ++i) {
@@ -87,17 +86,39 @@ ModelDomain select_model_domain(const LabelVolume& labels, const LabelParameters
         else if (l == numbers.tumor) s = ModelSubdomain::kTumor;
         else if (l == numbers.brainstem) s = ModelSubdomain::kBrainstem;
         if (s == ModelSubdomain::kOutside) continue;
-        const Eigen::Vector3d p = voxel_centre(labels, i, j, k);
-        if (domain.falx_plane.signed_distance_mm(p) <= 0) continue;
-        code[labels.linear_index(i, j, k)] = static_cast<std::uint8_t>(s);
+        if (domain.falx_plane.signed_distance_mm(voxel_centre(labels, i, j, k)) <= 0) continue;
+        code.at(i, j, k) = static_cast<std::uint8_t>(s);
+      }
+    }
+  }
+  // The islands the cut leaves (each would be a mesh component of its own) are dropped.
+  if (std::none_of(code.voxels.begin(), code.voxels.end(), [](std::uint8_t c) { return c != 0; })) {
+    throw std::invalid_argument("no brain, tumor or brainstem voxel lies on the tumor's side of the falx plane");
+  }
+  const LargestComponent kept = largest_connected_component(code);
+  domain.island_voxels = kept.removed_voxels;
+  domain.islands = kept.components - 1;
+
+  // Their counts and bounding box in index space.
+  std::array<std::int64_t, 3> lo{labels.size[0], labels.size[1], labels.size[2]}, hi{-1, -1, -1};
+  domain.tumor_min_ras_mm = Eigen::Vector3d::Constant(1e300);
+  domain.tumor_max_ras_mm = Eigen::Vector3d::Constant(-1e300);
+  for (std::int64_t k = 0; k < labels.size[2]; ++k) {
+    for (std::int64_t j = 0; j < labels.size[1]; ++j) {
+      for (std::int64_t i = 0; i < labels.size[0]; ++i) {
+        std::uint8_t& c = code.at(i, j, k);
+        if (!kept.mask.at(i, j, k)) c = 0;
+        if (c == 0) continue;
         const std::array<std::int64_t, 3> ijk{i, j, k};
-        for (int c = 0; c < 3; ++c) {
-          lo[c] = std::min(lo[c], ijk[c]);
-          hi[c] = std::max(hi[c], ijk[c]);
+        for (int d = 0; d < 3; ++d) {
+          lo[d] = std::min(lo[d], ijk[d]);
+          hi[d] = std::max(hi[d], ijk[d]);
         }
+        const auto s = static_cast<ModelSubdomain>(c);
         if (s == ModelSubdomain::kBrain) ++domain.brain_voxels;
         if (s == ModelSubdomain::kBrainstem) ++domain.brainstem_voxels;
         if (s == ModelSubdomain::kTumor) {
+          const Eigen::Vector3d p = voxel_centre(labels, i, j, k);
           ++domain.tumor_voxels;
           domain.tumor_min_ras_mm = domain.tumor_min_ras_mm.cwiseMin(p);
           domain.tumor_max_ras_mm = domain.tumor_max_ras_mm.cwiseMax(p);
@@ -108,6 +129,10 @@ ModelDomain select_model_domain(const LabelVolume& labels, const LabelParameters
   if (domain.brain_voxels == 0) {
     throw std::invalid_argument("the tumor's hemisphere has no brain voxel (label " +
                                 std::to_string(numbers.brain) + ") on its side of the falx plane");
+  }
+  if (domain.tumor_voxels == 0) {
+    throw std::invalid_argument("the tumor (label " + std::to_string(numbers.tumor) +
+                                ") does not touch the largest connected piece of its hemisphere");
   }
   if (domain.brainstem_voxels == 0) {
     throw std::invalid_argument("no brainstem voxel (label " + std::to_string(numbers.brainstem) +
@@ -129,7 +154,7 @@ ModelDomain select_model_domain(const LabelVolume& labels, const LabelParameters
     for (std::int64_t j = lo[1]; j <= hi[1]; ++j)
       for (std::int64_t i = lo[0]; i <= hi[0]; ++i)
         domain.subdomains.at(i - lo[0] + kMargin, j - lo[1] + kMargin, k - lo[2] + kMargin) =
-            code[labels.linear_index(i, j, k)];
+            code.at(i, j, k);
   return domain;
 }
 

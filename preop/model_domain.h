@@ -1,8 +1,9 @@
 // The part of the segmentation that becomes the FE model (§5.1.1-5.1.3).
 //
 // The model covers the hemisphere that holds the tumor: brain and tumor voxels, and the
-// brainstem voxels, on the tumor's side of the falx plane; the cerebellum, falx and
-// tentorium are not tissue. The falx plane is the least-squares plane of the falx
+// brainstem voxels, on the tumor's side of the falx plane, and of those the largest
+// face-connected piece (imaging/mask_components.h); the cerebellum, falx and tentorium
+// are not tissue. The falx plane is the least-squares plane of the falx
 // voxels, oriented towards the tumor. Positions in patient RAS mm.
 //
 // Output: a subdomain volume (codes below) cropped to the model with a margin, for the
@@ -36,6 +37,7 @@ struct ModelDomain {
   Eigen::Vector3d tumor_min_ras_mm = Eigen::Vector3d::Zero();  // tumor bounding box (voxel centres)
   Eigen::Vector3d tumor_max_ras_mm = Eigen::Vector3d::Zero();
   std::int64_t brain_voxels = 0, tumor_voxels = 0, brainstem_voxels = 0;
+  std::int64_t islands = 0, island_voxels = 0;  // pieces the falx-plane cut detaches, dropped
 };
 
 // Throws std::invalid_argument naming the problem: a label number with no voxel (brain,

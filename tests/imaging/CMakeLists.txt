@@ -2,6 +2,7 @@
 add_executable(imaging_tests
   doppler_vessels_test.cc
   image_io_test.cc
+  mask_components_test.cc
   mra_vessels_test.cc
   point_decimation_test.cc
   probe_footprint_test.cc

@@ -6,6 +6,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <iostream>
 
 using namespace brainshift;
@@ -98,4 +99,31 @@ TEST_CASE("meshing is deterministic and independent of the index-axis handedness
   m.labels.assign(m.tet_count(), TissueLabel::kBrain);
   m.materials.assign(m.tet_count(), Material{});
   REQUIRE_NOTHROW(m.validate());
+}
+
+TEST_CASE("pieces detached from the hemisphere are dropped from the model domain", "[preop]") {
+  const LabelParameters n;
+  LabelVolume v = test::synthetic_labels(2.0);
+  // A blob of brain outside the ellipsoidal brain (x > 60 mm), on the tumor's side.
+  std::int64_t blob = 0;
+  for (std::int64_t k = 0; k < v.size[2]; ++k)
+    for (std::int64_t j = 0; j < v.size[1]; ++j)
+      for (std::int64_t i = 0; i < v.size[0]; ++i) {
+        const auto p = v.ras_of_index(double(i), double(j), double(k));
+        if (p[0] > 65 && p[0] < 71 && std::abs(p[1]) < 3 && std::abs(p[2]) < 3) {
+          v.at(i, j, k) = static_cast<std::uint16_t>(n.brain);
+          ++blob;
+        }
+      }
+  REQUIRE(blob > 0);
+  const ModelDomain d = select_model_domain(v, n);
+  CHECK(d.islands == domain().islands + 1);
+  CHECK(d.island_voxels == domain().island_voxels + blob);
+  CHECK(d.brain_voxels == domain().brain_voxels);
+  for (std::int64_t k = 0; k < d.subdomains.size[2]; ++k)
+    for (std::int64_t j = 0; j < d.subdomains.size[1]; ++j)
+      for (std::int64_t i = 0; i < d.subdomains.size[0]; ++i) {
+        if (d.subdomains.at(i, j, k) == 0) continue;
+        REQUIRE(d.subdomains.ras_of_index(double(i), double(j), double(k))[0] < 62);
+      }
 }
