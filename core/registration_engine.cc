@@ -33,8 +33,13 @@ void check_vertex_set(const std::vector<int>& vertices, Eigen::Index count, cons
   }
 }
 
-// Range of Aitken's relaxation factor.
-constexpr double kMinRelaxation = 0.125;
+// Range of Aitken's relaxation factor. The floor lets the steps damp the modes that the
+// K0 step overshoots more than 16 times (they cycle at a factor of 1/8): those of tets
+// under the compression barrier, whose stiffness K0 leaves out. At 1/8 such modes cycled
+// at 4.5-8.3 mm of residual in 4 of 48 colin27 suite solves (12 cases, two mesh seeds,
+// with and without the falx-cut islands); at 1/32 none did, and 44 of 48 converged
+// against 41.
+constexpr double kMinRelaxation = 1.0 / 32;
 constexpr double kMaxRelaxation = 1.5;
 // The line search rejects a trial state whose merit is more than this many times the
 // current one (the modified Newton iteration is not monotone).

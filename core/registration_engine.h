@@ -38,7 +38,9 @@
 // state the eq. 24 window keeps 60% more vessel pairings, and the solve on them starts
 // again from a residual of 5-13 mm (default suite: 4 of 12 converged within 60 steps
 // with 2 redetections, 9 of 12 with none); so the default is none.
-// Steps are taken as x <- x + alpha dx with Aitken's relaxation (Irons and Tuck 1969),
+// Steps are taken as x <- x + alpha dx with Aitken's relaxation (Irons and Tuck 1969;
+// the factor kept in [1/32, 1.5]: the stiffness of tets under the compression barrier is
+// not in K0, and the step overshoots their modes),
 // alpha halved by a line search (at most kMaxBacktracks times) while the trial state
 // inverts more elements than x, halves its smallest volume ratio (the barrier's J_min
 // when x is above it), or has a merit residual + violation more than twice x's.
