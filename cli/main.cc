@@ -56,11 +56,15 @@ Options common to all commands:
 // served from the heap and reused, not mapped afresh and faulted in page by page: glibc
 // maps every block above its threshold anew, and on our VMs those page faults took 60%
 // of the compliance precompute. The heap keeps up to kKeptFreeBytes of freed memory.
+// One arena for all threads: the daemon builds and solves on its worker thread, and a
+// thread's own arena (64 MB heaps, unmapped when empty) faulted the blocks in anew again
+// (demo.sh: build job 27.6 s, prepare 2.4 s; 17.6 s and 0.65 s in the main arena).
 void reuse_large_allocations() {
   constexpr int kMmapThresholdBytes = 32 << 20;  // glibc's largest allowed threshold
   constexpr int kKeptFreeBytes = 512 << 20;
   mallopt(M_MMAP_THRESHOLD, kMmapThresholdBytes);
   mallopt(M_TRIM_THRESHOLD, kKeptFreeBytes);
+  mallopt(M_ARENA_MAX, 1);
 }
 
 }  // namespace

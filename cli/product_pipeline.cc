@@ -61,16 +61,21 @@ class ProductPipeline final : public server::Pipeline {
     images.labels = inputs.labels;
     images.mra = inputs.mra;
     if (inputs.mra_vessels) images.given_vessels = *inputs.mra_vessels;
-    constexpr double kStages = 7;
-    int done = 0;
+    // The daemon times a stage from its progress call to the next one: each call names the
+    // stage that starts, with the summary of the one that ended.
+    const double stages = static_cast<double>(kBuildStageNames.size()) + 1;  // + the bundle write
+    std::size_t done = 0;
+    progress(kBuildStageNames[0], 0.0, "checking the preop images");
     ModelBundle bundle;
     try {
       bundle = brainshift::build_model(
           images, parameters, case_id, nullptr,
           [&](const BuildStage& s) {
             std::ostringstream m;
-            m << s.summary << " (" << s.seconds << " s)";
-            progress(s.name, ++done / kStages, m.str());
+            m << s.name << ": " << s.summary << " (" << s.seconds << " s)";
+            ++done;
+            progress(done < kBuildStageNames.size() ? kBuildStageNames[done] : "write_bundle",
+                     static_cast<double>(done) / stages, m.str());
           },
           [&] { return cancel.stop_requested(); });
     } catch (const std::runtime_error& e) {

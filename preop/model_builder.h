@@ -21,6 +21,7 @@
 #include "core/volume.h"
 #include "preop/model_bundle.h"
 
+#include <array>
 #include <functional>
 #include <string>
 #include <vector>
@@ -48,6 +49,10 @@ struct BuildReport {
   int mra_points_outside_mesh = 0;  // MRA skeleton points dropped: outside the FE mesh
   double total_seconds = 0;
 };
+
+// build_model's stages in order; BuildProgress is called as each one ends.
+inline constexpr std::array<const char*, 7> kBuildStageNames = {"check",      "domain",  "mesh",      "surface",
+                                                                "conditions", "vessels", "compliance"};
 
 using BuildProgress = std::function<void(const BuildStage&)>;
 

@@ -55,6 +55,7 @@ TEST_CASE("build_model runs every stage and gives a usable, deterministic bundle
   BuildReport report;
   const ModelBundle a = build_model(im, coarse(), "synthetic", &report, [&](const BuildStage& s) { seen.push_back(s.name); });
   CHECK(seen == std::vector<std::string>{"check", "domain", "mesh", "surface", "conditions", "vessels", "compliance"});
+  CHECK(seen == std::vector<std::string>(kBuildStageNames.begin(), kBuildStageNames.end()));
   REQUIRE(report.stages.size() == 7);
   for (const BuildStage& s : report.stages) {
     INFO(s.name << ": " << s.summary);
