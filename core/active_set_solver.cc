@@ -33,7 +33,7 @@ struct Iterate {
 
 ActiveSetResult solve_active_set(DelassusOperator& w, const std::vector<ConstraintRow>& rows,
                                  const Eigen::VectorXd& delta_free_mm, const ActiveSetOptions& options,
-                                 const Eigen::VectorXd& initial_lambda_n) {
+                                 const Eigen::VectorXd& initial_lambda_n, ActiveSetStart* start) {
   const int n = w.size();
   ActiveSetResult result;
   Iterate it{w, rows, Eigen::VectorXd::Zero(n), delta_free_mm};
@@ -78,6 +78,11 @@ ActiveSetResult solve_active_set(DelassusOperator& w, const std::vector<Constrai
 
   std::vector<int> free, factored;
   Eigen::MatrixXf factor;
+  const bool warm_guess = start && static_cast<int>(start->guess.size()) == n;
+  if (start) {
+    factored = std::move(start->free);
+    factor = std::move(start->factor);
+  }
   bool fall_back = false;
   std::set<std::vector<Place>> guessed;  // the guesses made, to tell a cycle
   std::vector<Place> last_guess;
@@ -87,9 +92,14 @@ ActiveSetResult solve_active_set(DelassusOperator& w, const std::vector<Constrai
       break;
     }
     ++result.iterations;
-    // The guess from the natural map; the bounded rows go to their bounds.
+    // The guess from the natural map (the first one: where the last solve ended); the
+    // bounded rows go to their bounds.
     for (int j = 0; j < n; ++j) {
       if (place[j] == Place::kUnused) continue;
+      if (result.iterations == 1 && warm_guess && start->guess[j] != static_cast<std::uint8_t>(Place::kUnused)) {
+        place[j] = static_cast<Place>(start->guess[j]);
+        continue;
+      }
       const double t = it.lambda[j] - it.delta[j] / w.diagonal(j);
       place[j] = t <= rows[j].lower_force_n ? Place::kLower : t >= rows[j].upper_force_n ? Place::kUpper : Place::kFree;
     }
@@ -138,6 +148,12 @@ ActiveSetResult solve_active_set(DelassusOperator& w, const std::vector<Constrai
     keep_if_best(result.iterations);
   }
 
+  if (start) {
+    start->guess.assign(last_guess.size(), 0);
+    for (std::size_t j = 0; j < last_guess.size(); ++j) start->guess[j] = static_cast<std::uint8_t>(last_guess[j]);
+    start->free = std::move(factored);
+    start->factor = std::move(factor);
+  }
   result.residual_mm = best_residual;
   result.converged = best_residual < options.tolerance_mm;
   if (fall_back) {

@@ -20,9 +20,17 @@
 // the last one, which refines), when max_refinements iterations on one guess bring no new
 // lowest residual, or when a factorization fails, Gauss-Seidel goes on from the best
 // clamped iterate.
+// A solve on the same W as the last one (the steps on one detection's frozen rows) makes
+// its first guess where that one ended and starts with its factor (ActiveSetStart): on
+// the 12 colin27 suite cases, 863 factorizations instead of 3559 and the solve 0.72-0.77 s
+// mean instead of 1.27-1.33 s. (The natural map at the last forces, the usual first
+// guess, moved 28-59 rows near their bounds, and its first step went to 377-488 mm of
+// natural-map residual, on two problems dumped from one solve.)
 #pragma once
 
 #include "core/projected_gauss_seidel.h"
+
+#include <cstdint>
 
 namespace brainshift {
 
@@ -47,9 +55,18 @@ struct ActiveSetResult {
   int rows_without_compliance = 0;  // W_jj ~ 0: left at lambda = 0
 };
 
-// Solves from lambda = initial_lambda_n (empty: zero), clamped to the bounds.
+// Where the last solve on the same W ended: its guess, the first guess of the next one,
+// and the factor of its free rows.
+struct ActiveSetStart {
+  std::vector<std::uint8_t> guess;  // per row: 0 free, 1 at lower, 2 at upper, 3 unused
+  std::vector<int> free;            // rows of the factor
+  Eigen::MatrixXf factor;           // Cholesky factor of W_FF + eps I
+};
+
+// Solves from lambda = initial_lambda_n (empty: zero), clamped to the bounds. With
+// `start`, its guess is the first one, and it is left holding this solve's end.
 ActiveSetResult solve_active_set(DelassusOperator& w, const std::vector<ConstraintRow>& rows,
                                  const Eigen::VectorXd& delta_free_mm, const ActiveSetOptions& options,
-                                 const Eigen::VectorXd& initial_lambda_n = {});
+                                 const Eigen::VectorXd& initial_lambda_n = {}, ActiveSetStart* start = nullptr);
 
 }  // namespace brainshift

@@ -200,6 +200,7 @@ struct RegistrationEngine::FrozenContacts {
   // W = H C H^T on these rows, made at the first step on them; its columns, built as the
   // constraint solver asks for them, serve every later step.
   mutable std::unique_ptr<DelassusOperator> delassus;
+  mutable ActiveSetStart start;  // where the last solve on these rows ended
 };
 
 namespace {
@@ -377,7 +378,7 @@ RegistrationEngine::StepEvaluation RegistrationEngine::evaluate_step(const Posit
   options.tolerance_mm = constraint_tolerance_mm;
   const Eigen::VectorXd initial_lambda =
       previous ? warm_start(keyed_forces(previous->rows, previous->solution.lambda_n), e.rows) : Eigen::VectorXd();
-  e.solution = solve_active_set(w, e.rows, delta_free, options, initial_lambda);
+  e.solution = solve_active_set(w, e.rows, delta_free, options, initial_lambda, frozen ? &frozen->start : nullptr);
   report.timings.constraint_solve_s += seconds_since(t);
   report.active_set_iterations += e.solution.iterations;
   report.factorizations += e.solution.factorizations;

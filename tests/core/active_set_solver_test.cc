@@ -123,3 +123,28 @@ TEST_CASE("bounded rows end at their bound and stay violated when the demand is 
     CHECK(std::abs(r.delta_mm[j]) > 1.0);
   }
 }
+
+TEST_CASE("a solve started where the last one on the same W ended reuses its guess and factor",
+          "[active_set]") {
+  SmallProblem p = make_problem(kMixedBounds, 4);
+  const Eigen::VectorXd delta_free = random_delta_free(7, 104);
+  DelassusOperator w(p.compliance, p.rows);
+  ActiveSetOptions options;
+  options.tolerance_mm = 1e-9;
+  ActiveSetStart start;
+  const ActiveSetResult first = solve_active_set(w, p.rows, delta_free, options, {}, &start);
+  REQUIRE(first.converged);
+  REQUIRE(first.factorizations > 0);
+  REQUIRE(start.guess.size() == p.rows.size());
+  // From zero forces but the last guess: the right rows are free at once, on the kept factor.
+  const ActiveSetResult again = solve_active_set(w, p.rows, delta_free, options, {}, &start);
+  CHECK(again.converged);
+  CHECK(again.factorizations == 0);
+  CHECK((again.lambda_n - first.lambda_n).norm() <= 1e-6 * std::max(1e-3, first.lambda_n.norm()));
+  // A changed demand still reaches its own solution from that start.
+  const Eigen::VectorXd other = random_delta_free(7, 204);
+  const ActiveSetResult moved = solve_active_set(w, p.rows, other, options, first.lambda_n, &start);
+  REQUIRE(moved.converged);
+  const Eigen::VectorXd direct = enumerate_kkt(p.w, p.rows, other);
+  CHECK((moved.lambda_n - direct).norm() <= 1e-6 * std::max(1e-3, direct.norm()));
+}
