@@ -148,9 +148,11 @@ ActiveSetResult solve_active_set(DelassusOperator& w, const std::vector<Constrai
     keep_if_best(result.iterations);
   }
 
-  if (start) {
-    start->guess.assign(last_guess.size(), 0);
-    for (std::size_t j = 0; j < last_guess.size(); ++j) start->guess[j] = static_cast<std::uint8_t>(last_guess[j]);
+  if (start) {  // a solve that needed no iteration leaves the guess it was given
+    if (!last_guess.empty()) {
+      start->guess.assign(last_guess.size(), 0);
+      for (std::size_t j = 0; j < last_guess.size(); ++j) start->guess[j] = static_cast<std::uint8_t>(last_guess[j]);
+    }
     start->free = std::move(factored);
     start->factor = std::move(factor);
   }

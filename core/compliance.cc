@@ -15,7 +15,8 @@ Compliance::Compliance(const SparseCholesky& k0, const Eigen::SparseMatrix<doubl
   c_.resize(p3, p3);
   const Eigen::SparseMatrix<double> jt = j.transpose();
   if (block_columns <= 0) {
-    block_columns = static_cast<int>(std::max<std::size_t>(16, kBlockBytes / (sizeof(double) * std::max<Eigen::Index>(1, j.cols()))));
+    const std::size_t column_bytes = sizeof(double) * static_cast<std::size_t>(std::max<Eigen::Index>(1, j.cols()));
+    block_columns = static_cast<int>(std::max<std::size_t>(16, kBlockBytes / column_bytes));
   }
   for (Eigen::Index start = 0; start < p3; start += block_columns) {
     const Eigen::Index width = std::min<Eigen::Index>(block_columns, p3 - start);

@@ -5,8 +5,6 @@
 #include "core/rigid_icp.h"
 
 #include <algorithm>
-#include <cstdio>
-#include <cstdlib>
 #include <chrono>
 #include <cmath>
 #include <map>

@@ -51,9 +51,10 @@
 // step longer than half the model). Only converged is a usable equilibrium.
 // Each step's constraint solve starts from the previous step's forces (rows matched by
 // kind and source), on frozen rows also from where the last solve ended (its guess of
-// the rows at their bounds and its factor, core/active_set_solver.h), and stops at a tenth of the last residual (never below
-// solver.pgs_tolerance_mm); the first one goes to solver.pgs_tolerance_mm, and the
-// measurement of rows detected anew (fresh_*) to a tenth of solver.step_tolerance_mm.
+// the rows at their bounds and its factor, core/active_set_solver.h). It stops at a
+// tenth of the last residual (never below solver.pgs_tolerance_mm); the first one goes
+// to solver.pgs_tolerance_mm, and the measurement of rows detected anew (fresh_*) to a
+// tenth of solver.step_tolerance_mm.
 // Where the active-set guesses cycle, projected Gauss-Seidel goes on, for at most
 // solver.pgs_max_iterations sweeps.
 // On frozen rows W = H C H^T is the same at every state: its columns are built once and
