@@ -11,6 +11,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <sys/stat.h>
+
 #include <chrono>
 #include <map>
 #include <mutex>
@@ -21,9 +23,24 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// Which file a loaded model came from: a rename (the store's commit of a new bundle) keeps
+// it, a new bundle written over the path changes it.
+struct FileIdentity {
+  dev_t device = 0;
+  ino_t inode = 0;
+  off_t bytes = 0;
+  std::int64_t mtime_ns = 0;
+  bool operator==(const FileIdentity&) const = default;
+};
+
+FileIdentity file_identity(const fs::path& path) {
+  struct stat s {};
+  if (::stat(path.c_str(), &s) != 0) throw std::runtime_error("cannot stat model bundle '" + path.string() + "'");
+  return {s.st_dev, s.st_ino, s.st_size, static_cast<std::int64_t>(s.st_mtim.tv_sec) * 1000000000 + s.st_mtim.tv_nsec};
+}
+
 struct LoadedModel {
-  std::uintmax_t size = 0;
-  fs::file_time_type mtime;
+  FileIdentity file;
   std::string sha256;
   std::shared_ptr<const ModelBundle> bundle;
   std::shared_ptr<const RegistrationEngine> engine;
@@ -66,6 +83,7 @@ class ProductPipeline final : public server::Pipeline {
     const double stages = static_cast<double>(kBuildStageNames.size()) + 1;  // + the bundle write
     std::size_t done = 0;
     progress(kBuildStageNames[0], 0.0, "checking the preop images");
+    auto built = std::make_shared<LoadedModel>();
     ModelBundle bundle;
     try {
       bundle = brainshift::build_model(
@@ -77,12 +95,17 @@ class ProductPipeline final : public server::Pipeline {
             progress(done < kBuildStageNames.size() ? kBuildStageNames[done] : "write_bundle",
                      static_cast<double>(done) / stages, m.str());
           },
-          [&] { return cancel.stop_requested(); });
+          [&] { return cancel.stop_requested(); }, &built->engine);
     } catch (const std::runtime_error& e) {
       if (cancel.stop_requested()) throw server::JobStopped(e.what());
       throw;
     }
-    save_model_bundle(bundle_path.string(), bundle);
+    built->sha256 = save_model_bundle(bundle_path.string(), bundle);
+    built->file = file_identity(bundle_path);
+    bundle.compliance = Compliance();  // the engine holds its own
+    built->bundle = std::make_shared<const ModelBundle>(std::move(bundle));
+    const std::lock_guard<std::mutex> lock(mutex_);
+    built_ = std::move(built);
   }
 
   void prepare(const fs::path& bundle_path, const server::CancelToken&) override { load(bundle_path); }
@@ -160,29 +183,32 @@ class ProductPipeline final : public server::Pipeline {
     const std::lock_guard<std::mutex> lock(mutex_);
     const auto it = cache_.find(path.string());
     if (it == cache_.end() || !it->second) return nullptr;
-    const bool same = it->second->size == fs::file_size(path) && it->second->mtime == fs::last_write_time(path);
-    return same ? it->second : nullptr;
+    return it->second->file == file_identity(path) ? it->second : nullptr;
   }
 
+  // The model of the bundle at `path`: the cached one while the file is the same, the last
+  // build's when the file is the one it wrote (no read, no factorization), else loaded.
   std::shared_ptr<LoadedModel> load(const fs::path& path) {
     const std::lock_guard<std::mutex> lock(mutex_);
-    const auto size = fs::file_size(path);
-    const auto mtime = fs::last_write_time(path);
+    const FileIdentity file = file_identity(path);
     auto& slot = cache_[path.string()];
-    if (!slot || slot->size != size || slot->mtime != mtime) {
-      auto loaded = std::make_shared<LoadedModel>();
-      loaded->size = size;
-      loaded->mtime = mtime;
-      auto bundle = std::make_shared<ModelBundle>(load_model_bundle(path.string(), &loaded->sha256));
-      loaded->engine = std::make_shared<RegistrationEngine>(bundle->model, bundle->compliance);
-      loaded->bundle = std::move(bundle);
-      slot = loaded;
+    if (slot && slot->file == file) return slot;
+    if (built_ && built_->file == file) {
+      slot = std::move(built_);
+      return slot;
     }
+    auto loaded = std::make_shared<LoadedModel>();
+    loaded->file = file;
+    auto bundle = std::make_shared<ModelBundle>(load_model_bundle(path.string(), &loaded->sha256));
+    loaded->engine = std::make_shared<RegistrationEngine>(bundle->model, std::move(bundle->compliance));
+    loaded->bundle = std::move(bundle);
+    slot = loaded;
     return slot;
   }
 
   std::mutex mutex_;
   std::map<std::string, std::shared_ptr<LoadedModel>> cache_;
+  std::shared_ptr<LoadedModel> built_;  // the last build, until its bundle is prepared
 };
 
 }  // namespace

@@ -165,7 +165,7 @@ class StageTimer {
 
 ModelBundle build_model(const PreopImages& images, const Parameters& parameters, const std::string& case_id,
                         BuildReport* report_out, const BuildProgress& progress,
-                        const std::function<bool()>& cancelled) {
+                        const std::function<bool()>& cancelled, std::shared_ptr<const RegistrationEngine>* engine_out) {
   parameters.validate();
   BuildReport report;
   StageTimer timer(report, progress, cancelled);
@@ -266,16 +266,17 @@ ModelBundle build_model(const PreopImages& images, const Parameters& parameters,
                            (given ? std::string(" (given centrelines)")
                                   : " (MIP threshold " + std::to_string(mra_report.threshold) + ")"));
 
-  const RegistrationEngine engine(model);
-  bundle.compliance = engine.compliance();
+  auto engine = std::make_shared<const RegistrationEngine>(model);
+  bundle.compliance = engine->compliance();
   {
-    const auto& t = engine.precompute_timings();
+    const auto& t = engine->precompute_timings();
     std::ostringstream s;
-    s << engine.collision_vertex_count() << " collision vertices; assembly " << t.assembly_s << " s, factorization "
+    s << engine->collision_vertex_count() << " collision vertices; assembly " << t.assembly_s << " s, factorization "
       << t.factorization_s << " s, compliance " << t.compliance_s << " s";
     timer.end("compliance", s.str());
   }
   if (report_out) *report_out = report;
+  if (engine_out) *engine_out = std::move(engine);
   return bundle;
 }
 

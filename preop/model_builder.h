@@ -23,10 +23,13 @@
 
 #include <array>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
 namespace brainshift {
+
+class RegistrationEngine;
 
 struct PreopImages {
   ScalarVolume mri;
@@ -60,8 +63,12 @@ using BuildProgress = std::function<void(const BuildStage&)>;
 // missing labels, empty hemisphere, no vessel found) and std::runtime_error when a stage
 // fails (meshing, factorization). `cancelled`, when given, is polled between stages;
 // a cancelled build throws std::runtime_error("model build cancelled").
+// `engine`, when given, receives the engine the compliance stage factorized: the one that
+// RegistrationEngine(bundle.model, bundle.compliance) would make from the returned bundle
+// (or from the file it is saved to), ready to register without a load.
 ModelBundle build_model(const PreopImages& images, const Parameters& parameters, const std::string& case_id,
                         BuildReport* report = nullptr, const BuildProgress& progress = {},
-                        const std::function<bool()>& cancelled = {});
+                        const std::function<bool()>& cancelled = {},
+                        std::shared_ptr<const RegistrationEngine>* engine = nullptr);
 
 }  // namespace brainshift

@@ -31,28 +31,49 @@ std::string to_hex(const unsigned char* digest, std::size_t n) {
   return s;
 }
 
-std::array<unsigned char, kDigestBytes> sha256(const char* data, std::size_t bytes) {
-  std::array<unsigned char, kDigestBytes> digest{};
-  unsigned int length = 0;
-  if (EVP_Digest(data, bytes, digest.data(), &length, EVP_sha256(), nullptr) != 1 || length != kDigestBytes) {
-    throw std::runtime_error("SHA-256 computation failed (OpenSSL)");
+// SHA-256 over bytes given piece by piece (OpenSSL EVP).
+class Sha256 {
+ public:
+  Sha256() : context_(EVP_MD_CTX_new()) {
+    if (context_ == nullptr || EVP_DigestInit_ex(context_, EVP_sha256(), nullptr) != 1) fail();
   }
-  return digest;
+  ~Sha256() { EVP_MD_CTX_free(context_); }
+  Sha256(const Sha256&) = delete;
+  Sha256& operator=(const Sha256&) = delete;
+  void update(const char* data, std::size_t bytes) {
+    if (EVP_DigestUpdate(context_, data, bytes) != 1) fail();
+  }
+  std::array<unsigned char, kDigestBytes> finish() {
+    std::array<unsigned char, kDigestBytes> digest{};
+    unsigned int length = 0;
+    if (EVP_DigestFinal_ex(context_, digest.data(), &length) != 1 || length != kDigestBytes) fail();
+    return digest;
+  }
+
+ private:
+  [[noreturn]] static void fail() { throw std::runtime_error("SHA-256 computation failed (OpenSSL)"); }
+  EVP_MD_CTX* context_;
+};
+
+std::array<unsigned char, kDigestBytes> sha256(const char* data, std::size_t bytes) {
+  Sha256 digest;
+  digest.update(data, bytes);
+  return digest.finish();
 }
 
-// Section table entry and raw bytes, built when saving.
+// Section table entry and where its raw bytes are (in the bundle being saved).
 struct Section {
   std::string name, dtype;
   std::int64_t rows = 0, cols = 0;
-  std::string bytes;
+  const char* data = nullptr;
+  std::size_t bytes = 0;
 };
 
 template <typename Scalar>
 Section section(const std::string& name, const std::string& dtype, const Scalar* data, std::int64_t rows,
                 std::int64_t cols) {
-  Section s{name, dtype, rows, cols, {}};
-  s.bytes.assign(reinterpret_cast<const char*>(data), static_cast<std::size_t>(rows * cols) * sizeof(Scalar));
-  return s;
+  return {name, dtype, rows, cols, reinterpret_cast<const char*>(data),
+          static_cast<std::size_t>(rows * cols) * sizeof(Scalar)};
 }
 
 Section index_section(const std::string& name, const std::vector<int>& v) {
@@ -115,18 +136,14 @@ std::vector<int> vector_from(const int* data, std::int64_t n) { return std::vect
 std::string file_sha256(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error("cannot open '" + path + "' to checksum it");
-  EVP_MD_CTX* ctx = EVP_MD_CTX_new();
-  EVP_DigestInit_ex(ctx, EVP_sha256(), nullptr);
+  Sha256 digest;
   std::vector<char> buffer(1 << 20);
   while (in) {
     in.read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
-    EVP_DigestUpdate(ctx, buffer.data(), static_cast<std::size_t>(in.gcount()));
+    digest.update(buffer.data(), static_cast<std::size_t>(in.gcount()));
   }
-  unsigned char digest[kDigestBytes];
-  unsigned int length = 0;
-  EVP_DigestFinal_ex(ctx, digest, &length);
-  EVP_MD_CTX_free(ctx);
-  return to_hex(digest, length);
+  const auto d = digest.finish();
+  return to_hex(d.data(), d.size());
 }
 
 std::string save_model_bundle(const std::string& path, const ModelBundle& bundle) {
@@ -155,8 +172,8 @@ std::string save_model_bundle(const std::string& path, const ModelBundle& bundle
   std::uint64_t offset = 0;
   for (const Section& s : sections) {
     table.push_back({{"name", s.name}, {"dtype", s.dtype}, {"rows", s.rows}, {"cols", s.cols},
-                     {"offset", offset}, {"bytes", s.bytes.size()}});
-    offset += s.bytes.size();
+                     {"offset", offset}, {"bytes", s.bytes}});
+    offset += s.bytes;
   }
   nlohmann::json header = {
       {"format", "brainshift-model"},
@@ -173,23 +190,31 @@ std::string save_model_bundle(const std::string& path, const ModelBundle& bundle
   };
   const std::string header_text = header.dump(1);
 
-  std::string bytes(kMagic, 16);
+  std::string preamble(kMagic, 16);
   const std::uint32_t version = ModelBundle::kFormatVersion, reserved = 0;
   const std::uint64_t header_bytes = header_text.size();
-  bytes.append(reinterpret_cast<const char*>(&version), 4);
-  bytes.append(reinterpret_cast<const char*>(&reserved), 4);
-  bytes.append(reinterpret_cast<const char*>(&header_bytes), 8);
-  bytes += header_text;
-  for (const Section& s : sections) bytes += s.bytes;
-  const auto digest = sha256(bytes.data(), bytes.size());
+  preamble.append(reinterpret_cast<const char*>(&version), 4);
+  preamble.append(reinterpret_cast<const char*>(&reserved), 4);
+  preamble.append(reinterpret_cast<const char*>(&header_bytes), 8);
+  preamble += header_text;
+  // The file: preamble and header, the sections in table order, the SHA-256 of all that.
+  // Written from where the bundle holds its data, with no copy of the whole.
+  Sha256 digesting;
+  const auto write_digested = [&](int fd, const char* data, std::size_t bytes, const std::string& file) {
+    digesting.update(data, bytes);
+    write_all(fd, data, bytes, file);
+  };
 
   namespace fs = std::filesystem;
   const fs::path target(path);
   const fs::path temporary = target.string() + ".partial-" + std::to_string(::getpid());
+  std::array<unsigned char, kDigestBytes> digest{};
   const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   if (fd < 0) throw std::runtime_error("cannot create model bundle '" + temporary.string() + "': " + std::strerror(errno));
   try {
-    write_all(fd, bytes.data(), bytes.size(), temporary.string());
+    write_digested(fd, preamble.data(), preamble.size(), temporary.string());
+    for (const Section& s : sections) write_digested(fd, s.data, s.bytes, temporary.string());
+    digest = digesting.finish();
     write_all(fd, reinterpret_cast<const char*>(digest.data()), digest.size(), temporary.string());
     if (::fsync(fd) != 0) throw std::runtime_error("cannot sync model bundle '" + temporary.string() + "'");
   } catch (...) {

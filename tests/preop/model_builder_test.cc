@@ -92,7 +92,11 @@ TEST_CASE("build_model runs every stage and gives a usable, deterministic bundle
   CHECK(gate.components == 1);
   CHECK(gate.thin_boundary_nodes == report.mesh_gate.thin_boundary_nodes);
 
-  const ModelBundle b = build_model(im, coarse(), "synthetic");
+  // A second build hands out the engine it factorized: the one a load of its saved bundle
+  // gives (the daemon registers with it after a build, without reading the file back).
+  std::shared_ptr<const RegistrationEngine> built;
+  const ModelBundle b = build_model(im, coarse(), "synthetic", nullptr, {}, {}, &built);
+  REQUIRE(built != nullptr);
   const fs::path dir = fs::temp_directory_path() / ("brainshift_builder_test_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   ModelBundle a_fixed = a, b_fixed = b;
@@ -100,6 +104,14 @@ TEST_CASE("build_model runs every stage and gives a usable, deterministic bundle
   const std::string sha_b = save_model_bundle((dir / "b.bsm").string(), b_fixed);
   CHECK(sha_a == sha_b);
   CHECK(bytes_of(dir / "a.bsm") == bytes_of(dir / "b.bsm"));
+  std::string sha_loaded;
+  const ModelBundle loaded = load_model_bundle((dir / "b.bsm").string(), &sha_loaded);
+  CHECK(sha_loaded == sha_b);
+  const RegistrationEngine reloaded(loaded.model, loaded.compliance);
+  CHECK(built->compliance().matrix() == reloaded.compliance().matrix());
+  CHECK(built->model().mesh.rest_positions_mm == reloaded.model().mesh.rest_positions_mm);
+  const int nodes = reloaded.model().mesh.node_count();
+  CHECK((built->mapping().jacobian(nodes) - reloaded.mapping().jacobian(nodes)).norm() == 0);
   fs::remove_all(dir);
 }
 
