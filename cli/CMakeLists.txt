@@ -1,5 +1,6 @@
 add_executable(brainshift
   main.cc
+  heap_policy.cc
   ablate_command.cc
   bench_engine.cc
   case_scoring.cc

@@ -4,6 +4,7 @@
 #include "cli/build_model_command.h"
 #include "cli/command_line.h"
 #include "cli/evaluate_command.h"
+#include "cli/heap_policy.h"
 #include "cli/phantom_command.h"
 #include "cli/product_pipeline.h"
 #include "cli/register_command.h"
@@ -17,8 +18,6 @@
 
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
-
-#include <malloc.h>
 
 #include <cstdio>
 #include <exception>
@@ -51,26 +50,10 @@ Options common to all commands:
   --set KEY=VALUE   override one parameter, e.g. --set solver.max_steps=10 (repeatable)
 )";
 
-// Large temporaries (the compliance's blocks of right-hand sides and CHOLMOD's solutions,
-// 20-30 MB each, core/compliance.h; the probe nodes' compliance at each detection) are
-// served from the heap and reused, not mapped afresh and faulted in page by page: glibc
-// maps every block above its threshold anew, and on our VMs those page faults took 60%
-// of the compliance precompute. The heap keeps up to kKeptFreeBytes of freed memory.
-// One arena for all threads: the daemon builds and solves on its worker thread, and a
-// thread's own arena (64 MB heaps, unmapped when empty) faulted the blocks in anew again
-// (demo.sh: build job 27.6 s, prepare 2.4 s; 17.6 s and 0.65 s in the main arena).
-void reuse_large_allocations() {
-  constexpr int kMmapThresholdBytes = 32 << 20;  // glibc's largest allowed threshold
-  constexpr int kKeptFreeBytes = 512 << 20;
-  mallopt(M_MMAP_THRESHOLD, kMmapThresholdBytes);
-  mallopt(M_TRIM_THRESHOLD, kKeptFreeBytes);
-  mallopt(M_ARENA_MAX, 1);
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
-  reuse_large_allocations();
+  brainshift::cli::reuse_large_allocations();
   spdlog::set_default_logger(spdlog::stderr_color_mt("brainshift"));  // stdout stays for results
   std::vector<std::string> args(argv + 1, argv + argc);
   try {

@@ -1,5 +1,7 @@
 #include "cli/product_pipeline.h"
 
+#include "cli/heap_policy.h"
+
 #include "core/registration_engine.h"
 #include "core/version.h"
 #include "intraop/intraop_outputs.h"
@@ -64,6 +66,10 @@ protocol::PolyMesh lines_mesh(const Positions& points, const Edges& edges) {
   return m;
 }
 
+// What a registration allocates beyond the loaded model: the daemon's resident memory
+// rose by 270 MB over the first registrations of colin27 s1 after a start (8 viewers).
+constexpr std::size_t kRegistrationHeapBytes = 320u << 20;
+
 class ProductPipeline final : public server::Pipeline {
  public:
   std::string name() const override { return std::string("brainshift ") + software_version(); }
@@ -108,7 +114,14 @@ class ProductPipeline final : public server::Pipeline {
     built_ = std::move(built);
   }
 
-  void prepare(const fs::path& bundle_path, const server::CancelToken&) override { load(bundle_path); }
+  // Loads (or adopts) the model, and grows the heap to what a registration allocates, so
+  // that the first one after a start does not fault its pages in (on colin27 s1 after a
+  // restart: compute 1.6-2.1 s for the first registration, 1.3-1.4 s for the third; with
+  // the heap grown, 1.32-1.38 s for the first; the prepare takes 0.7 s more, on the worker).
+  void prepare(const fs::path& bundle_path, const server::CancelToken&) override {
+    load(bundle_path);
+    reserve_heap(kRegistrationHeapBytes);
+  }
 
   server::RegistrationOutputs register_acquisition(const fs::path& bundle_path, const server::Acquisition& acquisition,
                                                    const Parameters& requested,

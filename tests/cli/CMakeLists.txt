@@ -16,3 +16,9 @@ add_executable(brainshift_cli_status_test status_command_test.cc)
 target_link_libraries(brainshift_cli_status_test PRIVATE brainshift_cli_test_fixture Catch2::Catch2WithMain)
 target_compile_definitions(brainshift_cli_status_test PRIVATE BRAINSHIFT_BINARY="$<TARGET_FILE:brainshift>")
 catch_discover_tests(brainshift_cli_status_test TEST_PREFIX "cli/" EXTRA_ARGS -w NoTests)
+
+# The heap policy of the brainshift process, compiled in (cli/ is the executable's folder).
+add_executable(brainshift_cli_heap_test heap_policy_test.cc ${PROJECT_SOURCE_DIR}/cli/heap_policy.cc)
+target_include_directories(brainshift_cli_heap_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(brainshift_cli_heap_test PRIVATE Catch2::Catch2WithMain)
+catch_discover_tests(brainshift_cli_heap_test TEST_PREFIX "cli/" EXTRA_ARGS -w NoTests)
