@@ -100,6 +100,52 @@ std::vector<Eigen::Vector3d> centroids_of(const Positions& points,
   return c;
 }
 
+// The samples of a triangle set (header comment): the centroids of each triangle's
+// pieces after k midpoint splits (4^k pieces), k the least with r / 2^k <= the median r.
+std::vector<Eigen::Vector3d> triangle_samples(const Positions& points,
+                                              const Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor>& triangles,
+                                              double* max_radius_mm, std::vector<int>* sample_triangle) {
+  constexpr int kMaxSplits = 6;  // 4096 pieces: a triangle 64 times the median one
+  double ignored = 0;
+  const std::vector<Eigen::Vector3d> centroids = centroids_of<3>(points, triangles, &ignored);
+  std::vector<double> radius(centroids.size());
+  for (std::size_t t = 0; t < centroids.size(); ++t) {
+    for (int k = 0; k < 3; ++k) {
+      radius[t] = std::max(radius[t], (points.row(triangles(t, k)).transpose() - centroids[t]).norm());
+    }
+  }
+  std::vector<double> sorted = radius;
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  // (A set of degenerate triangles, median 0, is not split.)
+  const double median = sorted.empty() ? 0 : sorted[sorted.size() / 2];
+  const double target = median > 0 ? median : HUGE_VAL;
+  std::vector<Eigen::Vector3d> samples;
+  *max_radius_mm = 0;
+  for (std::size_t t = 0; t < centroids.size(); ++t) {
+    int splits = 0;
+    while (splits < kMaxSplits && radius[t] > target * static_cast<double>(1 << splits)) ++splits;
+    const int n = 1 << splits;
+    const double piece_radius = radius[t] / n;
+    *max_radius_mm = std::max(*max_radius_mm, piece_radius);
+    const Eigen::Vector3d a = points.row(triangles(t, 0)).transpose();
+    const Eigen::Vector3d ab = points.row(triangles(t, 1)).transpose() - a;
+    const Eigen::Vector3d ac = points.row(triangles(t, 2)).transpose() - a;
+    // Pieces (i, j) with i + j < n point up, their centroid at ((i + 1/3) / n, (j + 1/3) / n)
+    // in (ab, ac); those with i + j < n - 1 also have a piece pointing down at (+1/3, +1/3).
+    for (int i = 0; i < n; ++i) {
+      for (int j = 0; i + j < n; ++j) {
+        samples.push_back(a + ((i + 1.0 / 3) * ab + (j + 1.0 / 3) * ac) / n);
+        sample_triangle->push_back(static_cast<int>(t));
+        if (i + j < n - 1) {
+          samples.push_back(a + ((i + 2.0 / 3) * ab + (j + 2.0 / 3) * ac) / n);
+          sample_triangle->push_back(static_cast<int>(t));
+        }
+      }
+    }
+  }
+  return samples;
+}
+
 }  // namespace
 
 SegmentSetIndex::SegmentSetIndex(const Positions& points,
@@ -127,7 +173,16 @@ TriangleSetIndex::TriangleSetIndex(const Positions& vertices,
     : vertices_(vertices),
       triangles_(triangles),
       max_radius_mm_(0),
-      centroids_(centroids_of<3>(vertices, triangles, &max_radius_mm_)) {}
+      samples_(triangle_samples(vertices, triangles, &max_radius_mm_, &sample_triangle_)) {}
+
+std::vector<int> TriangleSetIndex::triangles_of(const std::vector<int>& samples) const {
+  std::vector<int> out;
+  for (int s : samples) {
+    const int t = sample_triangle_[s];
+    if (std::find(out.begin(), out.end(), t) == out.end()) out.push_back(t);
+  }
+  return out;
+}
 
 TriangleHit TriangleSetIndex::hit(int t, const Eigen::Vector3d& p) const {
   const Eigen::Vector3d a = vertices_.row(triangles_(t, 0)).transpose();
@@ -141,8 +196,8 @@ TriangleHit TriangleSetIndex::hit(int t, const Eigen::Vector3d& p) const {
 TriangleHit TriangleSetIndex::closest(const Eigen::Vector3d& p) const {
   TriangleHit best;
   if (empty()) return best;
-  best = hit(centroids_.nearest(p), p);
-  for (int t : centroids_.within(p, best.distance_mm + max_radius_mm_)) {
+  best = hit(sample_triangle_[samples_.nearest(p)], p);
+  for (int t : triangles_of(samples_.within(p, best.distance_mm + max_radius_mm_))) {
     const TriangleHit h = hit(t, p);
     if (h.distance_mm < best.distance_mm) best = h;
   }
@@ -151,7 +206,7 @@ TriangleHit TriangleSetIndex::closest(const Eigen::Vector3d& p) const {
 
 std::vector<TriangleHit> TriangleSetIndex::within(const Eigen::Vector3d& p, double radius_mm) const {
   std::vector<TriangleHit> out;
-  for (int t : centroids_.within(p, radius_mm + max_radius_mm_)) {
+  for (int t : triangles_of(samples_.within(p, radius_mm + max_radius_mm_))) {
     const TriangleHit h = hit(t, p);
     if (h.distance_mm <= radius_mm) out.push_back(h);
   }

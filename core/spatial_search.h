@@ -5,6 +5,12 @@
 // on the closest distance, and every primitive that could be closer has its centroid
 // within d + r_max (r_max = largest centroid-to-vertex distance of the set), so a
 // radius search of that size followed by exact distances finds the true closest one.
+// A triangle set indexes sample points instead of centroids: a triangle larger than the
+// median one is split by midpoints until its pieces are not (each split halves the
+// centroid-to-vertex distance), and the pieces' centroids stand for it. Every point of
+// a triangle is then within r_max <= the median radius of one of its samples, and one
+// large triangle no longer widens every search (the decimated colin27 dura, whose flat
+// cut face has r = 35 mm against a median of a few mm: 220 candidates a query before).
 #pragma once
 
 #include "core/geometry.h"
@@ -76,10 +82,13 @@ class TriangleSetIndex {
 
  private:
   TriangleHit hit(int triangle, const Eigen::Vector3d& p) const;
+  // The triangles of the samples in `samples` (nearest first), each once, in that order.
+  std::vector<int> triangles_of(const std::vector<int>& samples) const;
   Positions vertices_;
   Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor> triangles_;
-  double max_radius_mm_;  // declared before centroids_, which computes it
-  PointCloudIndex centroids_;
+  double max_radius_mm_;            // of a sample; declared before samples_, which sets it
+  std::vector<int> sample_triangle_;  // sample -> its triangle
+  PointCloudIndex samples_;
 };
 
 }  // namespace brainshift

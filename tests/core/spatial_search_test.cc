@@ -2,6 +2,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <random>
 
 using namespace brainshift;
@@ -61,6 +62,50 @@ TEST_CASE("closest segment and closest triangle are exact (checked by brute forc
     }
     CHECK(segments.closest(p).distance_mm == Approx(best_segment).epsilon(1e-12));
     CHECK(triangles.closest(p).distance_mm == Approx(best_triangle).epsilon(1e-12));
+  }
+}
+
+TEST_CASE("a triangle set with one huge triangle among small ones: closest and within stay exact", "[spatial]") {
+  // A 40 x 40 mm grid of 2 mm squares (two triangles each) in z = 0, and one triangle of
+  // 200 mm sides above it, as the flat cut face of a decimated hemisphere surface.
+  const int n = 20;
+  Positions pts((n + 1) * (n + 1) + 3, 3);
+  for (int i = 0; i <= n; ++i)
+    for (int j = 0; j <= n; ++j) pts.row(i * (n + 1) + j) << 2.0 * i, 2.0 * j, 0;
+  const int big = (n + 1) * (n + 1);
+  pts.row(big) << -80, -80, 12;
+  pts.row(big + 1) << 120, -80, 12;
+  pts.row(big + 2) << -80, 120, 12;
+  Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor> tris(2 * n * n + 1, 3);
+  int f = 0;
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      const int v = i * (n + 1) + j;
+      tris.row(f++) << v, v + n + 1, v + 1;
+      tris.row(f++) << v + 1, v + n + 1, v + n + 2;
+    }
+  }
+  tris.row(f) << big, big + 1, big + 2;
+  const TriangleSetIndex index(pts, tris);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> xy(-20, 60), z(-10, 20);
+  for (int q = 0; q < 300; ++q) {
+    const Eigen::Vector3d p(xy(rng), xy(rng), z(rng));
+    std::vector<double> distance(tris.rows());
+    for (int t = 0; t < tris.rows(); ++t) {
+      const Eigen::Vector3d a = pts.row(tris(t, 0)).transpose(), b = pts.row(tris(t, 1)).transpose(),
+                            c = pts.row(tris(t, 2)).transpose();
+      const Eigen::Vector3d w = closest_triangle_barycentric(p, a, b, c);
+      distance[t] = (p - (w[0] * a + w[1] * b + w[2] * c)).norm();
+    }
+    CHECK(index.closest(p).distance_mm == Approx(*std::min_element(distance.begin(), distance.end())).epsilon(1e-12));
+    const double radius = 3.0;
+    std::vector<int> expected, found;
+    for (int t = 0; t < tris.rows(); ++t)
+      if (distance[t] <= radius) expected.push_back(t);
+    for (const TriangleHit& h : index.within(p, radius)) found.push_back(h.triangle);
+    std::sort(found.begin(), found.end());
+    CHECK(found == expected);
   }
 }
 
