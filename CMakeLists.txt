@@ -62,6 +62,7 @@ find_package(CGAL REQUIRED COMPONENTS ImageIO)
 enable_testing()  # find_package(CGAL) turned BUILD_TESTING off
 
 add_subdirectory(core)
+add_subdirectory(reconstruction)
 add_subdirectory(imaging)
 add_subdirectory(preop)
 add_subdirectory(preop/phantom)
