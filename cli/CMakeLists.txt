@@ -9,6 +9,7 @@ add_executable(brainshift
   evaluate_command.cc
   phantom_command.cc
   product_pipeline.cc
+  reconstruct_command.cc
   register_command.cc
   replay_command.cc
   serve_command.cc
@@ -20,4 +21,4 @@ add_executable(brainshift
 )
 target_compile_definitions(brainshift PRIVATE BRAINSHIFT_DEFAULT_CONFIG="${PROJECT_SOURCE_DIR}/config/brainshift.yaml"
                            BRAINSHIFT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(brainshift PRIVATE brainshift_core brainshift_intraop brainshift_preop brainshift_phantom brainshift_imaging brainshift_server spdlog::spdlog nlohmann_json::nlohmann_json)
+target_link_libraries(brainshift PRIVATE brainshift_core brainshift_reconstruction brainshift_intraop brainshift_preop brainshift_phantom brainshift_imaging brainshift_server spdlog::spdlog nlohmann_json::nlohmann_json)

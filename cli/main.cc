@@ -7,6 +7,7 @@
 #include "cli/heap_policy.h"
 #include "cli/phantom_command.h"
 #include "cli/product_pipeline.h"
+#include "cli/reconstruct_command.h"
 #include "cli/register_command.h"
 #include "cli/replay_command.h"
 #include "cli/serve_command.h"
@@ -38,6 +39,7 @@ Commands:
   phantom         generate a phantom case (colin27 or ellipsoid) with ground truth
   build-model     build a patient model bundle from MRI, labels and MRA (preop)
   register        correct the brain shift from one tracked US acquisition (intraop)
+  reconstruct     US volumes from a freehand sweep of tracked 2D frames (PLUS sequence files)
   evaluate        score displacement fields against ground truth (phantom or landmarks)
   sweep robustness  the paper's Fig. 12 noise grid on a phantom, ours and rigid (CSV, PNG)
   sweep speed-accuracy  intraop time against tumor error per configuration, rigid and elastix (CSV, PNG)
@@ -96,6 +98,7 @@ int main(int argc, char** argv) {
     if (args[0] == "phantom") return run(brainshift::cli::kPhantomHelp, brainshift::cli::run_phantom);
     if (args[0] == "build-model") return run(brainshift::cli::kBuildModelHelp, brainshift::cli::run_build_model);
     if (args[0] == "register") return run(brainshift::cli::kRegisterHelp, brainshift::cli::run_register);
+    if (args[0] == "reconstruct") return run(brainshift::cli::kReconstructHelp, brainshift::cli::run_reconstruct);
     if (args[0] == "evaluate") return run(brainshift::cli::kEvaluateHelp, brainshift::cli::run_evaluate);
     if (args[0] == "validate") return run(brainshift::cli::kValidateHelp, brainshift::cli::run_validate);
     if (args[0] == "ablate") return run(brainshift::cli::kAblateHelp, brainshift::cli::run_ablate);

@@ -1,8 +1,10 @@
 # Freehand tracked 2D ultrasound to volumes (issue 16). Its own folder: it is neither the
 # intraop engine (core/: meshes, FEM, constraints) nor ITK image processing (imaging/):
 # plain geometry and voxel arrays (Eigen), and the PLUS file formats (zlib).
+find_package(ZLIB REQUIRED)
 add_library(brainshift_reconstruction STATIC
+  plus_sequence.cc
   volume_reconstruction.cc
 )
 target_include_directories(brainshift_reconstruction PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(brainshift_reconstruction PUBLIC Eigen3::Eigen)
+target_link_libraries(brainshift_reconstruction PUBLIC Eigen3::Eigen PRIVATE ZLIB::ZLIB)
