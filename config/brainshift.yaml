@@ -12,7 +12,13 @@ model:                           # preop model building (§5.1); changes need a 
   cell_size_mm: 9.0              # CGAL Mesh_3 tet size (circumradius) in the brain (5 -> 9: same
                                  # tumor error, half the intraop time; `sweep speed-accuracy`)
   tumor_cell_size_mm: 5.0        # same inside the tumor
-  facet_distance_mm: 1.0         # boundary approximation error
+  facet_distance_mm: 2.0         # boundary approximation error (1 -> 2: fewer small boundary tets
+                                 # for the probe to push under the compression barrier, 32-149
+                                 # against 170-377; colin27 suite, mesh seeds 1 and 2, each model
+                                 # rebuilt: 24 of 24 solves converged against
+                                 # 21, 8.0-9.2 steps against 23.8-25.3, solve 0.21-0.22 s against
+                                 # 0.67-0.68, vessel / tumor 60.2-60.9 / 84.7-84.9% against
+                                 # 61.6-61.7 / 85.0-85.5; 1.5 and 3 mm: 11 of 12 converged)
   surface_spacing_mm: 9.0        # collision/dura surface edge length
   omega_distance_mm: 4.0         # surface this close to falx/tentorium slides (Omega)
   fixed_base_height_mm: 20.0     # nodes this close above the brainstem base are fixed
@@ -38,7 +44,7 @@ solver:
   max_redetections: 0            # contact detections after the first, once converged on the rows in use (0: SOFA's one per solve)
   step_tolerance_mm: 0.1         # stop when the residual and the violation < this (core/registration_engine.h)
   pgs_max_iterations: 2000       # Gauss-Seidel sweeps of a constraint solve whose active-set guesses cycle
-  pgs_tolerance_mm: 1.0e-5       # floor of a step's constraint-solve residual (each step stops at 0.1 x the last increment)
+  pgs_tolerance_mm: 1.0e-5       # floor of a step's constraint-solve residual (each step stops at 0.01 x the residual)
   barrier_volume_ratio: 0.9      # compression barrier J_min (core/corotational_fem.h); 0: off
 intraop:                         # extraction and registration; settable during surgery
   doppler_threshold: 0           # Doppler vessel threshold (image units); 0: automatic

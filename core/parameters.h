@@ -44,7 +44,7 @@ struct SolverParameters {
   int pgs_max_iterations = 2000;       // projected Gauss-Seidel sweeps of a constraint solve whose active-set
                                        // guesses cycle (core/active_set_solver.h), >= 1
   double pgs_tolerance_mm = 1.0e-5;    // floor of a step's constraint-solve residual (the natural-map residual
-                                       // of active_set_solver.h; a step stops at 0.1 x the last increment)
+                                       // of active_set_solver.h; a step stops at 0.01 x the residual)
   double barrier_volume_ratio = 0.9;   // J_min of the compression barrier (core/corotational_fem.h): a tet
                                        // below this volume ratio is pushed back open; 0: off; in [0, 1)
 };
@@ -65,7 +65,7 @@ struct LabelParameters {
 struct ModelParameters {
   double cell_size_mm = 9.0;           // CGAL Mesh_3 max tet circumradius, brain; in [1, 30] (knee, issue 5)
   double tumor_cell_size_mm = 5.0;     // same inside the tumor; in [1, 30]
-  double facet_distance_mm = 1.0;      // max distance boundary facets - label boundary; in [0.1, 10]
+  double facet_distance_mm = 2.0;      // max distance boundary facets - label boundary; in [0.1, 10]
   double surface_spacing_mm = 9.0;     // collision/dura surface target edge length; in [1, 30]
   double omega_distance_mm = 4.0;      // surface vertices this close to falx/tentorium -> Omega; in [0, 30]
   double fixed_base_height_mm = 20.0;  // nodes this close above the brainstem's lowest point -> fixed; (0, 50]

@@ -561,8 +561,13 @@ SolveResult RegistrationEngine::solve(const IntraopTargets& targets, const Param
            "stopped at solver.max_steps = " + std::to_string(report.steps) + " with " + describe(current));
       break;
     }
+    // A trial's constraint solve stops at a hundredth of the current residual. At a tenth,
+    // its forces' error showed in the merit: on the ellipsoid phantom (2 mm facet distance,
+    // tolerance 0.01 mm) a step of 0.0005 mm raised it from 0.012 to 0.028 mm and the solve
+    // stopped; at a hundredth it converged in 5 steps, and the colin27 suite took 7.3
+    // steps mean instead of 8.0, with the same accuracy.
     LineSearch step = line_search(x, relaxation * unflatten(current.dx), current, frozen, setup, max_increment_mm,
-                                  std::max(constraint_floor_mm, 0.1 * current.residual_mm), report);
+                                  std::max(constraint_floor_mm, 0.01 * current.residual_mm), report);
     if (!step.accepted) {
       stop(step.diverged ? SolveStatus::kDiverged : SolveStatus::kStopped,
            "no step length accepted at step " + std::to_string(report.steps + 1) + " (" + step.rejection +
