@@ -3,6 +3,7 @@
 #include "imaging/image_io.h"
 #include "reconstruction/plus_sequence.h"
 #include "reconstruction/volume_reconstruction.h"
+#include "server/wire_volumes.h"
 
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
@@ -61,14 +62,6 @@ Matrix4Rows matrix_argument(const Arguments& args, const std::string& flag) {
   return m;
 }
 
-Matrix4Rows times(const Matrix4Rows& a, const Matrix4Rows& b) {
-  Matrix4Rows c{};
-  for (int i = 0; i < 4; ++i)
-    for (int j = 0; j < 4; ++j)
-      for (int k = 0; k < 4; ++k) c[4 * i + j] += a[4 * i + k] * b[4 * k + j];
-  return c;
-}
-
 // The frames of `path`, their ImageToReference from --transform (times ImageToProbe).
 PlusSequence read_frames(const std::string& path, const Arguments& args) {
   PlusSequenceOptions options;
@@ -76,7 +69,7 @@ PlusSequence read_frames(const std::string& path, const Arguments& args) {
   PlusSequence sequence = read_plus_sequence(path, options);
   const Matrix4Rows image_to_probe = matrix_argument(args, "image-to-probe");
   if (image_to_probe != kIdentity4) {
-    for (TrackedFrame& f : sequence.frames) f.image_to_reference_mm = times(f.image_to_reference_mm, image_to_probe);
+    for (TrackedFrame& f : sequence.frames) f.image_to_reference_mm = server::compose(f.image_to_reference_mm, image_to_probe);
   }
   return sequence;
 }
