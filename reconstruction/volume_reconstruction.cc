@@ -108,17 +108,20 @@ ScalarVolume sweep_grid(const std::vector<TrackedFrame>& frames, const std::vect
                         const Matrix4Rows& reference_to_ras, const ReconstructionOptions& options) {
   validate(options);
   if (used.empty()) throw std::invalid_argument("reconstruction: no frame to make a grid for");
-  // Axes: the middle frame's column direction, its row direction made orthogonal to it,
-  // and their cross product (right-handed).
+  // Axes (right-handed): i the middle frame's column direction u, k its row direction w
+  // made orthogonal to u (the depth: row 0 is at the transducer), j = w x u (the sweep).
   const TrackedFrame& middle = frames[static_cast<std::size_t>(used[used.size() / 2])];
   const RowMatrix4d m = image_to_ras(middle, reference_to_ras);
   const Eigen::Vector3d u = m.block<3, 1>(0, 0).normalized();
-  const Eigen::Vector3d v = (m.block<3, 1>(0, 1) - u.dot(m.block<3, 1>(0, 1)) * u).normalized();
-  if (!u.allFinite() || !v.allFinite()) {
+  const Eigen::Vector3d w = (m.block<3, 1>(0, 1) - u.dot(m.block<3, 1>(0, 1)) * u).normalized();
+  if (!u.allFinite() || !w.allFinite()) {
     throw std::invalid_argument("reconstruction: the middle frame's image axes are degenerate (ImageToReference)");
   }
+  const Eigen::Vector3d across = w.cross(u);
   Eigen::Matrix3d axes;
-  axes << u, v, u.cross(v);
+  axes.col(0) = u;
+  axes.col(1) = across;
+  axes.col(2) = w;
   Eigen::Vector3d low = Eigen::Vector3d::Constant(HUGE_VAL), high = Eigen::Vector3d::Constant(-HUGE_VAL);
   for (int f : used) {
     const TrackedFrame& frame = frames[static_cast<std::size_t>(f)];

@@ -3,9 +3,11 @@
 //   1. frames are checked and skipped, each reason counted: an invalid pose, a duplicate
 //      (the timestamp of the last used frame, or its pose and pixels again: a frozen
 //      video), a timestamp before the last used one;
-//   2. the grid is aligned with the sweep (sweep_grid): its axes are the middle used
-//      frame's column and row directions and their cross product, its box holds every
-//      used frame's corners, its spacing is a parameter;
+//   2. the grid is aligned with the sweep (sweep_grid): i along the middle used frame's
+//      columns, k along its rows (the depth, made orthogonal to i), j = k x i across the
+//      frames (the sweep direction); its box holds every used frame's corners, its spacing
+//      is a parameter. So the transducer (row 0) is on the grid's k = 0 side, the
+//      probe-aligned convention the extraction reads (intraop.probe_face = 1);
 //   3. pixel nearest neighbour: each pixel goes to the voxel nearest to its centre, where
 //      the frames' values are compounded, by their mean (B-mode) or their maximum
 //      (power Doppler: a vessel seen in one frame stays a vessel);

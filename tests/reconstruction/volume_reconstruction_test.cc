@@ -97,6 +97,30 @@ TEST_CASE("a sphere swept by parallel frames is reconstructed where it is, at it
       }
 }
 
+TEST_CASE("the sweep's grid has i along the columns, k along the rows (row 0 at k = 0) and j across the frames",
+          "[reconstruction]") {
+  const auto frames = sweep(sphere(Eigen::Vector3d::Zero(), 4.0), 41, 0.25, 60, 0.25, 20.0);
+  ReconstructionOptions options;
+  const ScalarVolume grid = sweep_grid(frames, usable_frames(frames, options), kIdentity4, options);
+  const auto axis = [&](int column) -> Eigen::Vector3d {
+    return Eigen::Vector3d(grid.X_ras_ijk[column], grid.X_ras_ijk[4 + column], grid.X_ras_ijk[8 + column]) / options.spacing_mm;
+  };
+  const double t = 20.0 * M_PI / 180;
+  const Eigen::Vector3d columns(1, 0, 0), rows(0, std::cos(t), std::sin(t));
+  CHECK((axis(0) - columns).norm() < 1e-12);
+  CHECK((axis(2) - rows).norm() < 1e-12);
+  CHECK((axis(1) - rows.cross(columns)).norm() < 1e-12);  // right-handed: i x j = k
+  CHECK(axis(0).cross(axis(1)).dot(axis(2)) == Approx(1.0));
+  // Frames normal to the sweep: row 0 of each (the transducer) is within half a voxel of k = 0.
+  const auto upright = sweep(sphere(Eigen::Vector3d::Zero(), 4.0), 41, 0.25, 60, 0.25, 0.0);
+  const ScalarVolume upright_grid = sweep_grid(upright, usable_frames(upright, options), kIdentity4, options);
+  const Eigen::Vector3d origin(upright_grid.X_ras_ijk[3], upright_grid.X_ras_ijk[7], upright_grid.X_ras_ijk[11]);
+  for (const TrackedFrame& f : upright) {
+    const Eigen::Vector3d row0(f.image_to_reference_mm[3], f.image_to_reference_mm[7], f.image_to_reference_mm[11]);
+    REQUIRE(std::abs(row0.y() - origin.y()) <= 0.5 * options.spacing_mm + 1e-9);  // untilted rows run along y
+  }
+}
+
 TEST_CASE("tilted frames of a tube: the tube axis is found within a voxel", "[reconstruction]") {
   // A tube of radius 2 mm along z through (3, 1).
   const Scene tube = [](const Eigen::Vector3d& p) {
