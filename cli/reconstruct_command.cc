@@ -40,10 +40,11 @@ Options:
                             pixel in its first two columns); default identity
   --reference-to-ras "M"    ReferenceToRas, the navigation system's patient registration, 16
                             numbers; default identity
-  --spacing-mm S            voxel size of the output grid (default 0.5)
+  --spacing-mm S            voxel size of the output grid (default: reconstruction.spacing_mm, 0.5)
   --hole-fill-radius R      hole-filling kernel half-width in voxels (default 1; 0: none)
   --min-frames N            fewer usable frames is an error (default 10)
   --min-sweep-mm L          a sweep whose frame centres span less is an error (default 5)
+  --config FILE, --set reconstruction.KEY=VALUE   the defaults of the four above
 )";
 
 namespace {
@@ -74,18 +75,6 @@ PlusSequence read_frames(const std::string& path, const Arguments& args) {
   return sequence;
 }
 
-nlohmann::json report_json(const ReconstructionReport& r) {
-  return {{"frames", r.frames},
-          {"frames_used", r.frames_used},
-          {"skipped_invalid_pose", r.skipped_invalid_pose},
-          {"skipped_duplicate", r.skipped_duplicate},
-          {"skipped_out_of_order", r.skipped_out_of_order},
-          {"sweep_length_mm", r.sweep_length_mm},
-          {"voxels", r.voxels},
-          {"voxels_with_data", r.voxels_with_data},
-          {"voxels_hole_filled", r.voxels_hole_filled}};
-}
-
 double seconds_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
@@ -94,9 +83,9 @@ double seconds_since(std::chrono::steady_clock::time_point t) {
 
 int run_reconstruct(const Arguments& args) {
   args.check_known({"sequence", "doppler-sequence", "out", "transform", "image-to-probe", "reference-to-ras", "spacing-mm",
-                    "hole-fill-radius", "min-frames", "min-sweep-mm"});
+                    "hole-fill-radius", "min-frames", "min-sweep-mm", "config", "set"});
   if (!args.has("sequence") || !args.has("out")) throw std::invalid_argument("reconstruct needs --sequence FILE and --out DIR");
-  ReconstructionOptions options;
+  ReconstructionOptions options = reconstruction_options(load_parameters(args).reconstruction);
   options.spacing_mm = args.get_double("spacing-mm", options.spacing_mm);
   options.hole_fill_radius_voxels = args.get_int("hole-fill-radius", options.hole_fill_radius_voxels);
   options.min_frames = args.get_int("min-frames", options.min_frames);

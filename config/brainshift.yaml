@@ -56,3 +56,13 @@ intraop:                         # extraction and registration; settable during 
   min_vessel_points: 8           # fewer US vessel points after decimation: flagged too sparse
   field_spacing_mm: 2.0          # displacement field grid over the MRI box (0: the MRI grid); 2 mm: trilinear
                                  # resampling error <= 0.1 mm at p99 of brain voxels (field_spacing_bench)
+reconstruction:                  # tracked 2D frames to volumes (issue 16); settable during surgery
+  spacing_mm: 0.5                # voxel size of the reconstructed Doppler and B-mode
+  hole_fill_radius_voxels: 1     # hole-filling kernel half-width (0: none)
+  min_frames: 10                 # fewer usable frames: the acquisition is refused
+  min_sweep_length_mm: 5         # a sweep spanning less: refused
+  time_offset_s: 0               # tracker-to-video offset: a frame at t has the pose stamped t + this
+  max_pose_gap_s: 0.1            # a frame this far from the pose before or after it has no pose (skipped)
+  max_frames: 3000               # frames held per streamed acquisition (both channels)
+  max_megabytes: 512             # frame bytes held per streamed acquisition (one byte a pixel)
+  max_duration_s: 120            # first to last frame of one streamed acquisition

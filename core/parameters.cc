@@ -99,6 +99,24 @@ const std::vector<Entry>& entries() {
        [](Parameters& p) -> int& { return p.intraop.min_vessel_points; }},
       {"intraop.field_spacing_mm", "grid spacing of the displacement field, mm; 0: the MRI grid",
        [](Parameters& p) -> double& { return p.intraop.field_spacing_mm; }, {}},
+      {"reconstruction.spacing_mm", "voxel size of volumes reconstructed from tracked 2D frames, mm",
+       [](Parameters& p) -> double& { return p.reconstruction.spacing_mm; }, {}},
+      {"reconstruction.hole_fill_radius_voxels", "hole-filling kernel half-width, voxels; 0: none", {},
+       [](Parameters& p) -> int& { return p.reconstruction.hole_fill_radius_voxels; }},
+      {"reconstruction.min_frames", "fewer usable frames is an error, count", {},
+       [](Parameters& p) -> int& { return p.reconstruction.min_frames; }},
+      {"reconstruction.min_sweep_length_mm", "a sweep spanning less is an error, mm",
+       [](Parameters& p) -> double& { return p.reconstruction.min_sweep_length_mm; }, {}},
+      {"reconstruction.time_offset_s", "tracker-to-video offset: frame at t has the pose stamped t + this, s",
+       [](Parameters& p) -> double& { return p.reconstruction.time_offset_s; }, {}},
+      {"reconstruction.max_pose_gap_s", "a frame this far from the nearest pose on either side has none, s",
+       [](Parameters& p) -> double& { return p.reconstruction.max_pose_gap_s; }, {}},
+      {"reconstruction.max_frames", "frames held per streamed acquisition, count", {},
+       [](Parameters& p) -> int& { return p.reconstruction.max_frames; }},
+      {"reconstruction.max_megabytes", "frame bytes held per streamed acquisition, MB (10^6 bytes)",
+       [](Parameters& p) -> double& { return p.reconstruction.max_megabytes; }, {}},
+      {"reconstruction.max_duration_s", "first to last frame of one streamed acquisition, s",
+       [](Parameters& p) -> double& { return p.reconstruction.max_duration_s; }, {}},
   };
   return table;
 }
@@ -205,6 +223,17 @@ void Parameters::validate() const {
   require(i.min_vessel_points >= 0, "intraop.min_vessel_points", i.min_vessel_points, ">= 0");
   require(i.field_spacing_mm == 0 || in(i.field_spacing_mm, 0.5, 10), "intraop.field_spacing_mm", i.field_spacing_mm,
           "0 or in [0.5, 10]");
+  const auto& r = reconstruction;
+  require(in(r.spacing_mm, 0.1, 5), "reconstruction.spacing_mm", r.spacing_mm, "in [0.1, 5]");
+  require(r.hole_fill_radius_voxels >= 0 && r.hole_fill_radius_voxels <= 5, "reconstruction.hole_fill_radius_voxels",
+          r.hole_fill_radius_voxels, "in [0, 5]");
+  require(r.min_frames >= 1 && r.min_frames <= 100000, "reconstruction.min_frames", r.min_frames, "in [1, 100000]");
+  require(in(r.min_sweep_length_mm, 0, 500), "reconstruction.min_sweep_length_mm", r.min_sweep_length_mm, "in [0, 500]");
+  require(in(r.time_offset_s, -2, 2), "reconstruction.time_offset_s", r.time_offset_s, "in [-2, 2]");
+  require(in(r.max_pose_gap_s, 1e-9, 5), "reconstruction.max_pose_gap_s", r.max_pose_gap_s, "in (0, 5]");
+  require(r.max_frames >= 1 && r.max_frames <= 100000, "reconstruction.max_frames", r.max_frames, "in [1, 100000]");
+  require(in(r.max_megabytes, 1e-9, 16384), "reconstruction.max_megabytes", r.max_megabytes, "in (0, 16384]");
+  require(in(r.max_duration_s, 1e-9, 3600), "reconstruction.max_duration_s", r.max_duration_s, "in (0, 3600]");
 }
 
 Parameters load_parameters_yaml(const std::string& path) {

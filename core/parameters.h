@@ -94,6 +94,23 @@ struct IntraopParameters {
                                         // (tests/intraop/field_spacing_bench.cc); 0 or [0.5, 10]
 };
 
+// Freehand tracked 2D ultrasound (issue 16, reconstruction/): how a streamed or recorded
+// sweep becomes the Doppler and B-mode volumes. Intraop-safe (no rebuild).
+struct ReconstructionParameters {
+  double spacing_mm = 0.5;               // voxel size of the reconstructed volumes; in [0.1, 5]
+  int hole_fill_radius_voxels = 1;       // hole-filling kernel half-width; 0: none; in [0, 5]
+  int min_frames = 10;                   // fewer usable frames is an error; in [1, 100000]
+  double min_sweep_length_mm = 5;        // a sweep whose frame centres span less is an error; in [0, 500]
+  double time_offset_s = 0;              // tracker-to-video offset: a frame stamped t has the pose the
+                                         // tracker stamped t + time_offset_s; in [-2, 2]
+  double max_pose_gap_s = 0.1;           // a frame farther than this from the pose before or after it
+                                         // has no pose (skipped, reconstruction/pose_history.h); in (0, 5]
+  int max_frames = 3000;                 // frames held per acquisition (both channels); in [1, 100000]
+  double max_megabytes = 512;            // frame bytes held per acquisition (8-bit, one byte a pixel),
+                                         // MB of 10^6 bytes; in (0, 16384]
+  double max_duration_s = 120;           // first to last frame of one acquisition; in (0, 3600]
+};
+
 struct Parameters {
   LabelParameters labels;
   ModelParameters model;
@@ -101,6 +118,7 @@ struct Parameters {
   ConstraintParameters constraints;
   SolverParameters solver;
   IntraopParameters intraop;
+  ReconstructionParameters reconstruction;
 
   // Throws std::invalid_argument naming the first key out of range.
   void validate() const;

@@ -126,8 +126,8 @@ ScalarVolume sweep_grid(const std::vector<TrackedFrame>& frames, const std::vect
   for (int f : used) {
     const TrackedFrame& frame = frames[static_cast<std::size_t>(f)];
     const RowMatrix4d fm = image_to_ras(frame, reference_to_ras);
-    for (const auto& [c, r] : {std::pair{-0.5, -0.5}, std::pair{frame.columns - 0.5, -0.5},
-                               std::pair{-0.5, frame.rows - 0.5}, std::pair{frame.columns - 0.5, frame.rows - 0.5}}) {
+    for (const auto& [c, r] : {std::pair{0.0, 0.0}, std::pair{frame.columns - 1.0, 0.0}, std::pair{0.0, frame.rows - 1.0},
+                               std::pair{frame.columns - 1.0, frame.rows - 1.0}}) {
       const Eigen::Vector3d q = axes.transpose() * pixel_ras(fm, c, r);
       low = low.cwiseMin(q);
       high = high.cwiseMax(q);
@@ -241,6 +241,53 @@ ScalarVolume reconstruct_volume(const std::vector<TrackedFrame>& frames, const M
   ScalarVolume out = reconstruct_on_grid(frames, used, reference_to_ras, grid, compounding, options, &r);
   if (report) *report = r;
   return out;
+}
+
+SweepVolumes reconstruct_acquisition(const std::vector<TrackedFrame>& bmode, const std::vector<TrackedFrame>& doppler,
+                                     const Matrix4Rows& reference_to_ras, const ReconstructionOptions& options) {
+  const auto named = [](const char* channel, const std::invalid_argument& e) {
+    const std::string what = e.what();
+    const std::string prefix = "reconstruction: ";
+    return std::invalid_argument(prefix + channel + " " + (what.starts_with(prefix) ? what.substr(prefix.size()) : what));
+  };
+  SweepVolumes out;
+  std::vector<int> bmode_used, doppler_used;
+  try {
+    bmode_used = usable_frames(bmode, options, &out.bmode_report);
+  } catch (const std::invalid_argument& e) {
+    throw named("B-mode", e);
+  }
+  try {
+    doppler_used = usable_frames(doppler, options, &out.doppler_report);
+  } catch (const std::invalid_argument& e) {
+    throw named("Doppler", e);
+  }
+  const ScalarVolume grid = sweep_grid(bmode, bmode_used, reference_to_ras, options);
+  out.bmode = reconstruct_on_grid(bmode, bmode_used, reference_to_ras, grid, Compounding::kMean, options, &out.bmode_report);
+  out.doppler =
+      reconstruct_on_grid(doppler, doppler_used, reference_to_ras, grid, Compounding::kMax, options, &out.doppler_report);
+  return out;
+}
+
+ReconstructionOptions reconstruction_options(const ReconstructionParameters& p) {
+  ReconstructionOptions o;
+  o.spacing_mm = p.spacing_mm;
+  o.hole_fill_radius_voxels = p.hole_fill_radius_voxels;
+  o.min_frames = p.min_frames;
+  o.min_sweep_length_mm = p.min_sweep_length_mm;
+  return o;
+}
+
+nlohmann::json report_json(const ReconstructionReport& r) {
+  return {{"frames", r.frames},
+          {"frames_used", r.frames_used},
+          {"skipped_invalid_pose", r.skipped_invalid_pose},
+          {"skipped_duplicate", r.skipped_duplicate},
+          {"skipped_out_of_order", r.skipped_out_of_order},
+          {"sweep_length_mm", r.sweep_length_mm},
+          {"voxels", r.voxels},
+          {"voxels_with_data", r.voxels_with_data},
+          {"voxels_hole_filled", r.voxels_hole_filled}};
 }
 
 }  // namespace brainshift

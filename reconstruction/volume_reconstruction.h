@@ -5,8 +5,10 @@
 //      video), a timestamp before the last used one;
 //   2. the grid is aligned with the sweep (sweep_grid): i along the middle used frame's
 //      columns, k along its rows (the depth, made orthogonal to i), j = k x i across the
-//      frames (the sweep direction); its box holds every used frame's corners, its spacing
-//      is a parameter. So the transducer (row 0) is on the grid's k = 0 side, the
+//      frames (the sweep direction); its box holds the centres of every used frame's
+//      corner pixels (so at a spacing equal to the pixel size the voxel centres fall on
+//      the pixel centres of the middle frame, not halfway between them, where the nearest
+//      voxel would be a tie); its spacing is a parameter. So the transducer (row 0) is on the grid's k = 0 side, the
 //      probe-aligned convention the extraction reads (intraop.probe_face = 1);
 //   3. pixel nearest neighbour: each pixel goes to the voxel nearest to its centre, where
 //      the frames' values are compounded, by their mean (B-mode) or their maximum
@@ -20,8 +22,11 @@
 // ReferenceToRas, a TRANSFORM or a parameter).
 #pragma once
 
+#include "core/parameters.h"
 #include "core/volume.h"
 #include "reconstruction/tracked_frame.h"
+
+#include <nlohmann/json.hpp>
 
 #include <cstdint>
 #include <vector>
@@ -74,5 +79,23 @@ ScalarVolume reconstruct_on_grid(const std::vector<TrackedFrame>& frames, const 
 ScalarVolume reconstruct_volume(const std::vector<TrackedFrame>& frames, const Matrix4Rows& reference_to_ras,
                                 Compounding compounding, const ReconstructionOptions& options,
                                 ReconstructionReport* report = nullptr);
+
+// One tracked US acquisition from its two sweeps: the B-mode by mean compounding on its
+// own sweep grid, the power Doppler by maximum compounding on the same grid (one grid for
+// the two volumes, as the registration reads them). Throws what usable_frames and
+// sweep_grid throw, naming the channel.
+struct SweepVolumes {
+  ScalarVolume bmode, doppler;
+  ReconstructionReport bmode_report, doppler_report;
+};
+SweepVolumes reconstruct_acquisition(const std::vector<TrackedFrame>& bmode, const std::vector<TrackedFrame>& doppler,
+                                     const Matrix4Rows& reference_to_ras, const ReconstructionOptions& options);
+
+// The options of the reconstruction.* parameters (core/parameters.h); max_voxels stays.
+ReconstructionOptions reconstruction_options(const ReconstructionParameters& parameters);
+
+// The report as JSON: frames, frames_used, the three skip counts, sweep_length_mm and the
+// voxel counts (reconstruction.json of `brainshift reconstruct`, the daemon's job STATUS).
+nlohmann::json report_json(const ReconstructionReport& report);
 
 }  // namespace brainshift

@@ -14,6 +14,7 @@
 #include "protocol/string_codec.h"
 #include "protocol/transform_codec.h"
 #include "server/case_id.h"
+#include "server/device_names.h"
 #include "server/parameter_entries.h"
 #include "server/wire_volumes.h"
 
@@ -24,29 +25,8 @@ using protocol::ErrorKind;
 using json = nlohmann::json;
 namespace fs = std::filesystem;
 
-// Device names of the wire interface (server/README.md).
-constexpr const char* kMri = "MRI";
-constexpr const char* kLabels = "LABELS";
-constexpr const char* kMra = "MRA";
-constexpr const char* kBrainMesh = "BRAIN_MESH";
-constexpr const char* kTumorMesh = "TUMOR_MESH";
-constexpr const char* kMraVessels = "MRA_VESSELS";
-constexpr const char* kDoppler = "US_DOPPLER";
-constexpr const char* kBmode = "US_BMODE";
-constexpr const char* kJobDevice = "JOB";
-constexpr const char* kDaemonDevice = "BRAINSHIFT";
-constexpr const char* kDisplacement = "DISPLACEMENT";
-constexpr const char* kWarpedMri = "WARPED_MRI";
-constexpr const char* kSurface = "SURFACE";
-constexpr const char* kVessels = "VESSELS";
-constexpr const char* kTumor = "TUMOR";
-constexpr const char* kProvenance = "PROVENANCE";
-
 constexpr std::size_t kMaxStringBytes = 65535;
 
-bool is_preop_image(const std::string& r) { return r == kMri || r == kLabels || r == kMra; }
-bool is_preop_mesh(const std::string& r) { return r == kBrainMesh || r == kTumorMesh || r == kMraVessels; }
-bool is_us(const std::string& r) { return r == kDoppler || r == kBmode; }
 
 std::int64_t now_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
@@ -322,9 +302,13 @@ Service::CaseState& Service::case_state_locked(const std::string& case_id) {
 
 void Service::on_transform(const protocol::Frame& frame) {
   const protocol::Pose pose = protocol::decode_transform(frame);
+  const double t_s = stamp_seconds(frame.header.timestamp);
   std::lock_guard lock(mutex_);
-  poses_[frame.header.device_name] = pose;
+  poses_[frame.header.device_name] = LatestPose{pose, t_s};
   ++transforms_received_;
+  for (auto& [case_id, cs] : cases_) {
+    if (cs.stream) cs.stream->add_pose(frame.header.device_name, t_s, pose.X_ras_device);
+  }
 }
 
 void Service::on_image(SessionId id, const protocol::Frame& frame) {
@@ -339,14 +323,19 @@ void Service::on_image(SessionId id, const protocol::Frame& frame) {
     case_id = case_of_locked(id);
     if (!role.pose_device.empty()) {
       const auto it = poses_.find(role.pose_device);
-      if (it != poses_.end()) pose = it->second;
+      if (it != poses_.end()) pose = it->second.pose;
     }
   }
-  if (!is_preop_image(role.role) && !is_us(role.role)) {
-    throw std::invalid_argument("IMAGE device '" + device + "' is not one of MRI, LABELS, MRA, US_DOPPLER, US_BMODE "
-                                "(optionally US_DOPPLER:<pose device>), nor an alias set by SetDeviceRole");
+  if (!is_preop_image(role.role) && !is_us(role.role) && !is_us_frame(role.role)) {
+    throw std::invalid_argument("IMAGE device '" + device + "' is not one of MRI, LABELS, MRA, US_DOPPLER, US_BMODE, "
+                                "US_DOPPLER_FRAME, US_BMODE_FRAME (US roles optionally <role>:<pose device>), nor an "
+                                "alias set by SetDeviceRole");
   }
   if (!case_id) throw JobError(ErrorKind::kNotReady, "IMAGE '" + device + "': no case selected (send SelectCase first)");
+  if (is_us_frame(role.role)) {
+    on_us_frame(id, *case_id, role, frame, image);
+    return;
+  }
   if (!role.pose_device.empty()) {
     if (!pose) {
       throw JobError(ErrorKind::kNotFound, "IMAGE '" + device + "' refers to TRANSFORM '" + role.pose_device +
@@ -550,7 +539,8 @@ void Service::submit_prepare(const std::string& case_id) {
 }
 
 void Service::register_work(const std::string& case_id, const StampedAcquisition& acquisition,
-                            const Parameters& parameters, const ProgressCallback& progress, const CancelToken& cancel) {
+                            const Parameters& parameters, const ProgressCallback& progress, const CancelToken& cancel,
+                            std::uint64_t result_set) {
   std::shared_ptr<const RegistrationOutputs> previous;
   {
     std::lock_guard lock(mutex_);
@@ -576,7 +566,7 @@ void Service::register_work(const std::string& case_id, const StampedAcquisition
   }
   // The daemon's own last stage: converting, encoding (CRC64 of every body) and queueing.
   progress("send_results", 1.0, "encoding and queueing the results");
-  send_results(case_id, outputs, acquisition.stamp);
+  send_results(case_id, outputs, acquisition.stamp, result_set ? result_set : new_result_set());
 }
 
 bool Service::receives_results_locked(const SessionState& s, const std::string& case_id) const {
@@ -593,8 +583,8 @@ std::vector<Service::Target> Service::targets_locked(std::optional<SessionId> or
   return out;
 }
 
-void Service::send_results(const std::string& case_id,
-                           std::shared_ptr<const RegistrationOutputs> outputs, std::uint64_t stamp) {
+void Service::send_results(const std::string& case_id, std::shared_ptr<const RegistrationOutputs> outputs,
+                           std::uint64_t stamp, std::uint64_t result_set) {
   auto displacement = std::make_shared<protocol::ImageVolume>(from_vector_volume(outputs->forward_displacement_ras_mm));
   auto warped = std::make_shared<protocol::ImageVolume>(from_scalar_volume(outputs->warped_mri));
   std::string provenance = outputs->provenance_json;
@@ -608,38 +598,46 @@ void Service::send_results(const std::string& case_id,
     provenance = stand_in.dump();
     if (provenance.size() > kMaxStringBytes) provenance = json{{"error", "provenance too large"}}.dump();
   }
+  post_result_set(case_id, result_set, [&](protocol::HeaderVersion version) {
+    std::vector<OutgoingMessage> messages;
+    const auto facts = result_facts(*outputs);
+    auto env = [&](const char* device) {
+      protocol::Envelope e{version, device, stamp, 0, {}};
+      for (const auto& [name, entries] : facts) {
+        if (version == protocol::HeaderVersion::kV2 && name == device) e.metadata = entries;
+      }
+      return e;
+    };
+    auto add = [&](protocol::WireMessage wire, std::shared_ptr<const void> keep_alive) {
+      messages.push_back({std::move(wire), std::move(keep_alive), Lane::kStream, result_set});
+    };
+    add(protocol::encode_image(*displacement, env(kDisplacement)), displacement);
+    add(protocol::encode_image(*warped, env(kWarpedMri)), warped);
+    add(protocol::encode_polydata(outputs->surface, env(kSurface)), outputs);
+    add(protocol::encode_polydata(outputs->vessels, env(kVessels)), outputs);
+    add(protocol::encode_polydata(outputs->tumor, env(kTumor)), outputs);
+    add(protocol::encode_string(protocol::Text{3, provenance}, env(kProvenance)), nullptr);
+    return messages;
+  });
+}
+
+std::uint64_t Service::new_result_set() {
+  std::lock_guard lock(mutex_);
+  return next_result_set_++;
+}
+
+void Service::post_result_set(const std::string& case_id, std::uint64_t result_set,
+                              const std::function<std::vector<OutgoingMessage>(protocol::HeaderVersion)>& encode) {
   std::vector<Target> targets;
-  std::uint64_t result_set = 0;
   {
     std::lock_guard lock(mutex_);
     targets = targets_locked(std::nullopt, case_id);
-    result_set = next_result_set_++;
   }
-  // Encoded once per header version (the CRC64 of a large field is the costly part); the
-  // sessions of one version share the voxel bytes the messages borrow.
   std::map<protocol::HeaderVersion, std::vector<OutgoingMessage>> encoded;
   for (const auto& [outbox, version, origin] : targets) {
-    std::vector<OutgoingMessage>& messages = encoded[version];
-    if (messages.empty()) {
-      const auto facts = result_facts(*outputs);
-      auto env = [&](const char* device) {
-        protocol::Envelope e{version, device, stamp, 0, {}};
-        for (const auto& [name, entries] : facts) {
-          if (version == protocol::HeaderVersion::kV2 && name == device) e.metadata = entries;
-        }
-        return e;
-      };
-      auto add = [&](protocol::WireMessage wire, std::shared_ptr<const void> keep_alive) {
-        messages.push_back({std::move(wire), std::move(keep_alive), Lane::kStream, result_set});
-      };
-      add(protocol::encode_image(*displacement, env(kDisplacement)), displacement);
-      add(protocol::encode_image(*warped, env(kWarpedMri)), warped);
-      add(protocol::encode_polydata(outputs->surface, env(kSurface)), outputs);
-      add(protocol::encode_polydata(outputs->vessels, env(kVessels)), outputs);
-      add(protocol::encode_polydata(outputs->tumor, env(kTumor)), outputs);
-      add(protocol::encode_string(protocol::Text{3, provenance}, env(kProvenance)), nullptr);
-    }
-    for (const OutgoingMessage& m : messages) outbox->post(m);
+    auto it = encoded.find(version);
+    if (it == encoded.end()) it = encoded.emplace(version, encode(version)).first;
+    for (const OutgoingMessage& m : it->second) outbox->post(m);
   }
 }
 
@@ -661,6 +659,9 @@ void Service::on_job_event(const JobEvent& e) {
         for (const auto& m : entries) results[device][m.key] = m.value;
       }
       j["results"] = results;
+    }
+    if (c != cases_.end() && !c->second.last_acquisition.reconstruction_json.empty()) {
+      j["reconstruction"] = json::parse(c->second.last_acquisition.reconstruction_json);
     }
   }
   if (is_terminal(e.state)) {
@@ -740,8 +741,15 @@ const std::vector<Service::CommandSpec>& Service::commands() {
        &Service::command_build_model},
       {"StartRegistration", "[Case]: registers the last acquisition again; JobId",
        &Service::command_start_registration},
-      {"Cancel", "[JobId] or [Case]: cancels one job, or every job of the case and its unpaired US halves",
+      {"Cancel", "[JobId] or [Case]: cancels one job, or every job of the case, its unpaired US halves and its open "
+                 "acquisition of 2D frames",
        &Service::command_cancel},
+      {"StartAcquisition", "[Case]: opens an acquisition of tracked 2D frames (US_BMODE_FRAME, US_DOPPLER_FRAME); "
+                           "restarts an open one",
+       &Service::command_start_acquisition},
+      {"StopAcquisition", "[Case]: closes it; reconstructs and registers its frames; JobId, BmodeFrames, DopplerFrames, "
+                          "DroppedFrames",
+       &Service::command_stop_acquisition},
       {"ContinueFromLast", "[Case]: later acquisitions start from the last result; HasResult",
        &Service::command_continue_or_reset},
       {"ResetToPreop", "[Case]: later acquisitions start from the preop model again",
@@ -862,6 +870,7 @@ Service::CommandOutcome Service::command_cancel(SessionId id, const protocol::Co
     CaseState& cs = case_state_locked(c);
     cs.doppler.reset();
     cs.bmode.reset();
+    cs.stream.reset();
   }
   return {true, std::to_string(n) + " job(s) cancelled", {{"Cancelled", std::to_string(n)}}};
 }
@@ -968,9 +977,15 @@ Service::CommandOutcome Service::command_set_device_role(SessionId /*id*/, const
     aliases_.erase(*device);
     return {true, "device " + *device + " has no role any more", {}};
   }
-  if (!is_preop_image(role) && !is_preop_mesh(role) && !is_us(role)) {
+  if (!is_preop_image(role) && !is_preop_mesh(role) && !is_us(role) && !is_us_frame(role) && role != kReferenceToRasRole) {
     throw std::invalid_argument("role '" + role + "' is not one of MRI, LABELS, MRA, BRAIN_MESH, TUMOR_MESH, "
-                                "MRA_VESSELS, US_DOPPLER, US_BMODE");
+                                "MRA_VESSELS, US_DOPPLER, US_BMODE, US_DOPPLER_FRAME, US_BMODE_FRAME, REFERENCE_TO_RAS");
+  }
+  if (role == kReferenceToRasRole) {
+    if (!pose.empty()) throw std::invalid_argument("role REFERENCE_TO_RAS names a TRANSFORM; it takes no Pose");
+    for (auto it = aliases_.begin(); it != aliases_.end();) {  // one device holds it
+      it = it->second.role == kReferenceToRasRole ? aliases_.erase(it) : std::next(it);
+    }
   }
   aliases_[*device] = DeviceRole{role, pose};
   return {true, "device " + *device + " is " + role + (pose.empty() ? "" : " posed by TRANSFORM " + pose), {}};
@@ -987,6 +1002,18 @@ std::string Service::status_json() const {
   json cases = json::array();
   for (const auto& s : store_.list()) cases.push_back(case_json(s));
   std::lock_guard lock(mutex_);
+  json acquisitions = json::array();
+  for (const auto& [id, cs] : cases_) {
+    if (!cs.stream && cs.frames_ignored == 0) continue;
+    json a{{"case", id}, {"open", cs.stream != nullptr}, {"frames_ignored", cs.frames_ignored}};
+    if (cs.stream) {
+      a["bmode_frames"] = cs.stream->frames(FrameChannel::kBmode);
+      a["doppler_frames"] = cs.stream->frames(FrameChannel::kDoppler);
+      a["frames_dropped"] = cs.stream->dropped();
+      a["megabytes"] = static_cast<double>(cs.stream->bytes()) / 1e6;
+    }
+    acquisitions.push_back(a);
+  }
   return json{{"daemon", "brainshift"},
               {"pipeline", pipeline_.name()},
               {"uptime_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count()},
@@ -994,6 +1021,7 @@ std::string Service::status_json() const {
               {"active_case", active_case_.value_or("")},
               {"cases", cases},
               {"jobs", jobs},
+              {"acquisitions", acquisitions},
               {"transforms_received", transforms_received_},
               {"rss_kib", memory.rss_kib},
               {"peak_rss_kib", memory.peak_rss_kib}}

@@ -30,6 +30,7 @@
 #include "protocol/recording_writer.h"
 #include "protocol/status_codec.h"
 #include "server/case_store.h"
+#include "server/frame_stream.h"
 #include "server/job_queue.h"
 #include "server/outbox.h"
 #include "server/pipeline.h"
@@ -77,10 +78,12 @@ class Service {
     ScalarVolume volume;
     std::uint64_t stamp = 0;  // the IMAGE header's time stamp (32.32 fixed point)
   };
-  // An acquisition and the time stamp its results carry (the later of the two IMAGEs').
+  // An acquisition and the time stamp its results carry (the later of the two IMAGEs', or
+  // a streamed acquisition's last frame's).
   struct StampedAcquisition {
     std::shared_ptr<const Acquisition> acquisition;
     std::uint64_t stamp = 0;
+    std::string reconstruction_json;  // reconstructed from tracked 2D frames: the report, JSON; else ""
   };
   // A command's answer, and what to do once the answer is posted (start the job it
   // announces, so its STATUS stream follows the reply).
@@ -95,6 +98,11 @@ class Service {
     StampedAcquisition last_acquisition;
     std::shared_ptr<const RegistrationOutputs> last_result;
     bool continue_from_last = false;
+    std::shared_ptr<FrameStream> stream;  // the open acquisition of tracked 2D frames, if any
+    std::uint64_t stream_stamp = 0;       // the latest frame time stamp of the open acquisition
+    std::uint64_t frames_ignored = 0;     // frames received outside an acquisition
+    bool told_ignored = false;            // the first of them was answered (once per acquisition cycle)
+    bool told_limit = false;              // the first frame over a limit was answered
   };
   struct SessionState {
     std::shared_ptr<Outbox> outbox;
@@ -107,6 +115,10 @@ class Service {
   struct DeviceRole {
     std::string role;         // MRI, LABELS, MRA, US_DOPPLER, US_BMODE, ...
     std::string pose_device;  // TRANSFORM device the IMAGE matrix is relative to, or ""
+  };
+  struct LatestPose {
+    protocol::Pose pose;
+    double t_s = 0;  // its time stamp (arrival time when unstamped), s
   };
 
   void dispatch(SessionId id, const protocol::Frame& frame);
@@ -137,6 +149,20 @@ class Service {
   void on_us_image(SessionId id, const std::string& case_id, const std::string& role,
                    const protocol::Frame& frame, ScalarVolume volume);
 
+  // Tracked 2D frames (service_stream.cc; server/README.md, "Tracked 2D frames").
+  void on_us_frame(SessionId id, const std::string& case_id, const DeviceRole& role, const protocol::Frame& frame,
+                   const protocol::ImageVolume& image);
+  CommandOutcome command_start_acquisition(SessionId id, const protocol::CommandRequest& request);
+  CommandOutcome command_stop_acquisition(SessionId id, const protocol::CommandRequest& request);
+  // The reconstruction of a finished stream, then its registration, as one job.
+  void stream_work(const std::string& case_id, const std::shared_ptr<FrameStream>& stream, std::uint64_t stamp,
+                   const std::optional<protocol::Pose>& reference_to_ras, const Parameters& parameters,
+                   const ProgressCallback& progress, const CancelToken& cancel);
+  void send_reconstruction(const std::string& case_id, const Acquisition& acquisition, std::uint64_t stamp,
+                           std::uint64_t result_set);
+  // The patient registration: the TRANSFORM ReferenceToRas (or the device given that role), if received.
+  std::optional<protocol::Pose> reference_to_ras_locked() const;
+
   // Submit a job under an id from jobs_->reserve_id() (0: a new one).
   std::uint64_t submit_build(SessionId id, const std::string& case_id, std::uint64_t job_id = 0);
   // Queues a silent job (no STATUS to sessions) that makes the case's model ready for its
@@ -146,11 +172,20 @@ class Service {
                                     std::uint64_t job_id = 0);
   void build_work(const std::string& case_id, const Parameters& parameters, const ProgressCallback& progress,
                   const CancelToken& cancel);
+  // result_set: the number the results go under (0: a new one; a streamed acquisition's
+  // reconstructed volumes and its results share one, so neither gives way to the other).
   void register_work(const std::string& case_id, const StampedAcquisition& acquisition,
-                     const Parameters& parameters, const ProgressCallback& progress, const CancelToken& cancel);
+                     const Parameters& parameters, const ProgressCallback& progress, const CancelToken& cancel,
+                     std::uint64_t result_set = 0);
   void on_job_event(const JobEvent& event);
   void send_results(const std::string& case_id, std::shared_ptr<const RegistrationOutputs> outputs,
-                    std::uint64_t stamp);
+                    std::uint64_t stamp, std::uint64_t result_set);
+  // Posts one result set to the sessions that receive the case's results: `encode` makes
+  // its messages once per header version (the CRC64 of a large body is the costly part),
+  // and the sessions of one version share them.
+  void post_result_set(const std::string& case_id, std::uint64_t result_set,
+                       const std::function<std::vector<OutgoingMessage>(protocol::HeaderVersion)>& encode);
+  std::uint64_t new_result_set();
 
   // Effective case of a session: its selected case, else the daemon's active case.
   std::optional<std::string> case_of_locked(SessionId id) const;
@@ -189,7 +224,7 @@ class Service {
   std::uint64_t next_result_set_ = 1;
   std::optional<std::string> active_case_;
   std::map<std::string, CaseState> cases_;
-  std::map<std::string, protocol::Pose> poses_;
+  std::map<std::string, LatestPose> poses_;
   std::map<std::string, DeviceRole> aliases_;
   std::uint64_t transforms_received_ = 0;
   bool shut_down_ = false;

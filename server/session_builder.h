@@ -10,7 +10,17 @@
 //   [POLYDATA MRA_VESSELS, if given]
 //   COMMAND BuildModel
 //   per acquisition: IMAGE US_DOPPLER, IMAGE US_BMODE (float32; the pair starts a
-//   registration), with ContinueFromLast before the second one if `continue_from_last`.
+//   registration), with ContinueFromLast before the second one if `continue_from_last`;
+//   then, with a `sweep`, the acquisition as a stream of tracked 2D frames in PLUS's way
+//   (server/README.md, "Tracked 2D frames"):
+//     TRANSFORM ReferenceToRas
+//     COMMAND SetDeviceRole Device=Bmode_Probe Role=US_BMODE_FRAME Pose=ProbeToReference
+//     COMMAND SetDeviceRole Device=Doppler_Probe Role=US_DOPPLER_FRAME Pose=ProbeToReference
+//     COMMAND StartAcquisition
+//     per frame, stamped at the frame's time: TRANSFORM ProbeToReference (only when the
+//     tracker saw the probe), IMAGE Bmode_Probe, IMAGE Doppler_Probe (uint8, W x H x 1,
+//     matrix = ImageToProbe)
+//     COMMAND StopAcquisition
 #pragma once
 
 #include <cstdint>
@@ -22,8 +32,18 @@
 
 #include "core/skeleton_graph.h"
 #include "core/volume.h"
+#include "reconstruction/tracked_frame.h"
 
 namespace brainshift::server {
+
+// A freehand sweep of tracked 2D frames: B-mode and Doppler frame f were taken together,
+// at bmode[f].timestamp_s (s, from any origin), with the pose ProbeToReference in their
+// image_to_reference_mm (pose_valid false: the tracker lost the probe for that frame).
+struct SweepStream {
+  std::vector<TrackedFrame> bmode, doppler;
+  Matrix4Rows image_to_probe = kIdentity4;    // the calibration, mm per pixel in its first two columns
+  Matrix4Rows reference_to_ras = kIdentity4;  // the navigation system's patient registration
+};
 
 struct SessionSpec {
   std::string case_id;
@@ -34,6 +54,7 @@ struct SessionSpec {
   std::vector<std::pair<ScalarVolume, ScalarVolume>> acquisitions;  // (Doppler, B-mode), RAS
   std::vector<std::pair<std::string, std::string>> parameter_overrides;  // section.key, value
   bool continue_from_last = false;
+  std::optional<SweepStream> sweep;           // streamed after the acquisitions
   std::int64_t start_ns = 1'700'000'000'000'000'000;  // first time stamp, ns since the epoch
 };
 

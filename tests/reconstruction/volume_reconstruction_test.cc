@@ -74,8 +74,9 @@ std::pair<Eigen::Vector3d, double> bright_region(const ScalarVolume& v, float th
 TEST_CASE("a sphere swept by parallel frames is reconstructed where it is, at its size", "[reconstruction]") {
   const Eigen::Vector3d centre(1.0, -2.0, 0.5);
   // 20 mm along z, 0.2 mm apart: the frames lie symmetrically about the 0.5 mm voxels'
-  // centres (at 0.25 mm apart every other frame would tie between two voxels and go up).
-  const auto frames = sweep(sphere(centre, 6.0), 101, 0.2);
+  // centres (at 0.25 mm apart every other frame would tie between two voxels and go up);
+  // pixels of the voxel size, whose centres are the voxel centres (sweep_grid).
+  const auto frames = sweep(sphere(centre, 6.0), 101, 0.2, 40, 0.5);
   ReconstructionOptions options;
   options.spacing_mm = 0.5;
   ReconstructionReport report;
@@ -159,7 +160,7 @@ TEST_CASE("a known pose error shifts the reconstruction by that much, in RAS", "
 }
 
 TEST_CASE("hole filling closes the gaps between sparse frames and not more", "[reconstruction]") {
-  const auto frames = sweep(sphere({0, 0, 0}, 6.0), 21, 1.0);  // 1 mm apart, voxels of 0.5 mm
+  const auto frames = sweep(sphere({0, 0, 0}, 6.0), 21, 1.0, 40, 0.5);  // 1 mm apart, voxels and pixels of 0.5 mm
   ReconstructionOptions options;
   options.hole_fill_radius_voxels = 0;
   ReconstructionReport sparse;

@@ -13,6 +13,7 @@ add_executable(brainshift_server_tests
   outbound_test.cc
   process_test.cc
   session_replay_test.cc
+  stream_test.cc
 )
 target_link_libraries(brainshift_server_tests PRIVATE brainshift_server_test_support Catch2::Catch2WithMain nlohmann_json::nlohmann_json)
 
