@@ -23,7 +23,7 @@ std::vector<std::byte> bytes_of(const protocol::WireMessage& m) { return m.flatt
 bool is_result_device(const std::string& type, const std::string& device) {
   return ((type == "IMAGE" || type == "POLYDATA") &&
           (device == "DISPLACEMENT" || device == "WARPED_MRI" || device == "SURFACE" || device == "VESSELS" ||
-           device == "TUMOR")) ||
+           device == "TUMOR" || device == "RECON_BMODE" || device == "RECON_DOPPLER")) ||
          (type == "STRING" && device == "PROVENANCE");
 }
 

@@ -163,3 +163,48 @@ TEST_CASE("an IMAGE matrix in a probe frame composes with the probe pose", "[wir
   CHECK(X[4] == Approx(0.5));
   CHECK(X[0] == Approx(0));
 }
+
+TEST_CASE("a session streaming a 2D sweep replays offline: reconstructed volumes, then the registration", "[replay]") {
+  TempDir dir("session");
+  SessionSpec spec = preop_only_spec();
+  SweepStream sweep;
+  sweep.image_to_probe = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1};  // 1 mm pixels, no normal column
+  sweep.reference_to_ras = {1, 0, 0, 1, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+  for (int f = 0; f < 12; ++f) {
+    TrackedFrame frame;
+    frame.columns = frame.rows = 10;
+    frame.pixels.assign(100, static_cast<std::uint8_t>(10 * f));
+    frame.timestamp_s = 0.05 * f;
+    frame.image_to_reference_mm = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 1.0 * f, 0, 0, 0, 1};  // ProbeToReference
+    frame.pose_valid = f != 5;  // the tracker lost the probe once: no TRANSFORM for frame 5
+    sweep.bmode.push_back(frame);
+    sweep.doppler.push_back(frame);
+  }
+  spec.sweep = sweep;
+  write_session_recording(dir.path() / "s", spec);
+
+  FakePipeline pipeline;
+  ServiceOptions options;
+  options.store_dir = dir.path() / "store";
+  Service service(options, pipeline, Parameters{});
+  LocalTransport transport(service);
+  CollectingWriter writer;
+  const ReplaySummary summary = replay_recording(dir.path() / "s", transport, writer, ReplayOptions{});
+  CHECK(summary.problems.empty());
+  // Select, MRI, LABELS, MRA, Build, ReferenceToRas, 2 SetDeviceRole, Start, 11 poses + 24 frames, Stop.
+  CHECK(summary.messages_sent == 5 + 4 + 11 + 24 + 1);
+  REQUIRE(writer.jobs.size() == 2);
+  const ReplayJob& job = writer.jobs[1];
+  CHECK(job.state == "Done");
+  REQUIRE(job.results.size() == 8);
+  CHECK(job.results[0].header.device_name == "RECON_BMODE");
+  CHECK(job.results[1].header.device_name == "RECON_DOPPLER");
+  CHECK(job.results[2].header.device_name == "DISPLACEMENT");
+  // Frame 5's pose is interpolated from its neighbours' (0.05 s away each, within
+  // reconstruction.max_pose_gap_s): all 12 frames are used, and the volume spans z = 0..11
+  // mm of the Reference frame, x shifted by ReferenceToRas.
+  const protocol::ImageVolume bmode = protocol::decode_image(job.results[0]);
+  CHECK(bmode.X_ras_ijk[3] == Approx(1.0));
+  const auto spacing = bmode.spacing_mm();
+  CHECK(static_cast<double>(bmode.dims_ijk[1] - 1) * spacing[1] == Approx(11.0));
+}
