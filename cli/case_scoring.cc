@@ -1,6 +1,8 @@
 #include "cli/case_scoring.h"
 
 #include "imaging/image_io.h"
+#include "intraop/us_extraction.h"
+#include "intraop/voxel_grid.h"
 
 #include <fstream>
 
@@ -21,6 +23,19 @@ CaseScore score_case(const CaseTruth& truth, const std::optional<TrueField>& tru
     score.dense = score_dense_field(true_field->field_mm, true_field->labels, true_field->brain_labels, field_mm);
   }
   return score;
+}
+
+SkeletonMatch score_us_vessels(const CaseManifest& manifest, const ScalarVolume& doppler, const ScalarVolume& bmode,
+                               const Parameters& parameters) {
+  CaseTruth truth;
+  read_vessel_tree_json(manifest.path("vessel_tree"), &truth);
+  const VoxelGrid grid(bmode);
+  const auto in_sweep = [&](const Eigen::Vector3d& p) {
+    const auto v = sample_trilinear(bmode, grid, p);
+    return v && *v > 0;
+  };
+  const UsExtraction us = extract_us_data(doppler, bmode, parameters);
+  return match_skeleton(truth.vessel_tree_after, us.vessels, in_sweep, kSkeletonToleranceMm);
 }
 
 nlohmann::json score_json(const CaseScore& s) {

@@ -39,6 +39,15 @@ CaseScore score_case(const CaseTruth& truth, const std::optional<TrueField>& tru
 // structure_after_mm, and field_before_mm / field_after_mm when it has a dense part.
 nlohmann::json score_json(const CaseScore& score);
 
+// The vessels the product's extraction (intraop/us_extraction.h) finds in a Doppler and
+// B-mode pair, against the case's true deformed tree (vessel_tree, points_after) inside
+// the B-mode's swept region (voxels > 0): match_skeleton at 1.5 mm (ground_truth.h). A
+// score of the US volumes themselves, whether simulated in 3D or reconstructed from a 2D
+// sweep, before any registration.
+SkeletonMatch score_us_vessels(const CaseManifest& manifest, const ScalarVolume& doppler, const ScalarVolume& bmode,
+                               const Parameters& parameters);
+inline constexpr double kSkeletonToleranceMm = 1.5;
+
 // A `register` output folder's forward field (displacement_field.nii), its components read
 // in the frame its provenance.json states (intraop/provenance.cc), and that provenance.
 struct RegistrationOutput {

@@ -56,11 +56,16 @@ the Doppler extraction (seeded by --seed).
 When the case has a true_displacement field (a phantom), the field is also scored densely
 against it over the brain and tumor voxels: before |u_true|, after |u_true - u| (mean,
 p95, max); the true field is read in the component frame its case.json entry states.
+With --us-doppler FILE --us-bmode FILE (e.g. volumes reconstructed from a 2D sweep by
+`brainshift reconstruct`, or the case's own), the US volumes are scored too: the vessels
+the product's extraction finds in them against the true deformed tree inside their swept
+region (recall and precision at 1.5 mm, as validate's skeleton check).
 
 Options:
   --field-components LPS|RAS  the frame of the vector components of --field and
                     --rigid-field (default: what the provenance.json beside the field states,
                     else LPS, as ITK, 3D Slicer and elastix write them)
+  --us-doppler FILE, --us-bmode FILE   US volumes to score (see above; JSON key us_vessels)
   --json            print one JSON object (keys vessel_before_mm, vessel_after_mm,
                     vessel_rigid_mm, tumor_*, structure_*, field_*: means, mm; *_corrected_percent)
 )";
@@ -190,7 +195,7 @@ int run_phantom_chain(const Arguments& args) {
 
 int run_evaluate(const Arguments& args) {
   args.check_known({"case", "field", "rigid-field", "field-components", "before", "after", "phantom", "seed", "site",
-                    "removed", "added", "keep", "json", "config", "set"});
+                    "removed", "added", "keep", "json", "config", "set", "us-doppler", "us-bmode"});
   if (args.has("phantom")) return run_phantom_chain(args);
   nlohmann::json j;
   std::FILE* const out = args.has("json") ? stderr : stdout;  // --json: stdout holds the JSON only
@@ -284,6 +289,19 @@ int run_evaluate(const Arguments& args) {
     std::fprintf(out, "    vessel %s mm (%.1f%%), tumor %s mm (%.1f%%), structure %s%s\n", table_cell(rigid.vessel.after).c_str(),
                 rigid.vessel.percent_shift_corrected, table_cell(rigid.tumor.after).c_str(),
                 rigid.tumor.percent_shift_corrected, structure_cell(rigid.structure_after).c_str(), rigid_dense.c_str());
+  }
+  if (args.has("us-doppler") || args.has("us-bmode")) {
+    if (!args.has("us-doppler") || !args.has("us-bmode")) throw std::invalid_argument("--us-doppler and --us-bmode go together");
+    const SkeletonMatch m = score_us_vessels(manifest, read_scalar_volume(args.get("us-doppler", "")),
+                                             read_scalar_volume(args.get("us-bmode", "")), load_parameters(args));
+    j["us_vessels"] = {{"doppler", args.get("us-doppler", "")},
+                       {"true_length_mm", m.true_length_mm},
+                       {"extracted_length_mm", m.extracted_length_mm},
+                       {"recall", m.recall},
+                       {"precision", m.precision}};
+    std::fprintf(out, "  US vessels extracted from %s: %.0f mm of the true deformed tree in the sweep, recall %.1f%%, "
+                 "precision %.1f%% at %.1f mm\n",
+                 args.get("us-doppler", "").c_str(), m.true_length_mm, 100 * m.recall, 100 * m.precision, kSkeletonToleranceMm);
   }
   const auto provenance = std::filesystem::path(field_path).parent_path() / "provenance.json";
   if (std::filesystem::exists(provenance)) {

@@ -144,13 +144,10 @@ nlohmann::json register_row(const CaseManifest& manifest, const std::optional<Tr
 // model.mra_crop_margin_mm) against the rest tree, the Doppler's (the product's
 // extraction) inside the B-mode's swept region against the deformed tree.
 nlohmann::json skeleton_row(const CaseManifest& manifest, const fs::path& bundle, const Parameters& parameters) {
-  constexpr double kToleranceMm = 1.5;
   const nlohmann::json tree_json = read_json(manifest.path("vessel_tree"));
-  SkeletonGraph before, after;
+  SkeletonGraph before;
   for (const auto& p : tree_json["points_before"]) before.points_ras_mm.push_back({p[0], p[1], p[2]});
-  for (const auto& p : tree_json["points_after"]) after.points_ras_mm.push_back({p[0], p[1], p[2]});
   for (const auto& e : tree_json["edges"]) before.edges.push_back({e[0], e[1]});
-  after.edges = before.edges;
 
   const LabelVolume labels = read_label_volume(manifest.path("labels"));
   Eigen::Vector3d low = Eigen::Vector3d::Constant(1e9), high = Eigen::Vector3d::Constant(-1e9);
@@ -172,16 +169,10 @@ nlohmann::json skeleton_row(const CaseManifest& manifest, const fs::path& bundle
   const VesselSkeleton& v = model.model.vessels;
   for (Eigen::Index r = 0; r < v.points_mm.rows(); ++r) mra.points_ras_mm.push_back({v.points_mm(r, 0), v.points_mm(r, 1), v.points_mm(r, 2)});
   for (Eigen::Index e = 0; e < v.edges.rows(); ++e) mra.edges.push_back({v.edges(e, 0), v.edges(e, 1)});
-  const SkeletonMatch m = match_skeleton(before, mra, in_crop, kToleranceMm);
+  const SkeletonMatch m = match_skeleton(before, mra, in_crop, kSkeletonToleranceMm);
 
-  const ScalarVolume bmode = read_scalar_volume(manifest.path("bmode"));
-  const VoxelGrid grid(bmode);
-  const auto in_sweep = [&](const Eigen::Vector3d& p) {
-    const auto v = sample_trilinear(bmode, grid, p);
-    return v && *v > 0;
-  };
-  const UsExtraction us = extract_us_data(read_scalar_volume(manifest.path("doppler")), bmode, parameters);
-  const SkeletonMatch d = match_skeleton(after, us.vessels, in_sweep, kToleranceMm);
+  const SkeletonMatch d = score_us_vessels(manifest, read_scalar_volume(manifest.path("doppler")),
+                                          read_scalar_volume(manifest.path("bmode")), parameters);
   return {{"mra_tree_length_mm", m.true_length_mm}, {"mra_recall", m.recall},       {"mra_precision", m.precision},
           {"doppler_tree_length_mm", d.true_length_mm}, {"doppler_recall", d.recall}, {"doppler_precision", d.precision}};
 }
