@@ -1,6 +1,7 @@
 #include "cli/reconstruct_command.h"
 
 #include "imaging/image_io.h"
+#include "preop/case_manifest.h"
 #include "reconstruction/plus_sequence.h"
 #include "reconstruction/volume_reconstruction.h"
 #include "server/wire_volumes.h"
@@ -19,6 +20,7 @@ const char* const kReconstructHelp = R"(brainshift reconstruct - US volumes from
 
 Usage:
   brainshift reconstruct --sequence FILE [--doppler-sequence FILE] --out DIR [options]
+  brainshift reconstruct --case DIR --out DIR [options]
 
 Reads a PLUS sequence file (MetaImage .seq.mha / .igs.mha or NRRD .seq.nrrd / .igs.nrrd:
 8-bit frames with a pose per frame) and reconstructs the frames onto a grid aligned with the
@@ -30,7 +32,12 @@ DIR/us_bmode.nii.gz, DIR/us_doppler.nii.gz (with --doppler-sequence) and
 DIR/reconstruction.json (frames used and skipped, grid, timings), in RAS: what `register
 --doppler --bmode` reads (0 outside the swept region).
 
+With --case, the case's sweep (case.json roles sweep_bmode and sweep_doppler and its
+"sweep": transform, image_to_probe, reference_to_ras; `brainshift phantom --sweep 2d`
+writes such a case); the flags below override its entries.
+
 Options:
+  --case DIR                a case folder with a sweep
   --sequence FILE           the B-mode frames
   --doppler-sequence FILE   the power-Doppler frames of the same sweep (their own poses)
   --out DIR                 output folder (created)
@@ -49,8 +56,8 @@ Options:
 
 namespace {
 
-Matrix4Rows matrix_argument(const Arguments& args, const std::string& flag) {
-  if (!args.has(flag)) return kIdentity4;
+Matrix4Rows matrix_argument(const Arguments& args, const std::string& flag, const Matrix4Rows& otherwise) {
+  if (!args.has(flag)) return otherwise;
   std::istringstream in(args.get(flag, ""));
   Matrix4Rows m{};
   int count = 0;
@@ -63,14 +70,35 @@ Matrix4Rows matrix_argument(const Arguments& args, const std::string& flag) {
   return m;
 }
 
-// The frames of `path`, their ImageToReference from --transform (times ImageToProbe).
-PlusSequence read_frames(const std::string& path, const Arguments& args) {
+// What to reconstruct: the sequence files, the per-frame transform and the two matrices,
+// from the flags or from a case's "sweep" (preop/case_manifest.h), flags first.
+struct Inputs {
+  std::string bmode, doppler;  // doppler "" when not given
+  std::string transform;
+  Matrix4Rows image_to_probe = kIdentity4, reference_to_ras = kIdentity4;
+};
+
+Inputs inputs_of(const Arguments& args) {
+  Inputs in;
+  if (args.has("case")) {
+    const CaseSweep sweep = read_case_sweep(read_case_manifest(args.get("case", "")));
+    in = {sweep.bmode_path, sweep.doppler_path, sweep.transform, sweep.image_to_probe, sweep.reference_to_ras};
+  }
+  in.bmode = args.get("sequence", in.bmode);
+  in.doppler = args.get("doppler-sequence", in.doppler);
+  in.transform = args.get("transform", in.transform);
+  in.image_to_probe = matrix_argument(args, "image-to-probe", in.image_to_probe);
+  in.reference_to_ras = matrix_argument(args, "reference-to-ras", in.reference_to_ras);
+  return in;
+}
+
+// The frames of `path`, their ImageToReference from the transform (times ImageToProbe).
+PlusSequence read_frames(const std::string& path, const Inputs& in) {
   PlusSequenceOptions options;
-  options.transform = args.get("transform", "");
+  options.transform = in.transform;
   PlusSequence sequence = read_plus_sequence(path, options);
-  const Matrix4Rows image_to_probe = matrix_argument(args, "image-to-probe");
-  if (image_to_probe != kIdentity4) {
-    for (TrackedFrame& f : sequence.frames) f.image_to_reference_mm = server::compose(f.image_to_reference_mm, image_to_probe);
+  if (in.image_to_probe != kIdentity4) {
+    for (TrackedFrame& f : sequence.frames) f.image_to_reference_mm = server::compose(f.image_to_reference_mm, in.image_to_probe);
   }
   return sequence;
 }
@@ -82,20 +110,23 @@ double seconds_since(std::chrono::steady_clock::time_point t) {
 }  // namespace
 
 int run_reconstruct(const Arguments& args) {
-  args.check_known({"sequence", "doppler-sequence", "out", "transform", "image-to-probe", "reference-to-ras", "spacing-mm",
-                    "hole-fill-radius", "min-frames", "min-sweep-mm", "config", "set"});
-  if (!args.has("sequence") || !args.has("out")) throw std::invalid_argument("reconstruct needs --sequence FILE and --out DIR");
+  args.check_known({"case", "sequence", "doppler-sequence", "out", "transform", "image-to-probe", "reference-to-ras",
+                    "spacing-mm", "hole-fill-radius", "min-frames", "min-sweep-mm", "config", "set"});
+  if ((!args.has("sequence") && !args.has("case")) || !args.has("out")) {
+    throw std::invalid_argument("reconstruct needs --sequence FILE (or --case DIR) and --out DIR");
+  }
+  const Inputs in = inputs_of(args);
   ReconstructionOptions options = reconstruction_options(load_parameters(args).reconstruction);
   options.spacing_mm = args.get_double("spacing-mm", options.spacing_mm);
   options.hole_fill_radius_voxels = args.get_int("hole-fill-radius", options.hole_fill_radius_voxels);
   options.min_frames = args.get_int("min-frames", options.min_frames);
   options.min_sweep_length_mm = args.get_double("min-sweep-mm", options.min_sweep_length_mm);
-  const Matrix4Rows reference_to_ras = matrix_argument(args, "reference-to-ras");
+  const Matrix4Rows& reference_to_ras = in.reference_to_ras;
   const std::filesystem::path out(args.get("out", ""));
 
   auto t = std::chrono::steady_clock::now();
-  const PlusSequence bmode = read_frames(args.get("sequence", ""), args);
-  nlohmann::json summary = {{"sequence", args.get("sequence", "")},
+  const PlusSequence bmode = read_frames(in.bmode, in);
+  nlohmann::json summary = {{"sequence", in.bmode},
                             {"image_orientation", bmode.image_orientation},
                             {"spacing_mm", options.spacing_mm}};
   summary["read_s"] = seconds_since(t);
@@ -110,14 +141,14 @@ int run_reconstruct(const Arguments& args) {
   summary["grid"] = {{"size", grid.size}, {"X_ras_ijk", grid.X_ras_ijk}};
 
   ScalarVolume doppler_volume;
-  if (args.has("doppler-sequence")) {
+  if (!in.doppler.empty()) {
     t = std::chrono::steady_clock::now();
-    const PlusSequence doppler = read_frames(args.get("doppler-sequence", ""), args);
+    const PlusSequence doppler = read_frames(in.doppler, in);
     ReconstructionReport doppler_report;
     const std::vector<int> doppler_used = usable_frames(doppler.frames, options, &doppler_report);
     doppler_volume = reconstruct_on_grid(doppler.frames, doppler_used, reference_to_ras, grid, Compounding::kMax, options,
                                          &doppler_report);
-    summary["doppler_sequence"] = args.get("doppler-sequence", "");
+    summary["doppler_sequence"] = in.doppler;
     summary["doppler"] = report_json(doppler_report);
     summary["doppler"]["read_and_reconstruct_s"] = seconds_since(t);
   }

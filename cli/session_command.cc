@@ -5,7 +5,6 @@
 #include "reconstruction/plus_sequence.h"
 #include "server/session_builder.h"
 
-#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
 namespace brainshift::cli {
@@ -33,28 +32,15 @@ Deterministic: the same case gives the same bytes. Play it with `brainshift repl
 
 namespace {
 
-Matrix4Rows matrix_of(const nlohmann::json& value, const std::string& key, const std::string& folder) {
-  if (!value.contains(key) || !value[key].is_array() || value[key].size() != 16) {
-    throw std::invalid_argument("case " + folder + ": case.json \"sweep\" needs \"" + key + "\", 16 numbers");
-  }
-  Matrix4Rows m{};
-  for (std::size_t i = 0; i < 16; ++i) m[i] = value[key][i].get<double>();
-  return m;
-}
-
 server::SweepStream read_sweep(const CaseManifest& manifest) {
-  const nlohmann::json root = nlohmann::json::parse(manifest.text);
-  if (!root.contains("sweep")) {
-    throw std::invalid_argument("case " + manifest.folder + " has no \"sweep\" in case.json (make it with phantom --sweep 2d)");
-  }
-  const nlohmann::json& sweep = root["sweep"];
+  const CaseSweep sweep = read_case_sweep(manifest);
   PlusSequenceOptions options;
-  options.transform = sweep.value("transform", "ProbeToReference");
+  options.transform = sweep.transform;
   server::SweepStream stream;
-  stream.bmode = read_plus_sequence(manifest.path("sweep_bmode"), options).frames;
-  stream.doppler = read_plus_sequence(manifest.path("sweep_doppler"), options).frames;
-  stream.image_to_probe = matrix_of(sweep, "image_to_probe", manifest.folder);
-  stream.reference_to_ras = matrix_of(sweep, "reference_to_ras", manifest.folder);
+  stream.bmode = read_plus_sequence(sweep.bmode_path, options).frames;
+  stream.doppler = read_plus_sequence(sweep.doppler_path, options).frames;
+  stream.image_to_probe = sweep.image_to_probe;
+  stream.reference_to_ras = sweep.reference_to_ras;
   return stream;
 }
 

@@ -64,4 +64,29 @@ CaseManifest read_case_manifest(const std::string& folder) {
   return m;
 }
 
+CaseSweep read_case_sweep(const CaseManifest& manifest) {
+  const std::string where = "case manifest '" + manifest.folder + "/case.json'";
+  const nlohmann::json root = nlohmann::json::parse(manifest.text, nullptr, false);
+  if (!root.is_object() || !root.contains("sweep") || !root["sweep"].is_object()) {
+    throw std::invalid_argument(where + " has no \"sweep\" (a 2D sweep: brainshift phantom --sweep 2d)");
+  }
+  const nlohmann::json& sweep = root["sweep"];
+  const auto matrix = [&](const char* key) {
+    if (!sweep.contains(key) || !sweep[key].is_array() || sweep[key].size() != 16) {
+      throw std::invalid_argument(where + ": \"sweep\" needs \"" + key + "\", 16 numbers (4x4 row-major)");
+    }
+    std::array<double, 16> m{};
+    for (std::size_t i = 0; i < 16; ++i) m[i] = sweep[key][i].get<double>();
+    return m;
+  };
+  CaseSweep out;
+  out.bmode_path = manifest.path("sweep_bmode");
+  out.doppler_path = manifest.path("sweep_doppler");
+  out.transform = sweep.value("transform", "");
+  if (out.transform.empty()) throw std::invalid_argument(where + ": \"sweep\" needs \"transform\", the per-frame pose's name");
+  out.image_to_probe = matrix("image_to_probe");
+  out.reference_to_ras = matrix("reference_to_ras");
+  return out;
+}
+
 }  // namespace brainshift

@@ -9,8 +9,13 @@
 // "true_displacement", the phantom's forward field) also states the frame of its vector
 // components, "component_frame": "LPS" or "RAS" (imaging/image_io.h); its readers
 // (`evaluate`) honour it and refuse a vector file that does not state it.
+// A freehand 2D sweep (issue 16; `phantom --sweep 2d`) is two PLUS sequence files, roles
+// "sweep_bmode" and "sweep_doppler", and a top-level "sweep" object: "transform" (the
+// per-frame pose's name, e.g. "ProbeToReference"), "image_to_probe" and "reference_to_ras"
+// (16 numbers each, 4x4 row-major, mm).
 #pragma once
 
+#include <array>
 #include <map>
 #include <string>
 
@@ -33,5 +38,15 @@ struct CaseManifest {
 // Throws std::runtime_error naming the folder/file when the manifest is missing or
 // malformed, or lists a file that does not exist.
 CaseManifest read_case_manifest(const std::string& folder);
+
+// The case's freehand sweep (see above). Throws std::invalid_argument naming the manifest
+// and what is missing (no "sweep", a role, a matrix of other than 16 numbers).
+struct CaseSweep {
+  std::string bmode_path, doppler_path;  // PLUS sequence files
+  std::string transform;                 // per-frame transform name, without "Transform"
+  std::array<double, 16> image_to_probe{};
+  std::array<double, 16> reference_to_ras{};
+};
+CaseSweep read_case_sweep(const CaseManifest& manifest);
 
 }  // namespace brainshift

@@ -69,18 +69,23 @@ TEST_CASE("reconstruct turns PLUS sequences into the B-mode and Doppler volumes 
   const brainshift::ScalarVolume d = brainshift::read_scalar_volume((out / "us_doppler.nii.gz").string());
   CHECK(b.size == d.size);
   CHECK(b.X_ras_ijk == d.X_ras_ijk);
-  // The voxel at frame 10's plane, in the middle of the image: B-mode 20 (10 + f), with the
-  // grid's origin at the first pixel and z along the sweep.
+  // The voxel at frame 10's plane, in the middle of the image: B-mode 20 (10 + f). The
+  // grid's i axis is the frames' columns (x), k their rows (y, the depth), j = k x i = -z
+  // across the frames.
   const auto& X = b.X_ras_ijk;
   CAPTURE(X[3], X[7], X[11], b.size[0], b.size[1], b.size[2]);
-  const std::int64_t k = static_cast<std::int64_t>((10.0 - X[11]) / X[10] + 0.5);
-  REQUIRE(k >= 0);
-  REQUIRE(k < b.size[2]);
-  CHECK(b.at(8, 8, k) == Approx(20));
+  CHECK(X[0] == Approx(0.5));
+  CHECK(X[6] == Approx(0.5));
+  CHECK(X[9] == Approx(-0.5));
+  const std::int64_t j = static_cast<std::int64_t>((10.0 - X[11]) / X[9] + 0.5);
+  const std::int64_t k = static_cast<std::int64_t>((4.0 - X[7]) / X[6] + 0.5);
+  REQUIRE(j >= 0);
+  REQUIRE(j < b.size[1]);
+  CHECK(b.at(8, j, k) == Approx(20));
   // The Doppler's bright column c = 8 (x = 4 mm), by its maximum.
   const std::int64_t i = static_cast<std::int64_t>((4.0 - X[3]) / X[0] + 0.5);
-  CHECK(d.at(i, 8, k) == Approx(200));
-  CHECK(d.at(i + 4, 8, k) == Approx(0));
+  CHECK(d.at(i, j, k) == Approx(200));
+  CHECK(d.at(i + 4, j, k) == Approx(0));
 }
 
 TEST_CASE("reconstruct refuses a sequence without the transform asked for, and a bad matrix", "[cli][reconstruct]") {
