@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <stdexcept>
 
@@ -39,7 +40,9 @@ double stamp_seconds(std::uint64_t igtl_timestamp) {
   return static_cast<double>(igtl_timestamp >> 32) + static_cast<double>(igtl_timestamp & 0xffffffffu) / 4294967296.0;
 }
 
-FrameStream::FrameStream(const ReconstructionParameters& limits) : limits_(limits) {}
+FrameStream::FrameStream(const ReconstructionParameters& limits)
+    : limits_(limits),
+      poses_per_device_(static_cast<std::size_t>(std::ceil(kMaxPoseRateHz * limits.max_duration_s)) + 2) {}
 
 std::string FrameStream::add_frame(FrameChannel channel, const protocol::ImageVolume& image, const std::string& device,
                                    const std::string& pose_device, double t_s) {
@@ -91,7 +94,7 @@ void FrameStream::add_pose(const std::string& device, double t_s, const Matrix4R
   auto it = poses_.find(device);
   if (it == poses_.end()) {
     if (poses_.size() >= kMaxPoseDevices) return;
-    it = poses_.emplace(device, PoseHistory(kPosesPerDevice)).first;
+    it = poses_.emplace(device, PoseHistory(poses_per_device_)).first;
   }
   it->second.add(t_s, pose);
 }

@@ -12,7 +12,8 @@
 //  - the limits of ReconstructionParameters: frames (both channels together), bytes and
 //    duration (first to last frame). A frame beyond a limit is dropped and counted.
 // Memory: the frames' pixels (one byte each, bounded by the byte limit) plus at most
-// kMaxPoseDevices x kPosesPerDevice poses of 136 bytes.
+// kMaxPoseDevices devices x kMaxPoseRateHz x max_duration_s poses of 136 bytes (33 MB at
+// the default 120 s), the oldest of a device dropped first.
 //
 // Times are seconds on the senders' clocks (OpenIGTLink header time stamps); a message
 // stamped 0 ("unused") takes its arrival time. Not thread-safe: the Service holds it under
@@ -44,8 +45,8 @@ struct PosedFrames {
 
 class FrameStream {
  public:
-  static constexpr std::size_t kMaxPoseDevices = 16;
-  static constexpr std::size_t kPosesPerDevice = 100'000;
+  static constexpr std::size_t kMaxPoseDevices = 8;
+  static constexpr double kMaxPoseRateHz = 250;  // the fastest optical trackers (NDI Vega: 250 Hz)
 
   explicit FrameStream(const ReconstructionParameters& limits);
 
@@ -75,6 +76,7 @@ class FrameStream {
     std::string pose_device;  // "" when the matrix is the pose
   };
   ReconstructionParameters limits_;
+  std::size_t poses_per_device_;
   std::vector<HeldFrame> bmode_, doppler_;
   std::map<std::string, PoseHistory> poses_;
   std::uint64_t bytes_ = 0;
