@@ -43,13 +43,24 @@ Options:
   --drain-depth MM  CSF drains this far below the craniotomy (default 75 / 65)
   --craniotomy-radius MM   radius of the opening (default 35 / 30)
   --us-voxel MM     US voxel size, 0.3-0.5 mm like a reconstructed sweep (default 0.4)
+  --sweep none|2d   2d: also a simulated freehand sweep of tracked 2D frames by the same
+                    probe (preop/phantom/freehand_sweep.h), rendered frame by frame from
+                    the deformed brain: 30 frames/s at 7.5 mm/s (0.25 mm apart) across the
+                    3D grid's elevation, pixels of --us-voxel, hand tremor (0.3 mm, 0.5 deg),
+                    reported poses with tracking noise (0.1 mm, 0.1 deg), 3% of the frames
+                    without a pose. Written as PLUS sequences us_sweep_bmode.igs.mha and
+                    us_sweep_doppler.igs.mha (per-frame ProbeToReference); case.json's
+                    "sweep" holds image_to_probe and reference_to_ras (RAS = ReferenceToRas
+                    * ProbeToReference * ImageToProbe * (c, r, 0, 1)), what `brainshift
+                    reconstruct --case DIR` reads. The 3D volumes are written as without
+                    it. Default none
   --t1 FILE, --aal FILE   Colin27 template and AAL atlas (default: mricron-data's)
   --json            print the summary (manifest keys and timings) as JSON on stdout
 )";
 
 int run_phantom(const Arguments& args) {
   args.check_known({"seed", "site", "hemisphere", "truth", "amplitude", "out", "mesh", "drain-depth", "craniotomy-radius", "us-voxel",
-                    "t1", "aal", "json", "config", "set"});
+                    "sweep", "t1", "aal", "json", "config", "set"});
   if (args.positional().size() != 1) {
     throw std::invalid_argument("phantom needs exactly one kind (colin27 or ellipsoid), got " +
                                 std::to_string(args.positional().size()) + " positional arguments");
@@ -71,6 +82,7 @@ int run_phantom(const Arguments& args) {
   options.drain_depth_mm = args.get_double("drain-depth", 0);
   options.craniotomy_radius_mm = args.get_double("craniotomy-radius", 0);
   options.ultrasound.voxel_mm = args.get_double("us-voxel", 0.4);
+  options.sweep = parse_sweep_kind(args.get("sweep", "none"));
   options.colin27_t1_path = args.get("t1", "");
   options.colin27_aal_path = args.get("aal", "");
 
@@ -85,18 +97,24 @@ int run_phantom(const Arguments& args) {
   spdlog::info("{}: vessels {:.2f} mm, tumor {:.2f} mm initial; best rigid {:.2f} / {:.2f} mm; max shift {:.2f} mm",
                phantom.case_id, f.initial_vessel_mm, f.initial_tumor_mm, f.best_rigid_vessel_mm, f.best_rigid_tumor_mm,
                phantom.truth->report().max_displacement_mm);
+  if (phantom.sweep) {
+    const FreehandSweep& sweep = *phantom.sweep;
+    spdlog::info("2D sweep: {} frames of {} x {} pixels, {} without a pose, generated in {:.1f} s", sweep.bmode.size(),
+                 sweep.bmode.front().columns, sweep.bmode.front().rows, sweep.dropped_frames, phantom.sweep_seconds);
+  }
   spdlog::info("generated in {:.1f} s, written in {:.1f} s: {}", generate_s, write_s, manifest);
   if (args.has("json")) {
-    const nlohmann::json summary = {{"case_id", phantom.case_id},
-                                    {"manifest", manifest},
-                                    {"initial_vessel_mm", f.initial_vessel_mm},
-                                    {"initial_tumor_mm", f.initial_tumor_mm},
-                                    {"best_rigid_vessel_mm", f.best_rigid_vessel_mm},
-                                    {"best_rigid_tumor_mm", f.best_rigid_tumor_mm},
-                                    {"joint_rigid_tumor_mm", f.joint_rigid_tumor_mm},
-                                    {"max_shift_mm", phantom.truth->report().max_displacement_mm},
-                                    {"generate_s", generate_s},
-                                    {"write_s", write_s}};
+    nlohmann::json summary = {{"case_id", phantom.case_id},
+                              {"manifest", manifest},
+                              {"initial_vessel_mm", f.initial_vessel_mm},
+                              {"initial_tumor_mm", f.initial_tumor_mm},
+                              {"best_rigid_vessel_mm", f.best_rigid_vessel_mm},
+                              {"best_rigid_tumor_mm", f.best_rigid_tumor_mm},
+                              {"joint_rigid_tumor_mm", f.joint_rigid_tumor_mm},
+                              {"max_shift_mm", phantom.truth->report().max_displacement_mm},
+                              {"generate_s", generate_s},
+                              {"write_s", write_s}};
+    if (phantom.sweep) summary["sweep_s"] = phantom.sweep_seconds;
     std::printf("%s\n", summary.dump(1).c_str());
   }
   return 0;

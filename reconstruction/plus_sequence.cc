@@ -7,6 +7,7 @@
 #include <charconv>
 #include <climits>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <optional>
 #include <set>
@@ -513,6 +514,159 @@ std::vector<std::string> plus_transform_names(const std::string& path) {
     if (const std::string_view name = before_suffix(field.name, "Transform"); !name.empty()) names.emplace(name);
   }
   return {names.begin(), names.end()};
+}
+
+namespace {
+
+[[noreturn]] void bad_argument(const std::string& path, const std::string& problem) {
+  throw std::invalid_argument("PLUS sequence '" + path + "': " + problem);
+}
+
+// The shortest text that std::from_chars (the reader) turns back into the same double.
+std::string exact_number(double value) {
+  std::array<char, 32> text{};
+  const auto [end, error] = std::to_chars(text.data(), text.data() + text.size(), value);
+  return std::string(text.data(), end);
+}
+
+std::string frame_prefix(std::size_t frame) {
+  std::array<char, 32> number{};
+  std::snprintf(number.data(), number.size(), "%04zu", frame);
+  return std::string(kFramePrefix) + number.data() + "_";
+}
+
+void check_frames(const std::vector<TrackedFrame>& frames, const PlusTransforms& transforms,
+                  const PlusSequenceWriteOptions& options, const std::string& path) {
+  if (frames.empty()) bad_argument(path, "no frames to write");
+  const int columns = frames.front().columns, rows = frames.front().rows;
+  if (columns < 1 || rows < 1) bad_argument(path, "frame 0 has " + std::to_string(columns) + " x " + std::to_string(rows) + " pixels");
+  for (std::size_t f = 0; f < frames.size(); ++f) {
+    const TrackedFrame& frame = frames[f];
+    if (frame.columns != columns || frame.rows != rows) {
+      bad_argument(path, "frame " + std::to_string(f) + " is " + std::to_string(frame.columns) + " x " +
+                             std::to_string(frame.rows) + ", frame 0 " + std::to_string(columns) + " x " + std::to_string(rows));
+    }
+    if (frame.pixels.size() != static_cast<std::size_t>(columns) * static_cast<std::size_t>(rows)) {
+      bad_argument(path, "frame " + std::to_string(f) + " has " + std::to_string(frame.pixels.size()) + " pixels, not " +
+                             std::to_string(columns) + " x " + std::to_string(rows));
+    }
+    if (!std::isfinite(frame.timestamp_s)) bad_argument(path, "frame " + std::to_string(f) + " has a non-finite timestamp");
+  }
+  for (const auto& [name, poses] : transforms) {
+    if (name.empty() || !std::ranges::all_of(name, [](char c) {
+          return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_';
+        })) {
+      bad_argument(path, "transform name '" + preview(name) + "' is not letters, digits and '_'");
+    }
+    if (poses.size() != frames.size()) {
+      bad_argument(path, "transform " + name + " has " + std::to_string(poses.size()) + " poses for " +
+                             std::to_string(frames.size()) + " frames");
+    }
+    for (std::size_t f = 0; f < poses.size(); ++f) {
+      if (!std::ranges::all_of(poses[f].matrix, [](double x) { return std::isfinite(x); })) {
+        bad_argument(path, "transform " + name + " of frame " + std::to_string(f) + " has a non-finite number");
+      }
+    }
+  }
+  for (const auto& [field, value] : {std::pair{"UltrasoundImageOrientation", &options.image_orientation},
+                                     std::pair{"UltrasoundImageType", &options.image_type}}) {
+    if (value->find_first_of("\r\n") != std::string::npos) bad_argument(path, std::string(field) + " has a line break");
+  }
+}
+
+// Deflates the frames' pixels, frame after frame, into one zlib stream.
+class Deflater {
+ public:
+  explicit Deflater(const std::string& path) : path_(path) {
+    if (deflateInit(&stream_, Z_DEFAULT_COMPRESSION) != Z_OK) fail(path, "cannot start zlib");
+  }
+  ~Deflater() { deflateEnd(&stream_); }
+  Deflater(const Deflater&) = delete;
+  Deflater& operator=(const Deflater&) = delete;
+
+  void add(const std::vector<std::uint8_t>& bytes) {
+    std::size_t done = 0;
+    while (done < bytes.size()) {
+      const std::size_t piece = std::min<std::size_t>(bytes.size() - done, UINT_MAX);
+      stream_.next_in = const_cast<Bytef*>(bytes.data() + done);
+      stream_.avail_in = static_cast<uInt>(piece);
+      run(Z_NO_FLUSH);
+      done += piece;
+    }
+  }
+  std::string finish() {
+    run(Z_FINISH);
+    return std::move(out_);
+  }
+
+ private:
+  // Deflates until the input is used up (Z_NO_FLUSH) or the stream has ended (Z_FINISH).
+  void run(int flush) {
+    for (;;) {
+      const std::size_t used = out_.size();
+      out_.resize(used + chunk_);
+      stream_.next_out = reinterpret_cast<Bytef*>(out_.data() + used);
+      stream_.avail_out = static_cast<uInt>(chunk_);
+      const int status = deflate(&stream_, flush);
+      out_.resize(used + chunk_ - stream_.avail_out);
+      if (status == Z_STREAM_ERROR) fail(path_, "zlib could not compress the pixels");
+      if (flush == Z_FINISH ? status == Z_STREAM_END : stream_.avail_in == 0 && stream_.avail_out != 0) return;
+    }
+  }
+
+  const std::string& path_;
+  z_stream stream_{};
+  std::string out_;
+  const std::size_t chunk_ = std::size_t{1} << 16;
+};
+
+}  // namespace
+
+void write_plus_sequence(const std::string& path, const std::vector<TrackedFrame>& frames, const PlusTransforms& transforms,
+                         const PlusSequenceWriteOptions& options) {
+  check_frames(frames, transforms, options, path);
+  std::string compressed;
+  if (options.compress) {
+    Deflater deflater(path);
+    for (const TrackedFrame& frame : frames) deflater.add(frame.pixels);
+    compressed = deflater.finish();
+  }
+
+  std::string header = "ObjectType = Image\nNDims = 3\nAnatomicalOrientation = RAI\nBinaryData = True\n"
+                       "BinaryDataByteOrderMSB = False\nCenterOfRotation = 0 0 0\n";
+  header += std::string("CompressedData = ") + (options.compress ? "True" : "False") + "\n";
+  if (options.compress) header += "CompressedDataSize = " + std::to_string(compressed.size()) + "\n";
+  header += "DimSize = " + std::to_string(frames.front().columns) + " " + std::to_string(frames.front().rows) + " " +
+            std::to_string(frames.size()) + "\n";
+  header += "ElementNumberOfChannels = 1\nElementSpacing = 1 1 1\nElementType = MET_UCHAR\nKinds = domain domain list\n"
+            "Offset = 0 0 0\nTransformMatrix = 1 0 0 0 1 0 0 0 1\n";
+  if (!options.image_orientation.empty()) header += "UltrasoundImageOrientation = " + options.image_orientation + "\n";
+  if (!options.image_type.empty()) header += "UltrasoundImageType = " + options.image_type + "\n";
+  for (std::size_t f = 0; f < frames.size(); ++f) {
+    const std::string prefix = frame_prefix(f);
+    for (const auto& [name, poses] : transforms) {
+      header.append(prefix).append(name).append("Transform =");
+      for (double value : poses[f].matrix) header.append(1, ' ').append(exact_number(value));
+      header.append("\n").append(prefix).append(name).append("TransformStatus = ");
+      header.append(poses[f].valid ? "OK" : "INVALID").append("\n");
+    }
+    header.append(prefix).append("Timestamp = ").append(exact_number(frames[f].timestamp_s)).append("\n");
+    header.append(prefix).append("ImageStatus = OK\n");
+  }
+  header += "ElementDataFile = LOCAL\n";
+
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (!out) fail(path, "cannot open the file for writing");
+  out << header;
+  if (options.compress) {
+    out.write(compressed.data(), static_cast<std::streamsize>(compressed.size()));
+  } else {
+    for (const TrackedFrame& frame : frames) {
+      out.write(reinterpret_cast<const char*>(frame.pixels.data()), static_cast<std::streamsize>(frame.pixels.size()));
+    }
+  }
+  out.close();
+  if (!out) fail(path, "cannot write the file (disk full?)");
 }
 
 }  // namespace brainshift

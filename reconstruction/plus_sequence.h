@@ -1,5 +1,6 @@
-// Reading PLUS toolkit sequence files: the freehand tracked-ultrasound recordings of PLUS,
-// CustusX and 3D Slicer (.seq.mha, .igs.mha, .mha, .seq.nrrd, .igs.nrrd, .nrrd).
+// Reading and writing PLUS toolkit sequence files: the freehand tracked-ultrasound
+// recordings of PLUS, CustusX and 3D Slicer (.seq.mha, .igs.mha, .mha, .seq.nrrd, .igs.nrrd,
+// .nrrd; written as MetaImage, .igs.mha or .seq.mha).
 //
 // A sequence is a stack of N 8-bit frames of W x H pixels with, for every frame, fields
 // named Seq_Frame<number>_<field> (the number zero-padded, usually to 4 digits):
@@ -48,6 +49,9 @@ struct PlusPose {
   bool valid = false;               // the frame has the matrix and its status is OK (or absent)
 };
 
+// Per transform name (without the "Transform" suffix), one pose per frame.
+using PlusTransforms = std::map<std::string, std::vector<PlusPose>>;
+
 struct PlusSequence {
   int columns = 0;                   // W, pixels
   int rows = 0;                      // H, pixels
@@ -55,7 +59,7 @@ struct PlusSequence {
   // Every transform found, by name without the "Transform" suffix ("ImageToReference",
   // "ProbeToTracker"; std::map keeps them sorted), one PlusPose per frame. For composing,
   // e.g. ProbeToReference * ImageToProbe when the file has no ImageToReference.
-  std::map<std::string, std::vector<PlusPose>> transforms;
+  PlusTransforms transforms;
   std::string image_orientation;               // UltrasoundImageOrientation (MF, MN, UF, UN, ...), "" if absent
   std::string image_type;                      // UltrasoundImageType (BRIGHTNESS, ...), "" if absent
   std::map<std::string, std::string> header;   // every other non-frame field, verbatim (DimSize, ElementSpacing, space origin, ...)
@@ -75,5 +79,29 @@ PlusSequence read_plus_sequence(const std::string& path, const PlusSequenceOptio
 // The transform names (as in PlusSequence::transforms, sorted) from the header alone,
 // without reading the pixels; throws on an unreadable file or a malformed header.
 std::vector<std::string> plus_transform_names(const std::string& path);
+
+// Writing, the reader's inverse (MetaImage, the container PLUS writes): the N frames'
+// pixels (all of one size W x H) as NDims = 3, DimSize = W H N, MET_UCHAR, Kinds = domain
+// domain list, and per frame f (Seq_Frame%04d_, the number wider from frame 10000 on):
+//   <Name>Transform          the 16 numbers of every transform, row by row
+//   <Name>TransformStatus    OK or INVALID (PlusPose::valid)
+//   Timestamp                the frame's timestamp_s
+//   ImageStatus              OK (every written image is valid)
+// Numbers are written in the shortest form that reads back to the same double
+// (std::to_chars), so matrices and timestamps round-trip exactly. The frames' own
+// image_to_reference_mm and pose_valid are not written: give them as a transform (e.g.
+// "ImageToReference") to keep them.
+struct PlusSequenceWriteOptions {
+  bool compress = true;                  // CompressedData = True: one zlib stream of the pixels, CompressedDataSize bytes
+  std::string image_orientation = "MF";  // UltrasoundImageOrientation; "" writes none
+  std::string image_type = "";           // UltrasoundImageType (BRIGHTNESS, ...); "" writes none
+};
+
+// Throws std::invalid_argument naming the problem (no frames, frames of different sizes or
+// with other than columns * rows pixels, a transform name other than letters, digits and
+// '_', a transform without one pose per frame, a non-finite number, an orientation or type
+// with a line break) and std::runtime_error naming the file when it cannot be written.
+void write_plus_sequence(const std::string& path, const std::vector<TrackedFrame>& frames, const PlusTransforms& transforms,
+                         const PlusSequenceWriteOptions& options = {});
 
 }  // namespace brainshift

@@ -4,9 +4,11 @@
 #include "preop/phantom/colin27_anatomy.h"
 #include "preop/phantom/ellipsoid_anatomy.h"
 #include "preop/phantom/seeding.h"
+#include "reconstruction/plus_sequence.h"
 
 #include <nlohmann/json.hpp>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -28,6 +30,9 @@ struct KindDefaults {
 };
 constexpr KindDefaults kColin27Defaults{3.5, 75, 35};
 constexpr KindDefaults kEllipsoidDefaults{4.0, 65, 30};
+
+// The per-frame transform of the sweep's sequence files (PLUS's name).
+constexpr const char* kSweepTransform = "ProbeToReference";
 
 nlohmann::json points_json(const PointList& points) {
   nlohmann::json a = nlohmann::json::array();
@@ -70,6 +75,34 @@ nlohmann::json truth_json(const PhantomCaseOptions& o, const GroundTruthReport& 
   return j;
 }
 
+// The manifest's "sweep" key (phantom_case.h).
+nlohmann::json sweep_json(const FreehandSweep& sweep, const PhantomCaseOptions& o, const std::string& transform) {
+  const FreehandSweepOptions& f = o.freehand;
+  return {{"kind", to_string(o.sweep)},
+          {"transform", transform},
+          {"image_to_probe", sweep.image_to_probe},
+          {"reference_to_ras", sweep.reference_to_ras},
+          {"frames", sweep.bmode.size()},
+          {"dropped_frames", sweep.dropped_frames},
+          {"columns", sweep.bmode.front().columns},
+          {"rows", sweep.bmode.front().rows},
+          {"spacing_mm", o.ultrasound.voxel_mm},
+          {"frame_rate_hz", f.frame_rate_hz},
+          {"sweep_speed_mm_per_s", f.sweep_speed_mm_per_s},
+          {"start_time_s", f.start_time_s},
+          {"tracker_video_offset_s", 0.0},  // not simulated
+          {"tremor",
+           {{"translation_mm", f.tremor_translation_mm},
+            {"rotation_deg", f.tremor_rotation_deg},
+            {"sinusoids", f.tremor_sinusoids},
+            {"min_hz", f.tremor_min_hz},
+            {"max_hz", f.tremor_max_hz}}},
+          {"tracking_noise", {{"translation_mm", f.tracking_noise_mm}, {"rotation_deg", f.tracking_noise_deg}}},
+          {"dropped_tracking_fraction", f.dropped_tracking_fraction},
+          {"flash_frames", sweep.flash_frames},
+          {"false_blobs", sweep.false_blobs.size()}};
+}
+
 PointList forward_all(const GroundTruth& truth, const PointList& points) {
   PointList out;
   out.reserve(points.size());
@@ -92,6 +125,14 @@ TruthFamily parse_truth_family(const std::string& text) {
   if (text == "analytic") return TruthFamily::kAnalytic;
   throw std::invalid_argument("unknown ground-truth family '" + text + "' (known: fe, analytic)");
 }
+
+SweepKind parse_sweep_kind(const std::string& text) {
+  if (text == "none") return SweepKind::kNone;
+  if (text == "2d") return SweepKind::k2d;
+  throw std::invalid_argument("unknown sweep '" + text + "' (known: none, 2d)");
+}
+
+std::string to_string(SweepKind kind) { return kind == SweepKind::kNone ? "none" : "2d"; }
 
 std::string to_string(TruthFamily family) { return family == TruthFamily::kFe ? "fe" : "analytic"; }
 
@@ -138,6 +179,11 @@ PhantomCase generate_phantom_case(const PhantomCaseOptions& options) {
   c.mra = render_mra(c.anatomy, c.tumor, c.tree, options.mra, seed);
   c.true_displacement = c.truth->displacement_field(c.anatomy.t1.size, c.anatomy.t1.X_ras_ijk);
   c.ultrasound = simulate_ultrasound(c.anatomy, *c.truth, c.tree, options.ultrasound, seed);
+  if (options.sweep == SweepKind::k2d) {
+    const auto start = std::chrono::steady_clock::now();
+    c.sweep = simulate_freehand_sweep(c.anatomy, *c.truth, c.tree, options.ultrasound, options.freehand, seed);
+    c.sweep_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
   return c;
 }
 
@@ -158,6 +204,17 @@ std::string write_phantom_case(const PhantomCase& c, const std::string& folder) 
   write_volume(add("mra", "mra.nii.gz", "a.u."), c.mra);
   write_volume(add("doppler", "us_doppler.nii.gz", "a.u."), c.ultrasound.doppler);
   write_volume(add("bmode", "us_bmode.nii.gz", "a.u."), c.ultrasound.bmode);
+  if (c.sweep) {
+    const PlusTransforms poses{{kSweepTransform, c.sweep->probe_to_reference}};
+    const auto add_sequence = [&](const std::string& role, const std::string& name) {
+      files.push_back({{"role", role}, {"path", name}, {"frame", "Reference"}, {"units", "a.u."}, {"transform", kSweepTransform}});
+      return (dir / name).string();
+    };
+    write_plus_sequence(add_sequence("sweep_bmode", "us_sweep_bmode.igs.mha"), c.sweep->bmode, poses,
+                        {.compress = true, .image_orientation = "MF", .image_type = "BRIGHTNESS"});
+    write_plus_sequence(add_sequence("sweep_doppler", "us_sweep_doppler.igs.mha"), c.sweep->doppler, poses,
+                        {.compress = true, .image_orientation = "MF", .image_type = ""});
+  }
   // write_volume stores vector components in LPS (imaging/image_io.h); the manifest says so.
   const std::string truth_path = add("true_displacement", "true_displacement.nii.gz", "mm");
   files.back()["component_frame"] = to_string(ComponentFrame::kLps);
@@ -192,26 +249,27 @@ std::string write_phantom_case(const PhantomCase& c, const std::string& folder) 
   write_json(add("craniotomy", "craniotomy.json", "mm"), craniotomy);
 
   const auto& report = c.truth->report();
-  const nlohmann::json manifest = {{"case_id", c.case_id},
-                                   {"files", files},
-                                   {"initial_vessel_mm", c.floor.initial_vessel_mm},
-                                   {"initial_tumor_mm", c.floor.initial_tumor_mm},
-                                   {"best_rigid_vessel_mm", c.floor.best_rigid_vessel_mm},
-                                   {"best_rigid_tumor_mm", c.floor.best_rigid_tumor_mm},
-                                   {"joint_rigid_tumor_mm", c.floor.joint_rigid_tumor_mm},
-                                   {"max_shift_mm", report.max_displacement_mm},
-                                   {"seed", c.options.seed},
-                                   {"site", to_string(c.options.site)},
-                                   {"hemisphere", to_string(c.options.tumor.hemisphere)},
-                                   {"vessel_landmarks", c.before.vessel.size()},
-                                   {"tumor_landmarks", c.before.tumor.size()},
-                                   {"structure_points", c.before.structure.size()},
-                                   {"ground_truth_mesh_mm", c.options.ground_truth.mesh_spacing_mm},
-                                   {"drain_depth_mm", c.options.ground_truth.drain_depth_mm},
-                                   {"craniotomy_radius_mm", c.options.ground_truth.craniotomy_radius_mm},
-                                   {"ground_truth_nodes", report.nodes},
-                                   {"truth", truth_json(c.options, report)},
-                                   {"us_voxel_mm", c.options.ultrasound.voxel_mm}};
+  nlohmann::json manifest = {{"case_id", c.case_id},
+                             {"files", files},
+                             {"initial_vessel_mm", c.floor.initial_vessel_mm},
+                             {"initial_tumor_mm", c.floor.initial_tumor_mm},
+                             {"best_rigid_vessel_mm", c.floor.best_rigid_vessel_mm},
+                             {"best_rigid_tumor_mm", c.floor.best_rigid_tumor_mm},
+                             {"joint_rigid_tumor_mm", c.floor.joint_rigid_tumor_mm},
+                             {"max_shift_mm", report.max_displacement_mm},
+                             {"seed", c.options.seed},
+                             {"site", to_string(c.options.site)},
+                             {"hemisphere", to_string(c.options.tumor.hemisphere)},
+                             {"vessel_landmarks", c.before.vessel.size()},
+                             {"tumor_landmarks", c.before.tumor.size()},
+                             {"structure_points", c.before.structure.size()},
+                             {"ground_truth_mesh_mm", c.options.ground_truth.mesh_spacing_mm},
+                             {"drain_depth_mm", c.options.ground_truth.drain_depth_mm},
+                             {"craniotomy_radius_mm", c.options.ground_truth.craniotomy_radius_mm},
+                             {"ground_truth_nodes", report.nodes},
+                             {"truth", truth_json(c.options, report)},
+                             {"us_voxel_mm", c.options.ultrasound.voxel_mm}};
+  if (c.sweep) manifest["sweep"] = sweep_json(*c.sweep, c.options, kSweepTransform);
   const fs::path manifest_path = dir / "case.json";
   write_json(manifest_path, manifest, 1);
   return manifest_path.string();

@@ -1,7 +1,8 @@
 // One phantom case, generated in memory and written as a case folder (issue 4; paper
 // §7.2; DESIGN.md §6): anatomy and labels, tumor, vascular tree, MRA, ground-truth brain
 // shift, true forward displacement field on the MRI grid, landmarks before and after,
-// rigid floor, and one simulated US acquisition (Doppler + B-mode, oblique grid).
+// rigid floor, and one simulated US acquisition (Doppler + B-mode, oblique grid); with
+// sweep 2d also a freehand sweep of tracked 2D frames of the same probe (freehand_sweep.h).
 //
 // Every random choice derives from the one seed (seeding.h), so the same kind, seed and
 // site give the same files bit for bit on the same machine.
@@ -22,11 +23,19 @@
 // truth's mesh spacing, drain depth and craniotomy radius (mm), nodes and US voxel size.
 // craniotomy.json also holds the probe axis and the true footprint (transducer-face
 // points, after the shift).
+// With sweep 2d, also us_sweep_bmode.igs.mha (sweep_bmode) and us_sweep_doppler.igs.mha
+// (sweep_doppler): PLUS sequences (zlib-compressed MetaImage, plus_sequence.h) of 8-bit
+// frames with the reported per-frame ProbeToReference transform; their manifest entries
+// have frame "Reference" (the tracker's) and "transform": "ProbeToReference". The key
+// "sweep" holds what maps them to RAS, RAS = reference_to_ras * ProbeToReference *
+// image_to_probe * (c, r, 0, 1) (16 numbers each, row-major, mm), and the sweep's
+// settings: frames, dropped frames, frame rate, spacing, speed, tremor, tracking noise.
 #pragma once
 
 #include "core/skeleton_graph.h"
 #include "preop/phantom/analytic_truth.h"
 #include "preop/phantom/anatomy.h"
+#include "preop/phantom/freehand_sweep.h"
 #include "preop/phantom/ground_truth_simulation.h"
 #include "preop/phantom/landmarks.h"
 #include "preop/phantom/mra_rendering.h"
@@ -36,11 +45,18 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 
 namespace brainshift {
 
 enum class PhantomKind { kColin27, kEllipsoid };
+
+// Whether the case also holds a 2D freehand sweep (freehand_sweep.h): "none" | "2d";
+// throws std::invalid_argument naming the text.
+enum class SweepKind { kNone, k2d };
+SweepKind parse_sweep_kind(const std::string& text);
+std::string to_string(SweepKind kind);
 
 // The ground-truth family: "fe" (ground_truth_simulation.h: buoyancy loss on a linear FE
 // model with its own mesh, materials and boundary conditions) or "analytic"
@@ -76,6 +92,8 @@ struct PhantomCaseOptions {
   LandmarkOptions landmarks;
   MraOptions mra;
   UltrasoundOptions ultrasound;
+  SweepKind sweep = SweepKind::kNone;  // none: no sweep files, every other output the same
+  FreehandSweepOptions freehand;       // used with sweep 2d
 };
 
 struct PhantomCase {
@@ -91,6 +109,8 @@ struct PhantomCase {
   ScalarVolume mra;
   VectorVolume true_displacement;
   UltrasoundAcquisition ultrasound;
+  std::optional<FreehandSweep> sweep;  // with sweep 2d
+  double sweep_seconds = 0;            // wall-clock time of simulate_freehand_sweep, s
 };
 
 // Throws what the steps throw (bad options, unreadable template, no brain under the probe).

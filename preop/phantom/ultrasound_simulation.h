@@ -40,6 +40,9 @@
 // the rest frame, so it deforms with the brain), attenuated with depth; the probe
 // footprint, a bright layer footprint_mm thick at the transducer face; >= 1 inside the
 // swept region and exactly 0 outside it.
+//
+// The per-voxel model is ultrasound_rendering.h's, on any probe-aligned grid; this
+// acquisition is that renderer on the grid above, freehand_sweep.h a sweep of 2D frames.
 #pragma once
 
 #include "core/skeleton_graph.h"
@@ -86,6 +89,9 @@ struct UltrasoundAcquisition {
   std::array<double, 3> probe_axis{};   // w, unit RAS, into the brain
   PointList footprint_ras_mm;           // transducer-face voxel centres, one per face column
 };
+
+// Throws std::invalid_argument naming every option out of range.
+void validate_ultrasound_options(const UltrasoundOptions& options);
 
 // tree: the true vascular tree in its rest position (the forward map deforms it).
 // Throws std::invalid_argument on options out of range, std::runtime_error when the

@@ -3,6 +3,7 @@ add_executable(phantom_tests
   analytic_truth_test.cc
   anatomy_test.cc
   colin27_anatomy_test.cc
+  freehand_sweep_test.cc
   ground_truth_test.cc
   mra_contrast_test.cc
   mra_test.cc

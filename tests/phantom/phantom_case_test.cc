@@ -2,6 +2,7 @@
 
 #include "imaging/image_io.h"
 #include "preop/case_manifest.h"
+#include "reconstruction/plus_sequence.h"
 
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
@@ -131,6 +132,67 @@ TEST_CASE("phantom case: the same arguments give the same files", "[case]") {
   CHECK(files >= 10);
   fs::remove_all(a);
   fs::remove_all(b);
+}
+
+TEST_CASE("phantom case with a 2D sweep: PLUS sequences, their roles, the sweep key, the rest unchanged", "[case][sweep]") {
+  PhantomCaseOptions options = fast_options(1);
+  options.sweep = SweepKind::k2d;
+  const PhantomCase c = generate_phantom_case(options);
+  REQUIRE(c.sweep);
+  const FreehandSweep& sweep = *c.sweep;
+  const fs::path dir = fresh_folder("sweep"), plain = fresh_folder("plain");
+  std::ifstream in(write_phantom_case(c, dir.string()));
+  const nlohmann::json j = nlohmann::json::parse(in);
+  write_phantom_case(generate_phantom_case(fast_options(1)), plain.string());
+
+  // The sequences read back as the frames in memory, with their poses and statuses.
+  const CaseManifest manifest = read_case_manifest(dir.string());
+  const nlohmann::json& s = j["sweep"];
+  REQUIRE(s["transform"] == "ProbeToReference");
+  PlusSequenceOptions read_options;
+  read_options.transform = s["transform"].get<std::string>();
+  for (const auto& [role, frames] : {std::pair{"sweep_bmode", &sweep.bmode}, std::pair{"sweep_doppler", &sweep.doppler}}) {
+    CAPTURE(role);
+    const PlusSequence sequence = read_plus_sequence(manifest.path(role), read_options);
+    REQUIRE(sequence.frames.size() == frames->size());
+    CHECK(sequence.image_orientation == "MF");
+    for (std::size_t f = 0; f < frames->size(); ++f) {
+      CAPTURE(f);
+      CHECK(sequence.frames[f].pixels == (*frames)[f].pixels);
+      CHECK(sequence.frames[f].timestamp_s == (*frames)[f].timestamp_s);
+      CHECK(sequence.frames[f].pose_valid == sweep.probe_to_reference[f].valid);
+      CHECK(sequence.frames[f].image_to_reference_mm == sweep.probe_to_reference[f].matrix);
+    }
+  }
+  for (const auto& f : j["files"]) {
+    if (f["role"].get<std::string>().starts_with("sweep_")) CHECK(f["frame"] == "Reference");
+  }
+  CHECK(s["image_to_probe"].get<Matrix4Rows>() == sweep.image_to_probe);
+  CHECK(s["reference_to_ras"].get<Matrix4Rows>() == sweep.reference_to_ras);
+  CHECK(s["frames"] == sweep.bmode.size());
+  CHECK(s["dropped_frames"] == sweep.dropped_frames);
+  CHECK(s["spacing_mm"] == options.ultrasound.voxel_mm);
+  CHECK(s["frame_rate_hz"] == options.freehand.frame_rate_hz);
+  CHECK(s["tremor"]["translation_mm"] == options.freehand.tremor_translation_mm);
+
+  // Every other file is the one the case without the sweep has.
+  int compared = 0;
+  for (const auto& entry : fs::directory_iterator(plain)) {
+    const std::string name = entry.path().filename().string();
+    if (name == "case.json") continue;
+    CAPTURE(name);
+    CHECK(file_bytes(entry.path()) == file_bytes(dir / name));
+    ++compared;
+  }
+  CHECK(compared >= 9);
+  fs::remove_all(dir);
+  fs::remove_all(plain);
+}
+
+TEST_CASE("sweep kinds parse and unknown ones are refused", "[case]") {
+  CHECK(parse_sweep_kind("none") == SweepKind::kNone);
+  CHECK(to_string(parse_sweep_kind("2d")) == "2d");
+  CHECK_THROWS_WITH(parse_sweep_kind("3d"), Catch::Contains("'3d'"));
 }
 
 TEST_CASE("phantom kinds parse and unknown ones are refused", "[case]") {

@@ -471,3 +471,151 @@ TEST_CASE("bad NRRD sequences are errors naming the file and the problem", "[rec
   CHECK_THAT(message, Contains(path));
   for (const std::string& part : expected) CHECK_THAT(message, Contains(part));
 }
+
+namespace {
+
+// Frames for the writer: 5 frames of 3 x 2 pixels spanning 0-255, timestamps f / 30 s
+// after 1000 s (not exact in binary), transforms with numbers that need all 17 digits.
+constexpr int kWriteFrames = 5;
+
+std::vector<TrackedFrame> frames_to_write() {
+  std::vector<TrackedFrame> frames(kWriteFrames);
+  for (int f = 0; f < kWriteFrames; ++f) {
+    frames[f].columns = 3;
+    frames[f].rows = 2;
+    for (int p = 0; p < 6; ++p) frames[f].pixels.push_back(static_cast<std::uint8_t>((53 * f + 47 * p) % 256));
+    frames[f].timestamp_s = 1000 + f / 30.0;
+  }
+  return frames;
+}
+
+PlusTransforms transforms_to_write() {
+  PlusTransforms transforms;
+  for (int f = 0; f < kWriteFrames; ++f) {
+    const double third = 1.0 / 3 + f, tiny = 1e-17 * (f + 1);
+    transforms["ProbeToReference"].push_back({{third, -M_PI, tiny, -123456.789, 0.1, 0, 1, 2.0 / 7, 0, 0, 1, 1e300, 0, 0, 0, 1},
+                                              f != 1 && f != 3});
+    transforms["ImageToProbe"].push_back({{0.2, 0, 0, -12.3, 0, 0.2, 0, 0, 0, 0, 0.2, 0, 0, 0, 0, 1}, true});
+  }
+  return transforms;
+}
+
+std::string file_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// The message of the error write_plus_sequence throws, "" if none.
+template <typename Error>
+std::string write_error(const std::string& path, const std::vector<TrackedFrame>& frames, const PlusTransforms& transforms) {
+  try {
+    write_plus_sequence(path, frames, transforms);
+  } catch (const Error& error) {
+    return error.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST_CASE("a written sequence reads back the same: pixels, transforms, statuses, timestamps", "[reconstruction][plus]") {
+  const bool compress = GENERATE(false, true);
+  CAPTURE(compress);
+  TempFolder folder;
+  const std::string path = folder.path(compress ? "written.igs.mha" : "written.seq.mha");
+  const std::vector<TrackedFrame> frames = frames_to_write();
+  const PlusTransforms transforms = transforms_to_write();
+  PlusSequenceWriteOptions options;
+  options.compress = compress;
+  options.image_type = "BRIGHTNESS";
+  write_plus_sequence(path, frames, transforms, options);
+
+  PlusSequenceOptions read_options;
+  read_options.transform = "ProbeToReference";
+  const PlusSequence sequence = read_plus_sequence(path, read_options);
+  CHECK(sequence.columns == 3);
+  CHECK(sequence.rows == 2);
+  CHECK(sequence.image_orientation == "MF");
+  CHECK(sequence.image_type == "BRIGHTNESS");
+  CHECK(sequence.header.at("CompressedData") == (compress ? "True" : "False"));
+  REQUIRE(sequence.frames.size() == kWriteFrames);
+  REQUIRE(sequence.transforms.size() == transforms.size());
+  for (int f = 0; f < kWriteFrames; ++f) {
+    CAPTURE(f);
+    CHECK(sequence.frames[f].pixels == frames[f].pixels);
+    CHECK(sequence.frames[f].timestamp_s == frames[f].timestamp_s);  // exact: shortest round-trip digits
+    CHECK(sequence.frames[f].image_to_reference_mm == transforms.at("ProbeToReference")[f].matrix);
+    CHECK(sequence.frames[f].pose_valid == transforms.at("ProbeToReference")[f].valid);
+    for (const auto& [name, poses] : transforms) {
+      CAPTURE(name);
+      CHECK(sequence.transforms.at(name)[f].matrix == poses[f].matrix);
+      CHECK(sequence.transforms.at(name)[f].valid == poses[f].valid);
+    }
+  }
+}
+
+TEST_CASE("a written sequence has PLUS's header fields and, compressed, one zlib stream of its size", "[reconstruction][plus]") {
+  // Read here without read_plus_sequence, so that a mistake shared by the writer and the
+  // reader shows.
+  TempFolder folder;
+  const std::string path = folder.path("fields.igs.mha");
+  const std::vector<TrackedFrame> frames = frames_to_write();
+  write_plus_sequence(path, frames, transforms_to_write());
+  const std::string text = file_text(path);
+  const std::string end_of_header = "ElementDataFile = LOCAL\n";
+  const std::size_t data_start = text.find(end_of_header);
+  REQUIRE(data_start != std::string::npos);
+  const std::string header = text.substr(0, data_start + end_of_header.size());
+  for (const char* line : {"ObjectType = Image\n", "NDims = 3\n", "DimSize = 3 2 5\n", "ElementType = MET_UCHAR\n",
+                           "CompressedData = True\n", "UltrasoundImageOrientation = MF\n",
+                           "Seq_Frame0000_ProbeToReferenceTransformStatus = OK\n",
+                           "Seq_Frame0001_ProbeToReferenceTransformStatus = INVALID\n",
+                           "Seq_Frame0004_ImageToProbeTransform = 0.2 0 0 -12.3 0 0.2 0 0 0 0 0.2 0 0 0 0 1\n",
+                           "Seq_Frame0004_ImageStatus = OK\n", "Seq_Frame0000_Timestamp = 1000\n"}) {
+    CAPTURE(line);
+    CHECK(header.find(line) != std::string::npos);
+  }
+  CHECK(header.find("UltrasoundImageType") == std::string::npos);  // none asked for
+  const std::string data = text.substr(header.size());
+  CHECK(header.find("CompressedDataSize = " + std::to_string(data.size()) + "\n") != std::string::npos);
+  std::vector<std::uint8_t> pixels(3 * 2 * kWriteFrames + 1);
+  uLongf size = pixels.size();
+  REQUIRE(uncompress(pixels.data(), &size, reinterpret_cast<const Bytef*>(data.data()), data.size()) == Z_OK);
+  REQUIRE(size == 3 * 2 * kWriteFrames);
+  for (int f = 0; f < kWriteFrames; ++f) {
+    CHECK(std::equal(frames[f].pixels.begin(), frames[f].pixels.end(), pixels.begin() + 6 * f));
+  }
+}
+
+TEST_CASE("writing to an unwritable path is a runtime error naming the file", "[reconstruction][plus]") {
+  TempFolder folder;
+  const std::string in_missing_folder = folder.path("no/such/folder/x.igs.mha");
+  CHECK_THAT(write_error<std::runtime_error>(in_missing_folder, frames_to_write(), transforms_to_write()),
+             Contains(in_missing_folder) && Contains("cannot open the file for writing"));
+  const std::string a_folder = folder.path("");
+  CHECK_THAT(write_error<std::runtime_error>(a_folder, frames_to_write(), transforms_to_write()), Contains(a_folder));
+}
+
+TEST_CASE("writing bad frames or transforms is an invalid argument naming the problem", "[reconstruction][plus]") {
+  TempFolder folder;
+  const std::string path = folder.path("bad.igs.mha");
+  CHECK_THAT(write_error<std::invalid_argument>(path, {}, {}), Contains(path) && Contains("no frames"));
+  std::vector<TrackedFrame> frames = frames_to_write();
+  frames[2].columns = 2;
+  CHECK_THAT(write_error<std::invalid_argument>(path, frames, transforms_to_write()), Contains("frame 2 is 2 x 2"));
+  frames = frames_to_write();
+  frames[3].pixels.pop_back();
+  CHECK_THAT(write_error<std::invalid_argument>(path, frames, transforms_to_write()), Contains("frame 3 has 5 pixels"));
+  PlusTransforms transforms = transforms_to_write();
+  transforms["ProbeToReference"].pop_back();
+  CHECK_THAT(write_error<std::invalid_argument>(path, frames_to_write(), transforms),
+             Contains("transform ProbeToReference has 4 poses for 5 frames"));
+  transforms = transforms_to_write();
+  transforms["Probe To Reference"] = transforms["ImageToProbe"];
+  CHECK_THAT(write_error<std::invalid_argument>(path, frames_to_write(), transforms), Contains("'Probe To Reference'"));
+  transforms = transforms_to_write();
+  transforms["ImageToProbe"][1].matrix[3] = std::nan("");
+  CHECK_THAT(write_error<std::invalid_argument>(path, frames_to_write(), transforms),
+             Contains("transform ImageToProbe of frame 1 has a non-finite number"));
+  CHECK_FALSE(fs::exists(path));  // nothing written
+}
