@@ -23,7 +23,9 @@ Usage:
   brainshift reconstruct --case DIR --out DIR [options]
 
 Reads a PLUS sequence file (MetaImage .seq.mha / .igs.mha or NRRD .seq.nrrd / .igs.nrrd:
-8-bit frames with a pose per frame) and reconstructs the frames onto a grid aligned with the
+8-bit frames with a pose per frame; RGB MetaImage frames are mapped to one intensity, the
+B-mode by its luminance, the colour Doppler by its chroma max - min, reconstruction/
+frame_intensity.h) and reconstructs the frames onto a grid aligned with the
 sweep, by pixel nearest neighbour with compounding and hole filling (Gobbi and Peters 2002,
 as PLUS): the B-mode by the mean of the frames, the Doppler (grey-level power Doppler, one
 intensity a pixel) by their maximum, on the B-mode sweep's grid. Frames with an invalid pose
@@ -93,9 +95,10 @@ Inputs inputs_of(const Arguments& args) {
 }
 
 // The frames of `path`, their ImageToReference from the transform (times ImageToProbe).
-PlusSequence read_frames(const std::string& path, const Inputs& in) {
+PlusSequence read_frames(const std::string& path, const Inputs& in, FrameChannel channel) {
   PlusSequenceOptions options;
   options.transform = in.transform;
+  options.channel = channel;
   PlusSequence sequence = read_plus_sequence(path, options);
   if (in.image_to_probe != kIdentity4) {
     for (TrackedFrame& f : sequence.frames) f.image_to_reference_mm = server::compose(f.image_to_reference_mm, in.image_to_probe);
@@ -125,7 +128,7 @@ int run_reconstruct(const Arguments& args) {
   const std::filesystem::path out(args.get("out", ""));
 
   auto t = std::chrono::steady_clock::now();
-  const PlusSequence bmode = read_frames(in.bmode, in);
+  const PlusSequence bmode = read_frames(in.bmode, in, FrameChannel::kBmode);
   nlohmann::json summary = {{"sequence", in.bmode},
                             {"image_orientation", bmode.image_orientation},
                             {"spacing_mm", options.spacing_mm}};
@@ -143,7 +146,7 @@ int run_reconstruct(const Arguments& args) {
   ScalarVolume doppler_volume;
   if (!in.doppler.empty()) {
     t = std::chrono::steady_clock::now();
-    const PlusSequence doppler = read_frames(in.doppler, in);
+    const PlusSequence doppler = read_frames(in.doppler, in, FrameChannel::kDoppler);
     ReconstructionReport doppler_report;
     const std::vector<int> doppler_used = usable_frames(doppler.frames, options, &doppler_report);
     doppler_volume = reconstruct_on_grid(doppler.frames, doppler_used, reference_to_ras, grid, Compounding::kMax, options,

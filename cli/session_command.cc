@@ -38,6 +38,7 @@ server::SweepStream read_sweep(const CaseManifest& manifest) {
   options.transform = sweep.transform;
   server::SweepStream stream;
   stream.bmode = read_plus_sequence(sweep.bmode_path, options).frames;
+  options.channel = FrameChannel::kDoppler;
   stream.doppler = read_plus_sequence(sweep.doppler_path, options).frames;
   stream.image_to_probe = sweep.image_to_probe;
   stream.reference_to_ras = sweep.reference_to_ras;

@@ -189,6 +189,7 @@ struct Layout {
   int columns = 0;
   int rows = 0;
   std::int64_t frames = 0;
+  int channels = 1;  // 3: RGB, interleaved (MetaImage ElementNumberOfChannels)
   Encoding encoding = Encoding::kRaw;
   std::int64_t compressed_bytes = -1;  // MetaImage CompressedDataSize; -1: up to the end of the file
 };
@@ -248,9 +249,12 @@ Layout metaimage_layout(const Header& header, const std::string& path) {
   if (const std::string& type = require_field(header, "ElementType", path); type != "MET_UCHAR") {
     fail(path, "ElementType " + type + " is not supported (only MET_UCHAR, 8-bit pixels)");
   }
-  if (const std::string* channels = find_field(header, "ElementNumberOfChannels");
-      channels != nullptr && *channels != "1") {
-    fail(path, "ElementNumberOfChannels " + *channels + " is not supported (only 1)");
+  if (const std::string* channels = find_field(header, "ElementNumberOfChannels"); channels != nullptr) {
+    if (*channels == "3") {
+      layout.channels = 3;
+    } else if (*channels != "1") {
+      fail(path, "ElementNumberOfChannels " + *channels + " is not supported (1, grey, or 3, RGB)");
+    }
   }
   if (const std::string* binary = find_field(header, "BinaryData"); binary != nullptr && !iequals(*binary, "True")) {
     fail(path, "BinaryData " + *binary + " is not supported (only binary pixel data)");
@@ -418,23 +422,29 @@ class Inflater {
   bool ended_ = false;
 };
 
-// Frame after frame, straight into each frame's pixels (no second copy of the block).
-void read_pixels(std::istream& in, const Layout& layout, PlusSequence& sequence, const std::string& path) {
-  const std::size_t frame_bytes = static_cast<std::size_t>(layout.columns) * static_cast<std::size_t>(layout.rows);
+// Frame after frame, straight into each frame's pixels (no second copy of the block); an
+// RGB frame through one frame's buffer, mapped to one intensity (frame_intensity.h).
+void read_pixels(std::istream& in, const Layout& layout, PlusSequence& sequence, FrameChannel channel,
+                 const std::string& path) {
+  const std::size_t pixels = static_cast<std::size_t>(layout.columns) * static_cast<std::size_t>(layout.rows);
+  const std::size_t frame_bytes = pixels * static_cast<std::size_t>(layout.channels);
+  std::vector<std::uint8_t> rgb(layout.channels == 3 ? frame_bytes : 0);
   std::optional<Inflater> inflater;
   if (layout.encoding != Encoding::kRaw) inflater.emplace(in, layout.encoding, layout.compressed_bytes, path);
   const std::string block = std::to_string(layout.columns) + " x " + std::to_string(layout.rows) + " x " +
-                            std::to_string(layout.frames) + " bytes";
+                            std::to_string(layout.frames) + (layout.channels == 3 ? " x 3" : "") + " bytes";
   std::int64_t total = 0;
   for (TrackedFrame& frame : sequence.frames) {
-    frame.pixels.resize(frame_bytes);
+    frame.pixels.resize(pixels);
+    std::uint8_t* target = layout.channels == 3 ? rgb.data() : frame.pixels.data();
     std::size_t got = 0;
     if (inflater) {
-      got = inflater->fill(frame.pixels.data(), frame_bytes);
+      got = inflater->fill(target, frame_bytes);
     } else {
-      in.read(reinterpret_cast<char*>(frame.pixels.data()), static_cast<std::streamsize>(frame_bytes));
+      in.read(reinterpret_cast<char*>(target), static_cast<std::streamsize>(frame_bytes));
       got = static_cast<std::size_t>(in.gcount());
     }
+    if (layout.channels == 3 && got == frame_bytes) frame.pixels = intensity_from_rgb(rgb.data(), pixels, channel);
     total += static_cast<std::int64_t>(got);
     if (got < frame_bytes) {
       fail(path, std::string("truncated pixel data: ") + (inflater ? "the compressed data inflates to " : "the file has ") +
@@ -460,10 +470,11 @@ PlusSequence read_plus_sequence(const std::string& path, const PlusSequenceOptio
     fail(path, layout.sizes_field + " claims " + std::to_string(layout.frames) + " frames, more than the limit of " +
                    std::to_string(options.max_frames) + " (PlusSequenceOptions::max_frames)");
   }
-  const std::int64_t frame_bytes = std::int64_t{layout.columns} * layout.rows;
+  const std::int64_t frame_bytes = std::int64_t{layout.columns} * layout.rows * layout.channels;
   if (frame_bytes > options.max_bytes || layout.frames > options.max_bytes / frame_bytes) {
     fail(path, layout.sizes_field + " claims " + std::to_string(layout.columns) + " x " + std::to_string(layout.rows) +
-                   " x " + std::to_string(layout.frames) + " bytes, more than the limit of " +
+                   " x " + std::to_string(layout.frames) + (layout.channels == 3 ? " x 3" : "") +
+                   " bytes, more than the limit of " +
                    std::to_string(options.max_bytes) + " (PlusSequenceOptions::max_bytes)");
   }
 
@@ -501,7 +512,7 @@ PlusSequence read_plus_sequence(const std::string& path, const PlusSequenceOptio
     frame.pose_valid = frame.pose_valid && poses->second[f].valid;
   }
 
-  read_pixels(in, layout, sequence, path);
+  read_pixels(in, layout, sequence, options.channel, path);
   return sequence;
 }
 

@@ -16,7 +16,9 @@
 // extension:
 //  - MetaImage: ASCII lines "Key = Value" ending with "ElementDataFile = LOCAL", then the
 //    pixels. NDims = 3 with DimSize = W H N (or NDims = 4, DimSize = W H 1 N),
-//    ElementType = MET_UCHAR, ElementNumberOfChannels absent or 1, CompressedData = True
+//    ElementType = MET_UCHAR, ElementNumberOfChannels absent or 1 (or 3: RGB frames,
+//    mapped to one intensity a pixel as PlusSequenceOptions::channel says,
+//    frame_intensity.h), CompressedData = True
 //    for a zlib stream of the whole pixel block (CompressedDataSize bytes if given).
 //  - NRRD: "NRRD0001" to "NRRD0005", "field: value" and "key:=value" lines, a blank line,
 //    then the pixels. type uint8 (uchar, unsigned char, uint8_t), dimension 3 with
@@ -34,6 +36,7 @@
 // number >= N, truncated or corrupt pixel data, a missing requested transform).
 #pragma once
 
+#include "reconstruction/frame_intensity.h"
 #include "reconstruction/tracked_frame.h"
 
 #include <cstdint>
@@ -70,6 +73,7 @@ struct PlusSequenceOptions {
   // its pose_valid. "" means "ImageToReference"; a name the file lacks is an error listing
   // the names found.
   std::string transform = "";
+  FrameChannel channel = FrameChannel::kBmode;  // how RGB frames become one intensity (frame_intensity.h)
   std::int64_t max_frames = 20000;         // more frames claimed (DimSize/sizes) is an error
   std::int64_t max_bytes = 2'000'000'000;  // more pixel bytes (W * H * N) is an error
 };

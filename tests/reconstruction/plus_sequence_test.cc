@@ -280,6 +280,38 @@ TEST_CASE("a compressed MetaImage sequence reads as the raw one", "[reconstructi
   check_test_sequence(read_plus_sequence(folder.write("compressed.seq.mha", metaimage_text(lines), compressed)));
 }
 
+TEST_CASE("RGB MetaImage frames read as one intensity: B-mode luminance, colour Doppler chroma", "[reconstruction][plus]") {
+  TempFolder folder;
+  Lines lines = metaimage_lines();
+  set(lines, "ElementNumberOfChannels", "3");
+  // The test pixels as grey RGB, except pixel (0, 0) of every frame: a red flow colour.
+  std::vector<std::uint8_t> rgb;
+  for (const std::uint8_t v : test_pixels()) rgb.insert(rgb.end(), {v, v, v});
+  for (int f = 0; f < kFrames; ++f) {
+    const std::size_t first = static_cast<std::size_t>(3 * f * kRows * kColumns);
+    rgb[first] = 200, rgb[first + 1] = 50, rgb[first + 2] = 50;
+  }
+  const std::string path = folder.write("rgb.igs.mha", metaimage_text(lines), rgb);
+  PlusSequenceOptions options;
+  const PlusSequence bmode = read_plus_sequence(path, options);
+  options.channel = FrameChannel::kDoppler;
+  const PlusSequence doppler = read_plus_sequence(path, options);
+  REQUIRE(bmode.frames.size() == static_cast<std::size_t>(kFrames));
+  for (int f = 0; f < kFrames; ++f) {
+    const auto& b = bmode.frames[static_cast<std::size_t>(f)].pixels;
+    const auto& d = doppler.frames[static_cast<std::size_t>(f)].pixels;
+    REQUIRE(b.size() == static_cast<std::size_t>(kRows * kColumns));
+    CHECK(b[0] == 95);   // (299 * 200 + 587 * 50 + 114 * 50 + 500) / 1000
+    CHECK(d[0] == 150);  // 200 - 50
+    for (int r = 0; r < kRows; ++r)
+      for (int c = 0; c < kColumns; ++c) {
+        if (r == 0 && c == 0) continue;
+        REQUIRE(b[static_cast<std::size_t>(r * kColumns + c)] == pixel(f, r, c));  // grey keeps its value
+        REQUIRE(d[static_cast<std::size_t>(r * kColumns + c)] == 0);              // and has no flow
+      }
+  }
+}
+
 TEST_CASE("a MetaImage sequence may be 4D with one slice", "[reconstruction][plus]") {
   TempFolder folder;
   Lines lines = metaimage_lines();
@@ -373,9 +405,9 @@ TEST_CASE("bad sequence files are errors naming the file and the problem", "[rec
     set(lines, "ElementType", "MET_SHORT");
     expected = {"ElementType MET_SHORT", "MET_UCHAR"};
   }
-  SECTION("three channels") {
-    set(lines, "ElementNumberOfChannels", "3");
-    expected = {"ElementNumberOfChannels 3"};
+  SECTION("four channels") {
+    set(lines, "ElementNumberOfChannels", "4");
+    expected = {"ElementNumberOfChannels 4", "1, grey, or 3, RGB"};
   }
   SECTION("NDims 2") {
     set(lines, "NDims", "2");
