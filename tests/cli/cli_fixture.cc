@@ -25,6 +25,7 @@ const fs::path& work_folder() {
 
 Outcome run_brainshift(std::vector<std::string> args, const std::string& log_name) {
   args.insert(args.begin(), BRAINSHIFT_BINARY);
+  fs::create_directories(work_folder());  // the log goes there, whichever test runs first
   const fs::path log = work_folder() / (log_name + ".log");
   brainshift::testing::ChildProcess child(args, log);
   const auto status = child.wait_exit(std::chrono::minutes(5));
