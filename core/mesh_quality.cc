@@ -41,12 +41,18 @@ constexpr std::array<std::array<int, 4>, 6> kEdges = {
 
 }  // namespace
 
-double min_dihedral_deg(const TetMesh& mesh, int t) {
-  std::array<Eigen::Vector3d, 4> p;
-  for (int c = 0; c < 4; ++c) p[c] = mesh.rest_positions_mm.row(mesh.tets(t, c)).transpose();
+double min_dihedral_deg(const std::array<Eigen::Vector3d, 4>& p) {
   double angle = 180;
   for (const auto& e : kEdges) angle = std::min(angle, dihedral(p[e[0]], p[e[1]], p[e[2]], p[e[3]]) * 180.0 / kPi);
   return angle;
+}
+
+double radius_ratio(const std::array<Eigen::Vector3d, 4>& p) { return radius_ratio(p[0], p[1], p[2], p[3]); }
+
+double min_dihedral_deg(const TetMesh& mesh, int t) {
+  std::array<Eigen::Vector3d, 4> p;
+  for (int c = 0; c < 4; ++c) p[c] = mesh.rest_positions_mm.row(mesh.tets(t, c)).transpose();
+  return min_dihedral_deg(p);
 }
 
 MeshQuality mesh_quality(const TetMesh& mesh) {

@@ -8,6 +8,9 @@
 
 #include "core/tet_mesh.h"
 
+#include <Eigen/Core>
+
+#include <array>
 #include <string>
 
 namespace brainshift {
@@ -30,6 +33,10 @@ MeshQuality mesh_quality(const TetMesh& mesh);
 
 // The smallest of the 6 dihedral angles of tet t at rest, degrees.
 double min_dihedral_deg(const TetMesh& mesh, int t);
+// The same of the tet with corners p[0..3].
+double min_dihedral_deg(const std::array<Eigen::Vector3d, 4>& p);
+// 3 r_in / r_circ of the tet with corners p[0..3] (see above).
+double radius_ratio(const std::array<Eigen::Vector3d, 4>& p);
 
 // One line, e.g. "3612 nodes, 17044 tets, dihedral 9.8-160.1 deg, radius ratio min 0.21 mean 0.72, ...".
 std::string to_string(const MeshQuality& quality);

@@ -6,6 +6,7 @@ add_library(brainshift_preop STATIC
   collision_surface.cc
   label_mesher.cc
   mesh_gate.cc
+  tet_flips.cc
   model_builder.cc
   model_bundle.cc
   model_domain.cc

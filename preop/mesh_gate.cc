@@ -1,6 +1,7 @@
 #include "preop/mesh_gate.h"
 
 #include "core/mesh_quality.h"
+#include "preop/tet_flips.h"
 
 #include <algorithm>
 #include <array>
@@ -89,9 +90,16 @@ MeshGateReport check_mesh_gate(const TetMesh& mesh, const MeshGateOptions& optio
 
 MeshGateReport repair_mesh_for_gate(TetMesh& mesh, std::vector<std::uint8_t>& subdomains,
                                     const MeshGateOptions& options) {
-  const int initial_tets = mesh.tet_count();
+  const FlipOptions flip_options{options.min_boundary_node_tets, options.min_dihedral_deg};
+  FlipReport flips;
+  const auto flip = [&] {
+    const FlipReport f = improve_by_flips(mesh, subdomains, flip_options);
+    flips.flips_23 += f.flips_23;
+    flips.flips_32 += f.flips_32;
+  };
+  flip();  // first the flips, which keep the domain
   MeshGateReport r = check_mesh_gate(mesh, options);
-  int rounds = 0;
+  int rounds = 0, removed = 0;
   while (!r.passed && rounds < options.max_rounds && mesh.tet_count() > 0) {
     ++rounds;
     const BoundaryInfo b = boundary_info(mesh);
@@ -111,18 +119,23 @@ MeshGateReport repair_mesh_for_gate(TetMesh& mesh, std::vector<std::uint8_t>& su
     }
     const int before = mesh.tet_count();
     keep_tets(mesh, subdomains, keep);
+    removed += before - mesh.tet_count();
+    flip();
     r = check_mesh_gate(mesh, options);
     if (!any && mesh.tet_count() == before) break;  // nothing this repair can remove
   }
   r.rounds = rounds;
-  r.removed_tets = initial_tets - mesh.tet_count();
+  r.removed_tets = removed;
+  r.flips_23 = flips.flips_23;
+  r.flips_32 = flips.flips_32;
   return r;
 }
 
 std::string to_string(const MeshGateReport& r) {
   std::ostringstream s;
-  s << (r.passed ? "gate passed" : "gate failed (" + r.reason + ")") << ": " << r.removed_tets << " tets removed in "
-    << r.rounds << " repair rounds; min dihedral " << r.min_dihedral_deg << " deg, " << r.thin_boundary_nodes
+  s << (r.passed ? "gate passed" : "gate failed (" + r.reason + ")") << ": " << r.flips_23 << " 2-3 and " << r.flips_32
+    << " 3-2 flips, " << r.removed_tets << " tets removed in " << r.rounds << " repair rounds; min dihedral "
+    << r.min_dihedral_deg << " deg, " << r.thin_boundary_nodes
     << " boundary nodes in fewer than 4 tets (" << r.ear_nodes << " in 1-2), " << r.components << " component(s)";
   return s.str();
 }

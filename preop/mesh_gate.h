@@ -4,7 +4,9 @@
 //     boundary nodes in 1-3 tets: "ears" that spin freely under a contact load);
 //   - its smallest dihedral angle is at least min_dihedral_deg;
 //   - its tets form one face-connected component.
-// Repair, in rounds until the gate holds or max_rounds: remove every tet that has a
+// Repair: first 2-3 and 3-2 flips (tet_flips.h), which raise thin boundary nodes and
+// open slivers without changing the domain; then, in rounds until the gate holds or
+// max_rounds, flips again after each: remove every tet that has a
 // boundary node in fewer than repair_below_tets tets (ears: nodes in 1-2 tets spin
 // freely) or a dihedral angle below the bound with a face on the boundary (interior
 // slivers cannot be removed without a hole; CGAL's perturb and exude handle those),
@@ -32,6 +34,8 @@ struct MeshGateOptions {
 struct MeshGateReport {
   bool passed = false;
   int rounds = 0;                 // repair rounds run
+  int flips_23 = 0;               // by the repair (tet_flips.h)
+  int flips_32 = 0;
   int removed_tets = 0;           // by the repair (ears, boundary slivers, detached groups)
   int thin_boundary_nodes = 0;    // left after repair: boundary nodes below the degree bound
   int ear_nodes = 0;              // left after repair: boundary nodes below repair_below_tets
