@@ -45,5 +45,5 @@ set_tests_properties(server/interop_openigtlink_examples PROPERTIES SKIP_RETURN_
                      RESOURCE_LOCK igtl_examples)
 
 # The daemon benchmark with the FakePipeline (prints figures; not a test).
-add_executable(brainshift_daemon_bench daemon_bench_main.cc)
+add_executable(brainshift_daemon_bench daemon_bench_main.cc ${PROJECT_SOURCE_DIR}/cli/heap_policy.cc)
 target_link_libraries(brainshift_daemon_bench PRIVATE brainshift_server_test_support spdlog::spdlog)

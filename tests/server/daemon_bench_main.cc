@@ -10,11 +10,13 @@
 // (e.g. `brainshift serve`, the product pipeline) and a recording of one of its sessions.
 //   brainshift_daemon_bench [--work DIR] [--solve-ms N] [--acquisitions N] [--rate TRANSFORMS_PER_S] [--viewers N]
 //                           [--to HOST:PORT --recording FILE --case ID]
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <spdlog/spdlog.h>
 #include <string>
 
+#include "cli/heap_policy.h"
 #include "server/daemon_bench.h"
 #include "server/session_builder.h"
 #include "tests/server/fake_pipeline.h"
@@ -62,6 +64,13 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--case")) case_id = argv[i + 1];
   }
   spdlog::set_level(spdlog::level::warn);
+  // The viewers read each result set into fresh buffers. Like a console that has received
+  // a result before, they reuse heap pages instead of faulting new ones in (glibc maps
+  // blocks over its mmap threshold afresh each time): the daemon's policy (cli/heap_policy.h),
+  // with room for one result set a viewer. Without it the first set to 8 viewers took
+  // 0.8-0.9 s to arrive, the later ones 0.1-0.16 s.
+  cli::reuse_large_allocations();
+  cli::reserve_heap(static_cast<std::size_t>(std::max(viewers, 1)) * (std::size_t{64} << 20));
   if (!to.empty()) {
     const auto colon = to.rfind(':');
     if (colon == std::string::npos || given_recording.empty()) {
