@@ -23,7 +23,7 @@ Usage:
   brainshift reconstruct --case DIR --out DIR [options]
 
 Reads a PLUS sequence file (MetaImage .seq.mha / .igs.mha or NRRD .seq.nrrd / .igs.nrrd:
-8-bit frames with a pose per frame; RGB MetaImage frames are mapped to one intensity, the
+8-bit frames with a pose per frame; RGB frames (both containers) are mapped to one intensity, the
 B-mode by its luminance, the colour Doppler by its chroma max - min, reconstruction/
 frame_intensity.h) and reconstructs the frames onto a grid aligned with the
 sweep, by pixel nearest neighbour with compounding and hole filling (Gobbi and Peters 2002,

@@ -286,7 +286,32 @@ Layout nrrd_layout(const Header& header, const std::string& path) {
       type != "uint8" && type != "uchar" && type != "unsigned char" && type != "uint8_t") {
     fail(path, "type " + type + " is not supported (only uint8, 8-bit pixels)");
   }
-  read_sizes(header, "dimension", "sizes", "kinds", path, layout);
+  // RGB frames: a first axis of 3 components, of kind RGB-color, 3-color or vector (as PLUS
+  // writes colour sequences). The geometry is read from the other axes.
+  const std::string* kinds_text = find_field(header, "kinds");
+  const std::vector<std::string> kinds = kinds_text ? split_words(*kinds_text) : std::vector<std::string>{};
+  const std::vector<std::string> sizes = split_words(require_field(header, "sizes", path));
+  if (!kinds.empty() && (iequals(kinds[0], "RGB-color") || iequals(kinds[0], "3-color") || iequals(kinds[0], "vector"))) {
+    if (sizes.empty() || sizes[0] != "3") {
+      fail(path, "kinds '" + *kinds_text + "' has a component axis of size " + (sizes.empty() ? "?" : sizes[0]) +
+                     "; only 3 (RGB) is supported");
+    }
+    Header pixel_axes = header;
+    std::int64_t dimensions = 0;
+    if (!parse_int(require_field(header, "dimension", path), dimensions)) fail(path, "bad dimension");
+    pixel_axes.fields["dimension"] = std::to_string(dimensions - 1);
+    const auto join_from_second = [](const std::vector<std::string>& words) {
+      std::string out;
+      for (std::size_t i = 1; i < words.size(); ++i) out += (i > 1 ? " " : "") + words[i];
+      return out;
+    };
+    pixel_axes.fields["sizes"] = join_from_second(sizes);
+    pixel_axes.fields["kinds"] = join_from_second(kinds);
+    read_sizes(pixel_axes, "dimension", "sizes", "kinds", path, layout);
+    layout.channels = 3;
+  } else {
+    read_sizes(header, "dimension", "sizes", "kinds", path, layout);
+  }
   const std::string& encoding = require_field(header, "encoding", path);
   if (encoding == "gzip" || encoding == "gz") {
     layout.encoding = Encoding::kGzip;

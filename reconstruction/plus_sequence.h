@@ -16,13 +16,14 @@
 // extension:
 //  - MetaImage: ASCII lines "Key = Value" ending with "ElementDataFile = LOCAL", then the
 //    pixels. NDims = 3 with DimSize = W H N (or NDims = 4, DimSize = W H 1 N),
-//    ElementType = MET_UCHAR, ElementNumberOfChannels absent or 1 (or 3: RGB frames,
-//    mapped to one intensity a pixel as PlusSequenceOptions::channel says,
-//    frame_intensity.h), CompressedData = True
+//    ElementType = MET_UCHAR, ElementNumberOfChannels absent or 1 (or 3: RGB frames; in
+//    both containers RGB is mapped to one intensity a pixel as
+//    PlusSequenceOptions::channel says, frame_intensity.h), CompressedData = True
 //    for a zlib stream of the whole pixel block (CompressedDataSize bytes if given).
 //  - NRRD: "NRRD0001" to "NRRD0005", "field: value" and "key:=value" lines, a blank line,
 //    then the pixels. type uint8 (uchar, unsigned char, uint8_t), dimension 3 with
-//    sizes W H N (or 4 with W H 1 N), encoding raw or gzip (gz); frame fields are key:=value.
+//    sizes W H N (or 4 with W H 1 N; RGB frames have a first axis of 3, kind RGB-color,
+//    3-color or vector), encoding raw or gzip (gz); frame fields are key:=value.
 // In both, the optional kinds (MetaImage Kinds) must be domain ... domain list (or time),
 // and the pixels are frame after frame, row after row (pixel (c, r) of frame f at
 // (f * H + r) * W + c). UltrasoundImageOrientation (NRRD: "ultrasound image orientation")

@@ -280,10 +280,8 @@ TEST_CASE("a compressed MetaImage sequence reads as the raw one", "[reconstructi
   check_test_sequence(read_plus_sequence(folder.write("compressed.seq.mha", metaimage_text(lines), compressed)));
 }
 
-TEST_CASE("RGB MetaImage frames read as one intensity: B-mode luminance, colour Doppler chroma", "[reconstruction][plus]") {
+TEST_CASE("RGB frames read as one intensity: B-mode luminance, colour Doppler chroma", "[reconstruction][plus]") {
   TempFolder folder;
-  Lines lines = metaimage_lines();
-  set(lines, "ElementNumberOfChannels", "3");
   // The test pixels as grey RGB, except pixel (0, 0) of every frame: a red flow colour.
   std::vector<std::uint8_t> rgb;
   for (const std::uint8_t v : test_pixels()) rgb.insert(rgb.end(), {v, v, v});
@@ -291,7 +289,19 @@ TEST_CASE("RGB MetaImage frames read as one intensity: B-mode luminance, colour 
     const std::size_t first = static_cast<std::size_t>(3 * f * kRows * kColumns);
     rgb[first] = 200, rgb[first + 1] = 50, rgb[first + 2] = 50;
   }
-  const std::string path = folder.write("rgb.igs.mha", metaimage_text(lines), rgb);
+  std::string path;
+  SECTION("MetaImage, ElementNumberOfChannels 3") {
+    Lines lines = metaimage_lines();
+    set(lines, "ElementNumberOfChannels", "3");
+    path = folder.write("rgb.igs.mha", metaimage_text(lines), rgb);
+  }
+  SECTION("NRRD, a first axis of 3 RGB-color components") {
+    Lines fields = nrrd_fields();
+    set(fields, "dimension", "4");
+    set(fields, "sizes", "3 4 3 3");
+    set(fields, "kinds", "RGB-color domain domain list");
+    path = folder.write("rgb.igs.nrrd", nrrd_text(fields, frame_fields()), rgb);
+  }
   PlusSequenceOptions options;
   const PlusSequence bmode = read_plus_sequence(path, options);
   options.channel = FrameChannel::kDoppler;
