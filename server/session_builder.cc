@@ -53,7 +53,8 @@ void write_sweep(const SweepStream& sweep, std::int64_t& t_ns, const Add& add, c
     const TrackedFrame& b = sweep.bmode[f];
     const std::int64_t at_ns = start_ns + static_cast<std::int64_t>(std::llround((b.timestamp_s - first_s) * 1e9));
     if (b.pose_valid) {
-      add(protocol::encode_transform(protocol::Pose{b.image_to_reference_mm}, stamped("ProbeToReference", at_ns)), at_ns);
+      const std::int64_t pose_ns = at_ns + static_cast<std::int64_t>(std::llround(sweep.tracker_offset_s * 1e9));
+      add(protocol::encode_transform(protocol::Pose{b.image_to_reference_mm}, stamped("ProbeToReference", pose_ns)), at_ns);
     }
     add(protocol::encode_image(frame_image(b, sweep.image_to_probe), stamped("Bmode_Probe", at_ns)), at_ns);
     add(protocol::encode_image(frame_image(sweep.doppler[f], sweep.image_to_probe), stamped("Doppler_Probe", at_ns)), at_ns);

@@ -18,8 +18,8 @@
 //     COMMAND SetDeviceRole Device=Doppler_Probe Role=US_DOPPLER_FRAME Pose=ProbeToReference
 //     COMMAND StartAcquisition
 //     per frame, stamped at the frame's time: TRANSFORM ProbeToReference (only when the
-//     tracker saw the probe), IMAGE Bmode_Probe, IMAGE Doppler_Probe (uint8, W x H x 1,
-//     matrix = ImageToProbe)
+//     tracker saw the probe; stamped tracker_offset_s later), IMAGE Bmode_Probe, IMAGE
+//     Doppler_Probe (uint8, W x H x 1, matrix = ImageToProbe)
 //     COMMAND StopAcquisition
 #pragma once
 
@@ -43,6 +43,9 @@ struct SweepStream {
   std::vector<TrackedFrame> bmode, doppler;
   Matrix4Rows image_to_probe = kIdentity4;    // the calibration, mm per pixel in its first two columns
   Matrix4Rows reference_to_ras = kIdentity4;  // the navigation system's patient registration
+  // The tracker's clock ahead of the video's: each pose TRANSFORM is stamped this much
+  // after its frames (the daemon undoes it with reconstruction.time_offset_s), s.
+  double tracker_offset_s = 0;
 };
 
 struct SessionSpec {

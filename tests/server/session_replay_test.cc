@@ -164,9 +164,10 @@ TEST_CASE("an IMAGE matrix in a probe frame composes with the probe pose", "[wir
   CHECK(X[0] == Approx(0));
 }
 
-TEST_CASE("a session streaming a 2D sweep replays offline: reconstructed volumes, then the registration", "[replay]") {
-  TempDir dir("session");
-  SessionSpec spec = preop_only_spec();
+namespace {
+
+// 12 frames 1 mm apart along z, 20 frames/s, frame 5 without a tracked pose.
+SweepStream twelve_frame_sweep() {
   SweepStream sweep;
   sweep.image_to_probe = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1};  // 1 mm pixels, no normal column
   sweep.reference_to_ras = {1, 0, 0, 1, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
@@ -180,7 +181,15 @@ TEST_CASE("a session streaming a 2D sweep replays offline: reconstructed volumes
     sweep.bmode.push_back(frame);
     sweep.doppler.push_back(frame);
   }
-  spec.sweep = sweep;
+  return sweep;
+}
+
+}  // namespace
+
+TEST_CASE("a session streaming a 2D sweep replays offline: reconstructed volumes, then the registration", "[replay]") {
+  TempDir dir("session");
+  SessionSpec spec = preop_only_spec();
+  spec.sweep = twelve_frame_sweep();
   write_session_recording(dir.path() / "s", spec);
 
   FakePipeline pipeline;
@@ -207,4 +216,28 @@ TEST_CASE("a session streaming a 2D sweep replays offline: reconstructed volumes
   CHECK(bmode.X_ras_ijk[3] == Approx(1.0));
   const auto spacing = bmode.spacing_mm();
   CHECK(static_cast<double>(bmode.dims_ijk[1] - 1) * spacing[1] == Approx(11.0));
+}
+
+TEST_CASE("a sweep whose tracker runs ahead of its video is posed right with reconstruction.time_offset_s", "[replay]") {
+  TempDir dir("session");
+  SessionSpec spec = preop_only_spec();
+  spec.sweep = twelve_frame_sweep();
+  spec.sweep->tracker_offset_s = 0.1;  // two frames
+  write_session_recording(dir.path() / "s", spec);
+  for (const double offset : {0.0, 0.1}) {
+    FakePipeline pipeline;
+    ServiceOptions options;
+    options.store_dir = dir.path() / ("store" + std::to_string(offset));
+    Parameters parameters;
+    parameters.reconstruction.time_offset_s = offset;
+    Service service(options, pipeline, parameters);
+    LocalTransport transport(service);
+    CollectingWriter writer;
+    replay_recording(dir.path() / "s", transport, writer, ReplayOptions{});
+    REQUIRE(writer.jobs.size() == 2);
+    const auto status = nlohmann::json::parse(writer.jobs[1].final_status_json);
+    CAPTURE(offset, status.dump());
+    // Without the offset the first two frames come before the first pose: no pose, skipped.
+    CHECK(status["reconstruction"]["bmode"]["frames_used"] == (offset == 0 ? 10 : 12));
+  }
 }
