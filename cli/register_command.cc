@@ -40,8 +40,10 @@ Options:
   --case DIR          case folder (case.json with roles doppler, bmode); bundle DIR/model.bsm,
                       output DIR/registration (or DIR/registration-rigid) unless given
   --bundle FILE       model bundle from build-model
-  --doppler FILE      Doppler US volume (its index-to-RAS includes the probe pose)
-  --bmode FILE        B-mode US volume (0 outside the swept region)
+  --doppler FILE      Doppler US volume (its index-to-RAS includes the probe pose); with
+                      --case, replaces the case's
+  --bmode FILE        B-mode US volume (0 outside the swept region); with --case, replaces
+                      the case's
   --out DIR           output folder
   --method M          biomechanical (default) or rigid (trimmed ICP of the US vessels to the
                       MRA skeleton: the baseline of Reinertsen et al. 2014)
@@ -74,8 +76,9 @@ int run_register(const Arguments& args) {
   std::string bundle_path = args.get("bundle", ""), out = args.get("out", "");
   if (args.has("case")) {
     const CaseManifest manifest = read_case_manifest(args.get("case", ""));
-    paths["bmode"] = manifest.path("bmode");
-    if (!args.has("us-vessels")) paths["doppler"] = manifest.path("doppler");
+    // --doppler / --bmode replace the case's volumes (e.g. reconstructed from its 2D sweep).
+    paths["bmode"] = args.has("bmode") ? args.get("bmode", "") : manifest.path("bmode");
+    if (!args.has("us-vessels")) paths["doppler"] = args.has("doppler") ? args.get("doppler", "") : manifest.path("doppler");
     if (bundle_path.empty()) bundle_path = (std::filesystem::path(manifest.folder) / "model.bsm").string();
     if (out.empty())
       out = (std::filesystem::path(manifest.folder) /

@@ -3,6 +3,7 @@
 #include "cli/build_model_command.h"
 #include "cli/case_scoring.h"
 #include "cli/phantom_command.h"
+#include "cli/reconstruct_command.h"
 #include "cli/register_command.h"
 #include "imaging/image_io.h"
 #include "intraop/elastix_reference.h"
@@ -31,7 +32,7 @@ namespace brainshift::cli {
 const char* const kValidateHelp = R"(brainshift validate - the validation suite: our method, rigid and elastix on phantom cases
 
 Usage:
-  brainshift validate --suite default|short --out DIR [--no-elastix] [--config FILE] [--set K=V]
+  brainshift validate --suite default|short --out DIR [--no-elastix] [--sweep 2d] [--config FILE] [--set K=V]
 
 Suites (each case generated from its seed; amplitude 0: the FE load as it is):
   default  12 colin27 cases: frontal, temporal and parietal, right and left hemisphere, FE
@@ -52,6 +53,10 @@ all cases, the MRA skeleton (the model's) recovers at least 70% of the true tree
 in its crop box, and the Doppler skeleton (the product's extraction) 40-80% of it in the
 sweep with at least 90% of its length within 1.5 mm of a true vessel
 (OUT/results/<case>.skeletons.json).
+With --sweep 2d the phantoms also get a freehand 2D sweep (phantom --sweep 2d; the 3D
+volumes are the same), reconstructed once per case (reconstruct --case, into
+DIR/cases/<case>/reconstructed), and two more rows per case, ours-2d and rigid-2d: the
+registrations of the reconstructed volumes, scored the same way.
 Exit code 0 when every row is filled.
 )";
 
@@ -94,6 +99,7 @@ std::string case_name(const SuiteCase& c) {
 }
 
 const std::vector<std::string> kMethods = {"ours", "rigid", "elastix"};
+const std::vector<std::string> kSweepMethods = {"ours-2d", "rigid-2d"};  // with --sweep 2d
 
 void write_json_atomically(const fs::path& path, const nlohmann::json& j) {
   const fs::path partial = path.string() + ".partial";
@@ -122,17 +128,24 @@ nlohmann::json score_row(const CaseManifest& manifest, const std::optional<TrueF
 }
 
 // Ours or rigid through `register`, into a scratch folder removed afterwards.
+// method: ours or rigid, on the case's volumes, or ours-2d / rigid-2d on those reconstructed
+// from its sweep into `reconstructed`.
 nlohmann::json register_row(const CaseManifest& manifest, const std::optional<TrueField>& true_field,
                             const fs::path& bundle, const fs::path& run_dir, const std::string& method,
-                            const std::vector<std::string>& pass, double preop_s) {
+                            const std::vector<std::string>& pass, double preop_s, const fs::path& reconstructed) {
   fs::remove_all(run_dir);
+  const bool ours = method == "ours" || method == "ours-2d";
   std::vector<std::string> reg = {"--case", manifest.folder, "--bundle", bundle.string(), "--out", run_dir.string(),
-                                  "--method", method == "ours" ? "biomechanical" : "rigid", "--accept-unconverged"};
+                                  "--method", ours ? "biomechanical" : "rigid", "--accept-unconverged"};
+  if (method.ends_with("-2d")) {
+    reg.insert(reg.end(), {"--doppler", (reconstructed / "us_doppler.nii.gz").string(), "--bmode",
+                           (reconstructed / "us_bmode.nii.gz").string()});
+  }
   reg.insert(reg.end(), pass.begin(), pass.end());
   run_register(Arguments(reg));
   const RegistrationOutput output = read_registration_output(run_dir);
   const nlohmann::json& provenance = output.provenance;
-  const std::string status = method == "rigid" ? "done" : provenance["registration"].value("status", "?");
+  const std::string status = !ours ? "done" : provenance["registration"].value("status", "?");
   nlohmann::json row =
       score_row(manifest, true_field, output.field_mm, status, provenance["intraop_seconds"].get<double>(), preop_s);
   fs::remove_all(run_dir);  // the figures are in the row; the volumes would fill the disk
@@ -194,7 +207,11 @@ std::string fixed(double v, int digits = 1) {
 }  // namespace
 
 int run_validate(const Arguments& args) {
-  args.check_known({"suite", "out", "no-elastix", "config", "set"});
+  args.check_known({"suite", "out", "no-elastix", "sweep", "config", "set"});
+  const std::string sweep = args.get("sweep", "none");
+  if (sweep != "none" && sweep != "2d") throw std::invalid_argument("--sweep " + sweep + " is not 2d (or none)");
+  std::vector<std::string> methods = kMethods;
+  if (sweep == "2d") methods.insert(methods.end(), kSweepMethods.begin(), kSweepMethods.end());
   if (!args.has("suite") || !args.has("out")) throw std::invalid_argument("validate needs --suite NAME and --out DIR");
   const std::string suite = args.get("suite", "");
   const std::vector<SuiteCase> cases = suite_cases(suite);
@@ -227,17 +244,21 @@ int run_validate(const Arguments& args) {
     const std::string name = case_name(c);
     const fs::path dir = out / "cases" / name;
     bool all_cached = true;
-    for (const std::string& m : kMethods) all_cached = all_cached && fs::exists(out / "results" / (name + "." + m + ".json"));
+    for (const std::string& m : methods) all_cached = all_cached && fs::exists(out / "results" / (name + "." + m + ".json"));
     if (all_cached) {
       spdlog::info("[{}/{}] {}: every row cached", k + 1, cases.size(), name);
-      cached += static_cast<int>(kMethods.size());
+      cached += static_cast<int>(methods.size());
       continue;
     }
-    if (!fs::exists(dir / "case.json")) {
+    // A case made without the sweep is made again with it (its other files come out the same).
+    const bool needs_sweep = sweep == "2d" && fs::exists(dir / "case.json") &&
+                             !read_case_manifest(dir.string()).files.count("sweep_bmode");
+    if (!fs::exists(dir / "case.json") || needs_sweep) {
       const auto t = Clock::now();
       std::vector<std::string> phantom = {c.kind,     "--seed",  std::to_string(c.seed), "--site", c.site,
                                           "--hemisphere", c.hemisphere, "--truth", c.truth,  "--out",  dir.string()};
       if (c.amplitude_mm > 0) phantom.insert(phantom.end(), {"--amplitude", fixed(c.amplitude_mm, 3)});
+      if (sweep == "2d") phantom.insert(phantom.end(), {"--sweep", "2d"});
       run_phantom(Arguments(phantom));
       spdlog::info("[{}/{}] {}: phantom {:.1f} s", k + 1, cases.size(), name, seconds_since(t));
     }
@@ -253,7 +274,15 @@ int run_validate(const Arguments& args) {
     const double preop_s = read_json(preop_file)["preop_seconds"].get<double>();
     const CaseManifest manifest = read_case_manifest(dir.string());
     const std::optional<TrueField> true_field = read_true_field(manifest, parameters);
-    for (const std::string& m : kMethods) {
+    const fs::path reconstructed = dir / "reconstructed";
+    if (sweep == "2d" && !fs::exists(reconstructed / "us_doppler.nii.gz")) {
+      const auto t = Clock::now();
+      std::vector<std::string> reconstruct = {"--case", dir.string(), "--out", reconstructed.string()};
+      reconstruct.insert(reconstruct.end(), pass.begin(), pass.end());
+      run_reconstruct(Arguments(reconstruct));
+      spdlog::info("[{}/{}] {}: sweep reconstructed in {:.1f} s", k + 1, cases.size(), name, seconds_since(t));
+    }
+    for (const std::string& m : methods) {
       const fs::path row_file = out / "results" / (name + "." + m + ".json");
       if (fs::exists(row_file)) {
         ++cached;
@@ -270,7 +299,7 @@ int run_validate(const Arguments& args) {
           row = score_row(manifest, true_field, e.forward_displacement_mm, "done", e.seconds, 0);
         }
       } else {
-        row = register_row(manifest, true_field, bundle, out / "runs" / (name + "." + m), m, pass, preop_s);
+        row = register_row(manifest, true_field, bundle, out / "runs" / (name + "." + m), m, pass, preop_s, reconstructed);
       }
       write_json_atomically(row_file, row);
       ++computed;
@@ -300,7 +329,7 @@ int run_validate(const Arguments& args) {
   bool complete = true;
   for (const SuiteCase& c : cases) {
     const std::string name = case_name(c);
-    for (const std::string& m : kMethods) {
+    for (const std::string& m : methods) {
       const fs::path row_file = out / "results" / (name + "." + m + ".json");
       MethodSummary& s = summary[m];
       if (!fs::exists(row_file)) {
@@ -344,7 +373,7 @@ int run_validate(const Arguments& args) {
   }
   csv.close();
   std::ostringstream lines;
-  for (const std::string& m : kMethods) {
+  for (const std::string& m : methods) {
     const MethodSummary& s = summary[m];
     const int rows = s.rows;
     if (rows == 0) {
@@ -353,7 +382,7 @@ int run_validate(const Arguments& args) {
     }
     lines << m << ": " << rows << " cases, vessel " << fixed(s.vessel_percent / rows) << "% corrected (worst "
           << fixed(s.worst_vessel) << "%), tumor " << fixed(s.tumor_percent / rows) << "% (worst " << fixed(s.worst_tumor)
-          << "%), " << s.converged << " " << (m == "ours" ? "converged" : "done") << ", intraop "
+          << "%), " << s.converged << " " << (m.starts_with("ours") ? "converged" : "done") << ", intraop "
           << fixed(s.intraop_s / rows, 2) << " s mean\n";
   }
   if (!rigid_fe_vessel.empty()) {

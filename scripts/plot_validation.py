@@ -10,8 +10,10 @@ import matplotlib.pyplot as plt
 
 rows = [r for r in csv.DictReader(open(sys.argv[1])) if r["status"] not in ("not run", "missing")]
 cases = sorted({r["case"] for r in rows}, key=[r["case"] for r in rows].index)
-methods = sorted({r["method"] for r in rows}, key=["ours", "rigid", "elastix"].index)
-colours = {"ours": "tab:blue", "rigid": "tab:orange", "elastix": "tab:green"}
+order = ["ours", "rigid", "elastix", "ours-2d", "rigid-2d"]  # the last two: validate --sweep 2d
+methods = sorted({r["method"] for r in rows}, key=order.index)
+colours = {"ours": "tab:blue", "rigid": "tab:orange", "elastix": "tab:green", "ours-2d": "tab:cyan",
+           "rigid-2d": "tab:brown"}
 fig, axes = plt.subplots(2, 1, figsize=(max(8, 1.2 * len(cases)), 8), sharex=True)
 width = 0.8 / (len(methods) + 1)
 for ax, what in zip(axes, ["tumor", "vessel"]):

@@ -21,8 +21,9 @@ rm -rf "$build/ci-ellipsoid" "$build/ci-speed-accuracy" "$build/ci-robustness" "
 "$build/cli/brainshift" sweep robustness --case "$build/ci-ellipsoid" --removed 0,96 --added 0,100 --draws 1 \
   --out "$build/ci-robustness"
 # The validation suite's short form (2 ellipsoid cases, both truth families and
-# hemispheres); it exits non-zero unless every row is filled.
-"$build/cli/brainshift" validate --suite short --no-elastix --out "$build/ci-validate"
+# hemispheres), with their freehand 2D sweeps as well; it exits non-zero unless every row
+# is filled.
+"$build/cli/brainshift" validate --suite short --no-elastix --sweep 2d --out "$build/ci-validate"
 "$root/protocol/fuzz/run_fuzz.sh" "$build-fuzz" 60
 "$root/protocol/fuzz/run_sanitized_tests.sh" "$build-sanitize"
 cd "$build" && ctest -j2 --output-on-failure
