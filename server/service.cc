@@ -444,15 +444,22 @@ std::uint64_t Service::submit_registration(SessionId id, const std::string& case
     std::lock_guard lock(mutex_);
     parameters = case_state_locked(case_id).parameters;
   }
+  return submit_register_job(id, case_id, job_id,
+                             [this, case_id, acquisition, parameters](const ProgressCallback& progress,
+                                                                      const CancelToken& cancel) {
+                               register_work(case_id, acquisition, parameters, progress, cancel);
+                             });
+}
+
+std::uint64_t Service::submit_register_job(SessionId id, const std::string& case_id, std::uint64_t job_id,
+                                           std::function<void(const ProgressCallback&, const CancelToken&)> work) {
   JobSpec spec;
   spec.kind = JobKind::kRegister;
   spec.case_id = case_id;
   spec.origin_session = id;
   spec.timeout = options_.register_timeout;
   spec.id = job_id;
-  spec.work = [this, case_id, acquisition, parameters](const ProgressCallback& progress, const CancelToken& cancel) {
-    register_work(case_id, acquisition, parameters, progress, cancel);
-  };
+  spec.work = std::move(work);
   return jobs_->submit(std::move(spec));
 }
 

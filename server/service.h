@@ -170,6 +170,10 @@ class Service {
   void submit_prepare(const std::string& case_id);
   std::uint64_t submit_registration(SessionId id, const std::string& case_id, StampedAcquisition acquisition,
                                     std::uint64_t job_id = 0);
+  // Any job of the register lane (a registration, a streamed acquisition's reconstruction
+  // and registration), with its timeout.
+  std::uint64_t submit_register_job(SessionId id, const std::string& case_id, std::uint64_t job_id,
+                                    std::function<void(const ProgressCallback&, const CancelToken&)> work);
   void build_work(const std::string& case_id, const Parameters& parameters, const ProgressCallback& progress,
                   const CancelToken& cancel);
   // result_set: the number the results go under (0: a new one; a streamed acquisition's

@@ -113,17 +113,11 @@ Service::CommandOutcome Service::command_stop_acquisition(SessionId id, const pr
                                                                      {"DopplerFrames", std::to_string(doppler)},
                                                                      {"DroppedFrames", std::to_string(stream->dropped())}};
   auto start = [this, id, c, stream, stamp, parameters, reference_to_ras, job] {
-    JobSpec spec;
-    spec.kind = JobKind::kRegister;
-    spec.case_id = c;
-    spec.origin_session = id;
-    spec.timeout = options_.register_timeout;
-    spec.id = job;
-    spec.work = [this, c, stream, stamp, parameters, reference_to_ras](const ProgressCallback& progress,
-                                                                        const CancelToken& cancel) {
-      stream_work(c, stream, stamp, reference_to_ras, parameters, progress, cancel);
-    };
-    jobs_->submit(std::move(spec));
+    submit_register_job(id, c, job,
+                        [this, c, stream, stamp, parameters, reference_to_ras](const ProgressCallback& progress,
+                                                                               const CancelToken& cancel) {
+                          stream_work(c, stream, stamp, reference_to_ras, parameters, progress, cancel);
+                        });
   };
   return {{true,
            "reconstructing and registering " + std::to_string(bmode) + " B-mode and " + std::to_string(doppler) +
