@@ -28,8 +28,9 @@ Registers the case four times with its model (DIR/model.bsm, from build-model):
   all             every row, the default
   rigid           the rigid vessel ICP (register --method rigid)
 and prints, for each, the solve status, the rows of each kind, and the residuals scored as
-`evaluate` scores them: vessel and tumor landmarks (mean mm, % corrected), structure, and
-the dense error against the true field when the case has one. Outputs of each run go to
+`evaluate` scores them: vessel and tumor landmarks (mean mm, % corrected), the true vessel
+tree's nodes in the US view (when the case has them), structure, and the dense error
+against the true field when the case has one. Outputs of each run go to
 OUT/<name> (default DIR/ablation); a solve that does not converge is scored and marked.
 )";
 
@@ -54,8 +55,7 @@ int run_ablate(const Arguments& args) {
   if (args.has("config")) pass.insert(pass.end(), {"--config", args.get("config", "")});
   for (const std::string& s : args.all("set")) pass.insert(pass.end(), {"--set", s});
   const Parameters parameters = load_parameters(args);
-  const CaseTruth truth = read_landmarks_json(manifest.path("landmarks"));
-  const std::optional<TrueField> true_field = read_true_field(manifest, parameters);
+  const CaseReference reference = read_case_reference(manifest, parameters);
 
   const std::vector<Variant> variants = {{"footprint+dura", "biomechanical", {"constraints.vessel_rows=0"}},
                                          {"vessels+dura", "biomechanical", {"constraints.probe_rows=0"}},
@@ -64,8 +64,8 @@ int run_ablate(const Arguments& args) {
   nlohmann::json all = nlohmann::json::array();
   std::FILE* const text = args.has("json") ? stderr : stdout;
   std::fprintf(text, "ablation on %s\n", manifest.case_id.c_str());
-  std::fprintf(text, "  %-15s %-10s %5s %5s %5s  %-22s %-22s %9s %s\n", "variant", "status", "beta", "Phi", "dura",
-               "vessel mm (corrected)", "tumor mm (corrected)", "structure", "field mm");
+  std::fprintf(text, "  %-15s %-10s %5s %5s %5s  %-22s %-22s %-22s %9s %s\n", "variant", "status", "beta", "Phi", "dura",
+               "vessel mm (corrected)", "vessels in view mm", "tumor mm (corrected)", "structure", "field mm");
   for (const Variant& v : variants) {
     const fs::path dir = out / v.name;
     fs::remove_all(dir);
@@ -84,15 +84,17 @@ int run_ablate(const Arguments& args) {
     };
     const int beta = rows("beta_probe_unilateral"), phi = rows("phi_vessel_bounded"),
               dura = rows("omega_dura_bilateral") + rows("psi_dura_unilateral");
-    const CaseScore s = score_case(truth, true_field, output.field_mm);
-    char vessel[64], tumor[64], field[64] = "-";
+    const CaseScore s = score_case(reference, output.field_mm);
+    char vessel[64], view[64] = "-", tumor[64], field[64] = "-";
     std::snprintf(vessel, sizeof vessel, "%.2f (%.1f%%)", s.landmarks.vessel.after.mean_mm,
                   s.landmarks.vessel.percent_shift_corrected);
     std::snprintf(tumor, sizeof tumor, "%.2f (%.1f%%)", s.landmarks.tumor.after.mean_mm,
                   s.landmarks.tumor.percent_shift_corrected);
+    if (const auto& w = s.vessel_tree_in_view)
+      std::snprintf(view, sizeof view, "%.2f (%.1f%%)", w->after.mean_mm, w->percent_shift_corrected);
     if (s.dense) std::snprintf(field, sizeof field, "%.2f", s.dense->after_mean_mm);
-    std::fprintf(text, "  %-15s %-10s %5d %5d %5d  %-22s %-22s %9.2f %s\n", v.name.c_str(), status.c_str(), beta, phi,
-                 dura, vessel, tumor, s.landmarks.structure_after.stats.mean_mm, field);
+    std::fprintf(text, "  %-15s %-10s %5d %5d %5d  %-22s %-22s %-22s %9.2f %s\n", v.name.c_str(), status.c_str(), beta,
+                 phi, dura, vessel, view, tumor, s.landmarks.structure_after.stats.mean_mm, field);
     nlohmann::json j = score_json(s);
     j["variant"] = v.name;
     j["status"] = status;
@@ -101,8 +103,13 @@ int run_ablate(const Arguments& args) {
     j["dura_rows"] = dura;
     all.push_back(j);
   }
-  std::fprintf(text, "  before: vessel %.2f mm, tumor %.2f mm\n", all[0]["vessel_before_mm"].get<double>(),
+  std::fprintf(text, "  before: vessel %.2f mm, tumor %.2f mm", all[0]["vessel_before_mm"].get<double>(),
                all[0]["tumor_before_mm"].get<double>());
+  if (all[0].contains("vessel_view_before_mm")) {
+    std::fprintf(text, ", vessel tree in view %.2f mm (%d nodes)", all[0]["vessel_view_before_mm"].get<double>(),
+                 all[0]["vessel_view_nodes"].get<int>());
+  }
+  std::fprintf(text, "\n");
   if (args.has("json")) std::printf("%s\n", all.dump(2).c_str());
   return 0;
 }

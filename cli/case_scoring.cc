@@ -17,11 +17,21 @@ std::optional<TrueField> read_true_field(const CaseManifest& manifest, const Par
                    {parameters.labels.brain, parameters.labels.tumor}};
 }
 
-CaseScore score_case(const CaseTruth& truth, const std::optional<TrueField>& true_field, const VectorVolume& field_mm) {
-  CaseScore score{score_field(truth, field_mm), std::nullopt};
-  if (true_field) {
-    score.dense = score_dense_field(true_field->field_mm, true_field->labels, true_field->brain_labels, field_mm);
+CaseReference read_case_reference(const CaseManifest& manifest, const Parameters& parameters) {
+  CaseReference r{read_landmarks_json(manifest.path("landmarks")), read_true_field(manifest, parameters), std::nullopt};
+  if (manifest.files.count("vessel_tree") && manifest.files.count("bmode")) {
+    read_vessel_tree_json(manifest.path("vessel_tree"), &r.truth);
+    r.us_view = read_scalar_volume(manifest.path("bmode"));
   }
+  return r;
+}
+
+CaseScore score_case(const CaseReference& reference, const VectorVolume& field_mm) {
+  CaseScore score{score_field(reference.truth, field_mm), std::nullopt, std::nullopt};
+  if (const auto& t = reference.true_field) {
+    score.dense = score_dense_field(t->field_mm, t->labels, t->brain_labels, field_mm);
+  }
+  if (reference.us_view) score.vessel_tree_in_view = score_tree_in_view(reference.truth, *reference.us_view, field_mm);
   return score;
 }
 
@@ -49,6 +59,12 @@ nlohmann::json score_json(const CaseScore& s) {
   if (s.dense) {
     j["field_before_mm"] = s.dense->before_mean_mm;
     j["field_after_mm"] = s.dense->after_mean_mm;
+  }
+  if (const auto& v = s.vessel_tree_in_view) {
+    j["vessel_view_nodes"] = v->before.count;
+    j["vessel_view_before_mm"] = v->before.mean_mm;
+    j["vessel_view_after_mm"] = v->after.mean_mm;
+    j["vessel_view_corrected_percent"] = v->percent_shift_corrected;
   }
   return j;
 }

@@ -28,15 +28,31 @@ struct TrueField {
 // without a component frame, a missing labels role).
 std::optional<TrueField> read_true_field(const CaseManifest& manifest, const Parameters& parameters);
 
+// What a case's fields are scored against: its landmarks and true vessel tree, its true
+// field when it has one, and the US view: the case's own B-mode, whichever volumes a
+// method registered (a reconstructed sweep's included), so that every method of a case is
+// scored on the same tree nodes.
+struct CaseReference {
+  CaseTruth truth;
+  std::optional<TrueField> true_field;
+  std::optional<ScalarVolume> us_view;  // nullopt when the case has no vessel_tree or no bmode
+};
+
+// Throws what read_true_field and the ground-truth readers throw.
+CaseReference read_case_reference(const CaseManifest& manifest, const Parameters& parameters);
+
 struct CaseScore {
   FieldScore landmarks;
   std::optional<DenseFieldScore> dense;
+  std::optional<LandmarkComparison> vessel_tree_in_view;  // ground_truth.h: score_tree_in_view
 };
 
-CaseScore score_case(const CaseTruth& truth, const std::optional<TrueField>& true_field, const VectorVolume& field_mm);
+CaseScore score_case(const CaseReference& reference, const VectorVolume& field_mm);
 
 // The figures of a score as JSON: vessel_/tumor_ before_mm, after_mm, corrected_percent,
-// structure_after_mm, and field_before_mm / field_after_mm when it has a dense part.
+// structure_after_mm, field_before_mm / field_after_mm when it has a dense part, and
+// vessel_view_nodes, vessel_view_before_mm / _after_mm / _corrected_percent when it has a
+// tree-in-view part.
 nlohmann::json score_json(const CaseScore& score);
 
 // The vessels the product's extraction (intraop/us_extraction.h) finds in a Doppler and

@@ -41,7 +41,10 @@ DIR/registration/displacement_field.nii) and the rigid baseline's (default
 DIR/registration-rigid/displacement_field.nii, when present; a field may also be an
 OpenIGTLink IMAGE file, e.g. DISPLACEMENT.igtl from a replay) on the vessel landmarks
 (Table 5), the tumor landmarks (Table 1) and the anatomical structure (Table 6: closest
-point with unique pairing, % associated). Any tool's field works (e.g. elastix's
+point with unique pairing, % associated). With a vessel_tree that has points_before and a
+bmode, also on the true tree's nodes in the US view (those whose intraop position lies in
+the B-mode's swept region), scored as landmarks: the vessel landmarks are bifurcations
+near the craniotomy, many outside the US volume. Any tool's field works (e.g. elastix's
 deformationField.nii); it must be the forward field u (x -> x + u(x)).
 With --before/--after, two 3D Slicer markups point lists (.mrk.json or .fcsv) paired by
 label score the field on those landmarks.
@@ -67,7 +70,8 @@ Options:
                     else LPS, as ITK, 3D Slicer and elastix write them)
   --us-doppler FILE, --us-bmode FILE   US volumes to score (see above; JSON key us_vessels)
   --json            print one JSON object (keys vessel_before_mm, vessel_after_mm,
-                    vessel_rigid_mm, tumor_*, structure_*, field_*: means, mm; *_corrected_percent)
+                    vessel_rigid_mm, vessel_view_*, tumor_*, structure_*, field_*: means, mm;
+                    *_corrected_percent)
 )";
 
 namespace {
@@ -217,15 +221,14 @@ int run_evaluate(const Arguments& args) {
   }
   if (!args.has("case")) throw std::invalid_argument("give --case DIR, or --before/--after/--field");
   const CaseManifest manifest = read_case_manifest(args.get("case", ""));
-  const CaseTruth truth = read_landmarks_json(manifest.path("landmarks"));
   const std::filesystem::path folder(manifest.folder);
   const std::string field_path = args.get("field", (folder / "registration" / "displacement_field.nii").string());
   std::string rigid_path = args.get("rigid-field", (folder / "registration-rigid" / "displacement_field.nii").string());
   if (!args.has("rigid-field") && !std::filesystem::exists(rigid_path)) rigid_path.clear();
-  // The true field is read (in the frame its manifest states) before anything is printed.
-  const std::optional<TrueField> true_field = read_true_field(manifest, load_parameters(args));
+  // The truth is read (the true field in the frame its manifest states) before anything is printed.
+  const CaseReference reference = read_case_reference(manifest, load_parameters(args));
   const VectorVolume our_field = read_field(field_path, field_components(args, field_path));
-  const CaseScore our_score = score_case(truth, true_field, our_field);
+  const CaseScore our_score = score_case(reference, our_field);
   const FieldScore& ours = our_score.landmarks;
   const std::optional<DenseFieldScore>& dense = our_score.dense;
   j["case_id"] = manifest.case_id;
@@ -248,6 +251,14 @@ int run_evaluate(const Arguments& args) {
   std::fprintf(out, "  vessel landmarks (Table 5)  before %s  after %s mm  corrected %.1f%%\n",
               table_cell(ours.vessel.before).c_str(), table_cell(ours.vessel.after).c_str(),
               ours.vessel.percent_shift_corrected);
+  if (const auto& v = our_score.vessel_tree_in_view) {
+    j["vessel_view_nodes"] = v->before.count;
+    j["vessel_view_before_mm"] = v->before.mean_mm;
+    j["vessel_view_after_mm"] = v->after.mean_mm;
+    j["vessel_view_corrected_percent"] = v->percent_shift_corrected;
+    std::fprintf(out, "  vessel tree in US view (%d nodes)  before %s  after %s mm  corrected %.1f%%\n", v->before.count,
+                 table_cell(v->before).c_str(), table_cell(v->after).c_str(), v->percent_shift_corrected);
+  }
   std::fprintf(out, "  tumor landmarks  (Table 1)  before %s  after %s mm  corrected %.1f%%\n",
               table_cell(ours.tumor.before).c_str(), table_cell(ours.tumor.after).c_str(),
               ours.tumor.percent_shift_corrected);
@@ -265,7 +276,7 @@ int run_evaluate(const Arguments& args) {
                  dense->before_mean_mm, dense->after_mean_mm, dense->after_p95_mm, dense->after_max_mm);
   }
   if (!rigid_path.empty()) {
-    const CaseScore rigid_score = score_case(truth, true_field, read_field(rigid_path, field_components(args, rigid_path)));
+    const CaseScore rigid_score = score_case(reference, read_field(rigid_path, field_components(args, rigid_path)));
     const FieldScore& rigid = rigid_score.landmarks;
     j["rigid_field"] = rigid_path;
     j["vessel_rigid_mm"] = rigid.vessel.after.mean_mm;
@@ -273,6 +284,14 @@ int run_evaluate(const Arguments& args) {
     j["tumor_rigid_mm"] = rigid.tumor.after.mean_mm;
     j["tumor_rigid_corrected_percent"] = rigid.tumor.percent_shift_corrected;
     j["structure_rigid_mm"] = rigid.structure_after.stats.mean_mm;
+    std::string rigid_view;
+    if (const auto& v = rigid_score.vessel_tree_in_view) {
+      j["vessel_view_rigid_mm"] = v->after.mean_mm;
+      j["vessel_view_rigid_corrected_percent"] = v->percent_shift_corrected;
+      char text[96];
+      std::snprintf(text, sizeof text, ", vessel tree in view %.2f mm (%.1f%%)", v->after.mean_mm, v->percent_shift_corrected);
+      rigid_view = text;
+    }
     j["structure_rigid_associated_percent"] = rigid.structure_after.percent_associated;
     std::string rigid_dense;
     if (rigid_score.dense) {
@@ -286,8 +305,8 @@ int run_evaluate(const Arguments& args) {
       rigid_dense = o.str();
     }
     std::fprintf(out, "  rigid baseline (%s)\n", rigid_path.c_str());
-    std::fprintf(out, "    vessel %s mm (%.1f%%), tumor %s mm (%.1f%%), structure %s%s\n", table_cell(rigid.vessel.after).c_str(),
-                rigid.vessel.percent_shift_corrected, table_cell(rigid.tumor.after).c_str(),
+    std::fprintf(out, "    vessel %s mm (%.1f%%)%s, tumor %s mm (%.1f%%), structure %s%s\n", table_cell(rigid.vessel.after).c_str(),
+                rigid.vessel.percent_shift_corrected, rigid_view.c_str(), table_cell(rigid.tumor.after).c_str(),
                 rigid.tumor.percent_shift_corrected, structure_cell(rigid.structure_after).c_str(), rigid_dense.c_str());
   }
   if (args.has("us-doppler") || args.has("us-bmode")) {

@@ -117,10 +117,9 @@ nlohmann::json read_json(const fs::path& path) {
 }
 
 // One (case, method) row from a field.
-nlohmann::json score_row(const CaseManifest& manifest, const std::optional<TrueField>& true_field,
-                         const VectorVolume& field, const std::string& status, double intraop_s, double preop_s) {
-  const CaseTruth truth = read_landmarks_json(manifest.path("landmarks"));
-  nlohmann::json row = score_json(score_case(truth, true_field, field));
+nlohmann::json score_row(const CaseReference& reference, const VectorVolume& field, const std::string& status,
+                         double intraop_s, double preop_s) {
+  nlohmann::json row = score_json(score_case(reference, field));
   row["status"] = status;
   row["intraop_seconds"] = intraop_s;
   row["preop_seconds"] = preop_s;
@@ -130,9 +129,8 @@ nlohmann::json score_row(const CaseManifest& manifest, const std::optional<TrueF
 // Ours or rigid through `register`, into a scratch folder removed afterwards.
 // method: ours or rigid, on the case's volumes, or ours-2d / rigid-2d on those reconstructed
 // from its sweep into `reconstructed`.
-nlohmann::json register_row(const CaseManifest& manifest, const std::optional<TrueField>& true_field,
-                            const fs::path& bundle, const fs::path& run_dir, const std::string& method,
-                            const std::vector<std::string>& pass, double preop_s, const fs::path& reconstructed) {
+nlohmann::json register_row(const CaseManifest& manifest, const CaseReference& reference, const fs::path& bundle,
+                            const fs::path& run_dir, const std::string& method, const std::vector<std::string>& pass, double preop_s, const fs::path& reconstructed) {
   fs::remove_all(run_dir);
   const bool ours = method == "ours" || method == "ours-2d";
   std::vector<std::string> reg = {"--case", manifest.folder, "--bundle", bundle.string(), "--out", run_dir.string(),
@@ -147,7 +145,7 @@ nlohmann::json register_row(const CaseManifest& manifest, const std::optional<Tr
   const nlohmann::json& provenance = output.provenance;
   const std::string status = !ours ? "done" : provenance["registration"].value("status", "?");
   nlohmann::json row =
-      score_row(manifest, true_field, output.field_mm, status, provenance["intraop_seconds"].get<double>(), preop_s);
+      score_row(reference, output.field_mm, status, provenance["intraop_seconds"].get<double>(), preop_s);
   fs::remove_all(run_dir);  // the figures are in the row; the volumes would fill the disk
   return row;
 }
@@ -194,6 +192,8 @@ nlohmann::json skeleton_row(const CaseManifest& manifest, const fs::path& bundle
 struct MethodSummary {
   int rows = 0, converged = 0;
   double vessel_percent = 0, tumor_percent = 0, worst_vessel = 1e9, worst_tumor = 1e9, intraop_s = 0;
+  int view_rows = 0;  // rows with a vessel-tree-in-view score
+  double view_percent = 0, worst_view = 1e9;
 };
 
 std::string fixed(double v, int digits = 1) {
@@ -273,7 +273,7 @@ int run_validate(const Arguments& args) {
     }
     const double preop_s = read_json(preop_file)["preop_seconds"].get<double>();
     const CaseManifest manifest = read_case_manifest(dir.string());
-    const std::optional<TrueField> true_field = read_true_field(manifest, parameters);
+    const CaseReference reference = read_case_reference(manifest, parameters);
     const fs::path reconstructed = dir / "reconstructed";
     if (sweep == "2d" && !fs::exists(reconstructed / "us_doppler.nii.gz")) {
       const auto t = Clock::now();
@@ -296,10 +296,10 @@ int run_validate(const Arguments& args) {
         } else {
           const ElastixResult e =
               run_elastix_reference(read_scalar_volume(manifest.path("mri")), read_scalar_volume(manifest.path("bmode")));
-          row = score_row(manifest, true_field, e.forward_displacement_mm, "done", e.seconds, 0);
+          row = score_row(reference, e.forward_displacement_mm, "done", e.seconds, 0);
         }
       } else {
-        row = register_row(manifest, true_field, bundle, out / "runs" / (name + "." + m), m, pass, preop_s, reconstructed);
+        row = register_row(manifest, reference, bundle, out / "runs" / (name + "." + m), m, pass, preop_s, reconstructed);
       }
       write_json_atomically(row_file, row);
       ++computed;
@@ -320,10 +320,12 @@ int run_validate(const Arguments& args) {
   // The tables, from the rows on disk, in suite order.
   std::ofstream csv(out / "validation.csv");
   csv << "case,method,status,vessel_before_mm,vessel_after_mm,vessel_corrected_percent,tumor_before_mm,tumor_after_mm,"
-         "tumor_corrected_percent,structure_after_mm,field_before_mm,field_after_mm,intraop_seconds,preop_seconds\n";
+         "tumor_corrected_percent,structure_after_mm,field_before_mm,field_after_mm,intraop_seconds,preop_seconds,"
+         "vessel_view_nodes,vessel_view_before_mm,vessel_view_after_mm,vessel_view_corrected_percent\n";
   std::ofstream md(out / "validation.md");
-  md << "| case | method | status | vessel before / after mm (% corrected) | tumor before / after mm (% corrected) | "
-        "structure after mm | field before / after mm | intraop s | preop s |\n|---|---|---|---|---|---|---|---|---|\n";
+  md << "| case | method | status | vessel before / after mm (% corrected) | vessel tree in US view before / after mm "
+        "(% corrected) | tumor before / after mm (% corrected) | structure after mm | field before / after mm | intraop s | "
+        "preop s |\n|---|---|---|---|---|---|---|---|---|---|\n";
   std::map<std::string, MethodSummary> summary;
   std::vector<double> rigid_fe_vessel, fe_rigid_floor;
   bool complete = true;
@@ -335,14 +337,14 @@ int run_validate(const Arguments& args) {
       if (!fs::exists(row_file)) {
         complete = false;
         csv << name << "," << m << ",missing\n";
-        md << "| " << name << " | " << m << " | missing | | | | | | |\n";
+        md << "| " << name << " | " << m << " | missing | | | | | | | |\n";
         continue;
       }
       const nlohmann::json r = read_json(row_file);
       const std::string status = r["status"].get<std::string>();
       if (status == "not run") {
         csv << name << "," << m << ",not run\n";
-        md << "| " << name << " | " << m << " | not run | | | | | | |\n";
+        md << "| " << name << " | " << m << " | not run | | | | | | | |\n";
         continue;
       }
       const auto num = [&](const char* key) { return r.contains(key) ? r[key].get<double>() : 0.0; };
@@ -354,13 +356,31 @@ int run_validate(const Arguments& args) {
       s.worst_vessel = std::min(s.worst_vessel, vessel_pct);
       s.worst_tumor = std::min(s.worst_tumor, tumor_pct);
       s.intraop_s += num("intraop_seconds");
+      const bool view = r.contains("vessel_view_corrected_percent");
+      const double view_pct = num("vessel_view_corrected_percent");
+      if (view) {
+        ++s.view_rows;
+        s.view_percent += view_pct;
+        s.worst_view = std::min(s.worst_view, view_pct);
+      }
       if (m == "rigid" && c.truth == "fe") rigid_fe_vessel.push_back(vessel_pct);
       csv << name << "," << m << "," << status << "," << num("vessel_before_mm") << "," << num("vessel_after_mm") << ","
           << vessel_pct << "," << num("tumor_before_mm") << "," << num("tumor_after_mm") << "," << tumor_pct << ","
           << num("structure_after_mm") << "," << num("field_before_mm") << "," << num("field_after_mm") << ","
-          << num("intraop_seconds") << "," << num("preop_seconds") << "\n";
+          << num("intraop_seconds") << "," << num("preop_seconds") << ",";
+      if (view) {
+        csv << num("vessel_view_nodes") << "," << num("vessel_view_before_mm") << "," << num("vessel_view_after_mm") << ","
+            << view_pct;
+      } else {
+        csv << ",,,";
+      }
+      csv << "\n";
       md << "| " << name << " | " << m << " | " << status << " | " << fixed(num("vessel_before_mm"), 2) << " / "
-         << fixed(num("vessel_after_mm"), 2) << " (" << fixed(vessel_pct) << "%) | " << fixed(num("tumor_before_mm"), 2)
+         << fixed(num("vessel_after_mm"), 2) << " (" << fixed(vessel_pct) << "%) | "
+         << (view ? fixed(num("vessel_view_before_mm"), 2) + " / " + fixed(num("vessel_view_after_mm"), 2) + " (" +
+                        fixed(view_pct) + "%)"
+                  : std::string("-"))
+         << " | " << fixed(num("tumor_before_mm"), 2)
          << " / " << fixed(num("tumor_after_mm"), 2) << " (" << fixed(tumor_pct) << "%) | "
          << fixed(num("structure_after_mm"), 2) << " | " << fixed(num("field_before_mm"), 2) << " / "
          << fixed(num("field_after_mm"), 2) << " | " << fixed(num("intraop_seconds"), 2) << " | "
@@ -383,7 +403,12 @@ int run_validate(const Arguments& args) {
     lines << m << ": " << rows << " cases, vessel " << fixed(s.vessel_percent / rows) << "% corrected (worst "
           << fixed(s.worst_vessel) << "%), tumor " << fixed(s.tumor_percent / rows) << "% (worst " << fixed(s.worst_tumor)
           << "%), " << s.converged << " " << (m.starts_with("ours") ? "converged" : "done") << ", intraop "
-          << fixed(s.intraop_s / rows, 2) << " s mean\n";
+          << fixed(s.intraop_s / rows, 2) << " s mean";
+    if (s.view_rows > 0) {
+      lines << "; vessel tree in US view " << fixed(s.view_percent / s.view_rows) << "% (worst " << fixed(s.worst_view)
+            << "%) over " << s.view_rows << " cases";
+    }
+    lines << "\n";
   }
   if (!rigid_fe_vessel.empty()) {
     double mean = 0, worst = 1e9;

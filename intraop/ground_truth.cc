@@ -82,15 +82,19 @@ void read_vessel_tree_json(const std::string& path, CaseTruth* truth) {
     g.edges.push_back({a, b});
   }
   if (root.contains("radii_mm")) g.radii_mm = root["radii_mm"].get<std::vector<double>>();
+  truth->vessel_tree_before_mm = root.contains("points_before") ? points_of(root["points_before"], path, "points_before")
+                                                                : Positions(0, 3);
+  if (truth->vessel_tree_before_mm.rows() != 0 && truth->vessel_tree_before_mm.rows() != p.rows())
+    throw std::runtime_error("'" + path + "': points_before has " + std::to_string(truth->vessel_tree_before_mm.rows()) +
+                             " points for " + std::to_string(p.rows()) + " points_after");
   if (!g.radii_mm.empty() && g.radii_mm.size() != g.points_ras_mm.size())
     throw std::runtime_error("'" + path + "': radii_mm has " + std::to_string(g.radii_mm.size()) + " values for " +
                              std::to_string(g.points_ras_mm.size()) + " points");
 }
 
-SkeletonGraph tree_inside_volume(const SkeletonGraph& tree, const ScalarVolume& us_volume) {
+std::vector<int> points_inside_volume(const SkeletonGraph& tree, const ScalarVolume& us_volume) {
   const VoxelGrid grid(us_volume);
-  std::vector<int> index(tree.points_ras_mm.size(), -1);
-  SkeletonGraph seen;
+  std::vector<int> inside;
   for (std::size_t p = 0; p < tree.points_ras_mm.size(); ++p) {
     const auto& q = tree.points_ras_mm[p];
     const Eigen::Vector3d ijk = grid.index_of_ras(Eigen::Vector3d(q[0], q[1], q[2]));
@@ -100,14 +104,36 @@ SkeletonGraph tree_inside_volume(const SkeletonGraph& tree, const ScalarVolume& 
       v[c] = std::llround(ijk(c));
       in = in && v[c] >= 0 && v[c] < us_volume.size[c];
     }
-    if (!in || us_volume.at(v[0], v[1], v[2]) <= 0) continue;
+    if (in && us_volume.at(v[0], v[1], v[2]) > 0) inside.push_back(static_cast<int>(p));
+  }
+  return inside;
+}
+
+SkeletonGraph tree_inside_volume(const SkeletonGraph& tree, const ScalarVolume& us_volume) {
+  std::vector<int> index(tree.points_ras_mm.size(), -1);
+  SkeletonGraph seen;
+  for (const int p : points_inside_volume(tree, us_volume)) {
     index[p] = static_cast<int>(seen.points_ras_mm.size());
-    seen.points_ras_mm.push_back(q);
+    seen.points_ras_mm.push_back(tree.points_ras_mm[p]);
     if (!tree.radii_mm.empty()) seen.radii_mm.push_back(tree.radii_mm[p]);
   }
   for (const auto& e : tree.edges)
     if (index[e[0]] >= 0 && index[e[1]] >= 0) seen.edges.push_back({index[e[0]], index[e[1]]});
   return seen;
+}
+
+std::optional<LandmarkComparison> score_tree_in_view(const CaseTruth& truth, const ScalarVolume& us_volume,
+                                                     const VectorVolume& field_mm) {
+  if (truth.vessel_tree_before_mm.rows() == 0) return std::nullopt;
+  const std::vector<int> seen = points_inside_volume(truth.vessel_tree_after, us_volume);
+  if (seen.empty()) return std::nullopt;
+  Positions before(static_cast<Eigen::Index>(seen.size()), 3), after(before.rows(), 3);
+  for (std::size_t r = 0; r < seen.size(); ++r) {
+    const auto& q = truth.vessel_tree_after.points_ras_mm[seen[r]];
+    before.row(static_cast<Eigen::Index>(r)) = truth.vessel_tree_before_mm.row(seen[r]);
+    after.row(static_cast<Eigen::Index>(r)) << q[0], q[1], q[2];
+  }
+  return compare_landmarks(before, after, map_points(before, field_mm));
 }
 
 FieldScore score_field(const CaseTruth& truth, const VectorVolume& field_mm) {

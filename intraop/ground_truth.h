@@ -9,7 +9,9 @@
 //                       (Table 6 pairs them by closest point).
 //   role "vessel_tree": {"frame": "RAS", "units": "mm", "points_before": [...],
 //                        "points_after": [...], "edges": [[i, j], ...], "radii_mm": [...]}
-//                       the true vessel centrelines (for the §7.2.2 noise model).
+//                       the true vessel centrelines (for the §7.2.2 noise model, and the
+//                       tree-in-view score below); points_before is optional, and when
+//                       given pairs with points_after by row.
 // Positions in patient RAS mm.
 #pragma once
 
@@ -20,6 +22,7 @@
 
 #include <array>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -32,6 +35,7 @@ struct CaseTruth {
   Positions tumor_before_mm, tumor_after_mm;
   Positions structure_before_mm, structure_after_mm;
   SkeletonGraph vessel_tree_after;  // points_after + edges + radii (empty without the role)
+  Positions vessel_tree_before_mm;   // points_before, the rows of vessel_tree_after (0 rows without)
 };
 
 // Throws std::runtime_error naming the file and the key when a file is missing or malformed
@@ -43,6 +47,8 @@ void read_vessel_tree_json(const std::string& path, CaseTruth* truth);
 // The part of a tree whose points lie in the swept region of a US volume (voxels > 0 at the
 // nearest voxel), edges between two kept points kept: what a Doppler could have seen.
 SkeletonGraph tree_inside_volume(const SkeletonGraph& tree, const ScalarVolume& us_volume);
+// The rows of those points, ascending.
+std::vector<int> points_inside_volume(const SkeletonGraph& tree, const ScalarVolume& us_volume);
 
 struct FieldScore {
   LandmarkComparison vessel;
@@ -83,6 +89,16 @@ struct SkeletonMatch {
 };
 SkeletonMatch match_skeleton(const SkeletonGraph& truth, const SkeletonGraph& extracted,
                              const std::function<bool(const Eigen::Vector3d&)>& inside, double tolerance_mm);
+
+// The true tree's nodes in the US view, scored as landmarks (compare_landmarks): the nodes
+// whose intraop position lies in the swept region of us_volume (points_inside_volume),
+// before_i = |y_i - x_i| and after_i = |y_i - (x_i + u(x_i))| with x_i from points_before.
+// The vessel landmarks are bifurcations within a radius of the craniotomy, many of them
+// outside the US volume, where only the model's extrapolation moves them; this is the
+// score where the vessel rows act. nullopt when the truth has no points_before or no node
+// lies in the view. Throws what map_points throws (a node outside the field's grid).
+std::optional<LandmarkComparison> score_tree_in_view(const CaseTruth& truth, const ScalarVolume& us_volume,
+                                                     const VectorVolume& field_mm);
 
 // Throws std::invalid_argument when the labels and the truth differ in grid size, or no
 // voxel carries a brain label.

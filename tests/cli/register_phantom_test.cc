@@ -39,6 +39,10 @@ TEST_CASE("register corrects the ellipsoid phantom's shift and beats the rigid b
   // case.json states: the correction lowers it too.
   CHECK(j["field_voxels"].get<int>() > 1000);
   CHECK(j["field_after_mm"].get<double>() < j["field_before_mm"].get<double>());
+  // The true tree's nodes in the US view: scored for both fields, and corrected.
+  CHECK(j["vessel_view_nodes"].get<int>() > 10);
+  CHECK(j["vessel_view_after_mm"].get<double>() < j["vessel_view_before_mm"].get<double>());
+  CHECK(j.contains("vessel_view_rigid_mm"));
   // Read with the wrong component frame, our own field scores worse: the frame is honoured.
   const Outcome wrong =
       run_brainshift({"evaluate", "--case", case_dir, "--field-components", "RAS", "--json"}, "evaluate-ras");
@@ -124,7 +128,10 @@ TEST_CASE("ablate runs footprint-only, vessels-only, all and rigid, each with on
   CHECK(rows[3]["variant"] == "rigid");
   CHECK(rows[3]["status"] == "rigid");
   // The same before for every variant: one case, one truth.
-  for (const auto& r : rows) CHECK(r["tumor_before_mm"].get<double>() == rows[0]["tumor_before_mm"].get<double>());
+  for (const auto& r : rows) {
+    CHECK(r["tumor_before_mm"].get<double>() == rows[0]["tumor_before_mm"].get<double>());
+    CHECK(r["vessel_view_before_mm"].get<double>() == rows[0]["vessel_view_before_mm"].get<double>());
+  }
   // All constraints correct the tumor shift on this phantom.
   CHECK(rows[2]["tumor_after_mm"].get<double>() < rows[2]["tumor_before_mm"].get<double>());
 }

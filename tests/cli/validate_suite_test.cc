@@ -43,6 +43,9 @@ TEST_CASE("the short validation suite fills every row, and resumes computing onl
   CHECK(count(table, ",elastix,not run") == 2);
   CHECK(count(table, "missing") == 0);
   CHECK(fs::exists(out / "validation.md"));
+  // The phantoms' true trees have points_before: every row has its vessel-tree-in-view score.
+  CHECK(count(table, ",,,\n") == 0);
+  CHECK(first.log.find("; vessel tree in US view ") != std::string::npos);
 
   // As if killed during one row: that row is gone and a partial file lies beside it.
   const fs::path row = out / "results" / "ellipsoid-s1-frontal-right-fe.ours.json";

@@ -9,7 +9,10 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <random>
+#include <unistd.h>
 
 using namespace brainshift;
 
@@ -212,4 +215,46 @@ TEST_CASE("skeleton recall and precision against a true tree, by length", "[land
   const SkeletonMatch self = match_skeleton(truth, truth, everywhere, 1.5);
   CHECK(self.recall == Approx(1));
   CHECK(self.precision == Approx(1));
+}
+
+TEST_CASE("the tree-in-view score counts the true tree's nodes inside the US sweep only", "[landmarks][skeleton]") {
+  // Four nodes along x at 0, 4, 8, 12 mm, each moved by (0, 0, -2) mm (+ x / 4 mm for the
+  // last two); a US volume of 1 mm voxels over x = 0..9 whose swept region (> 0) is x <= 5.
+  const auto dir = std::filesystem::temp_directory_path() / ("tree_in_view_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string tree = (dir / "tree.json").string();
+  std::ofstream(tree) << R"({"frame": "RAS", "units": "mm",
+    "points_before": [[0, 0, 0], [4, 0, 0], [8, 0, 0], [12, 0, 0]],
+    "points_after":  [[0, 0, -2], [4, 0, -2], [8, 0, -4], [12, 0, -5]],
+    "edges": [[0, 1], [1, 2], [2, 3]]})";
+  CaseTruth truth;
+  read_vessel_tree_json(tree, &truth);
+  REQUIRE(truth.vessel_tree_before_mm.rows() == 4);
+  const std::array<double, 16> X{1, 0, 0, 0, 0, 1, 0, -2, 0, 0, 1, -6, 0, 0, 0, 1};
+  ScalarVolume us = make_volume<float>({10, 5, 9}, X, 0.f);
+  for (std::int64_t k = 0; k < 9; ++k)
+    for (std::int64_t j = 0; j < 5; ++j)
+      for (std::int64_t i = 0; i <= 5; ++i) us.at(i, j, k) = 1.f;
+  CHECK(points_inside_volume(truth.vessel_tree_after, us) == std::vector<int>{0, 1});
+  const std::array<double, 16> F{1, 0, 0, -2, 0, 1, 0, -2, 0, 0, 1, -2, 0, 0, 0, 1};
+  const VectorVolume exact = make_volume<std::array<float, 3>>({20, 5, 5}, F, {0.f, 0.f, -2.f});
+  const auto hit = score_tree_in_view(truth, us, exact);
+  REQUIRE(hit);
+  CHECK(hit->before.count == 2);  // the nodes at 8 and 12 mm lie outside the sweep, however wrong u is there
+  CHECK(hit->before.mean_mm == Approx(2));
+  CHECK(hit->after.mean_mm == Approx(0).margin(1e-6));
+  CHECK(hit->percent_shift_corrected == Approx(100));
+  const VectorVolume half = make_volume<std::array<float, 3>>({20, 5, 5}, F, {0.f, 0.f, -1.f});
+  CHECK(score_tree_in_view(truth, us, half)->percent_shift_corrected == Approx(50));
+
+  // No points_before: no score. No node in the sweep: no score.
+  CaseTruth after_only = truth;
+  after_only.vessel_tree_before_mm = Positions(0, 3);
+  CHECK_FALSE(score_tree_in_view(after_only, us, exact));
+  CHECK_FALSE(score_tree_in_view(truth, make_volume<float>({10, 5, 9}, X, 0.f), exact));
+
+  // points_before that do not pair with points_after by row are refused, naming both counts.
+  std::ofstream(tree) << R"({"points_before": [[0, 0, 0]], "points_after": [[0, 0, -2], [4, 0, -2]], "edges": []})";
+  CHECK_THROWS_WITH(read_vessel_tree_json(tree, &truth), Catch::Contains("points_before has 1 points for 2 points_after"));
+  std::filesystem::remove_all(dir);
 }
