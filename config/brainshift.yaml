@@ -34,7 +34,7 @@ constraints:
   vessel_decimation_mm: 2.5      # US vessel skeleton: 1 point / 2.5 mm (§5.2.3)
   footprint_decimation_mm: 5.0   # probe footprint: 1 point / 5 mm (§5.2.3 says 10; 5 measured better, issue 5)
   outlier_threshold_mm: 1.5      # d_t, eq. 24
-  max_vessel_force_n: 0          # f_max per vessel row, eq. 25; 0: derived (7.96e-3 N at these defaults; suite 48.4% / 71.5% against 40.1% / 63.5% at 1e-3 N)
+  max_vessel_force_n: 0          # f_max per vessel row, eq. 25; 0: derived, a 2.5 mm patch dragged by d_t inside the tissue (1.97e-2 N at these defaults; core/contact_force_bound.h)
   probe_max_indentation_mm: 10.0 # deepest local dent one probe row may make (1 cm, the largest shift); sets its force bound
   probe_rows: 1                  # 0: no probe (beta) rows, an ablation (brainshift ablate)
   vessel_rows: 1                 # 0: no vessel (Phi) rows, an ablation

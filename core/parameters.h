@@ -25,7 +25,8 @@ struct ConstraintParameters {
   double footprint_decimation_mm = 5.0;   // footprint sampling (paper §5.2.3: 10 mm; 5 measured better); > 0
   double outlier_threshold_mm = 1.5;      // d_t of eq. 24; > 0
   double max_vessel_force_n = 0;          // f_max of eq. 25, per Phi row; >= 0; 0: derived, the force that
-                                          // drags a patch of one vessel step by d_t (core/contact_force_bound.h)
+                                          // drags a patch of one vessel step inside the tissue by d_t
+                                          // (core/contact_force_bound.h: inclusion_force_bound_n)
   double probe_max_indentation_mm = 10.0; // d_max: deepest local dent one probe row may make on its own; its
                                           // force bound f_beta follows (core/contact_force_bound.h); in (0, 20]
   int probe_rows = 1;                     // 0: no beta rows (an ablation, brainshift ablate); 0 or 1

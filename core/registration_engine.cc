@@ -285,12 +285,12 @@ RegistrationEngine::StepSetup RegistrationEngine::make_setup(const IntraopTarget
   setup.probe.outlier_threshold_mm = cp.outlier_threshold_mm;
   setup.probe.search_radius_mm = 2 * cp.probe_max_indentation_mm + cp.footprint_decimation_mm;
   setup.vessel_threshold_mm = cp.outlier_threshold_mm;
-  // f_max given, or derived by the probe rows' rule: a vessel row may drag the patch of one
-  // vessel step by at most the outlier distance d_t against the tissue around it.
+  // f_max given, or derived: a vessel row may drag the patch of one vessel step, inside the
+  // tissue, by at most the outlier distance d_t (core/contact_force_bound.h).
   setup.vessel_force_n = cp.max_vessel_force_n > 0
                              ? cp.max_vessel_force_n
-                             : contact_force_bound_n(mp.youngs_modulus_brain_n_per_mm2, mp.poisson_ratio,
-                                                     cp.vessel_decimation_mm, cp.outlier_threshold_mm);
+                             : inclusion_force_bound_n(mp.youngs_modulus_brain_n_per_mm2, mp.poisson_ratio,
+                                                       cp.vessel_decimation_mm, cp.outlier_threshold_mm);
   setup.f_ext = targets.external_forces_n.size() ? targets.external_forces_n : Eigen::VectorXd::Zero(3 * n);
   setup.constraint_solver.fallback_sweeps = parameters.solver.pgs_max_iterations;
   setup.barrier_volume_ratio = parameters.solver.barrier_volume_ratio;

@@ -87,13 +87,13 @@ TEST_CASE("registration reduces the vessel error of the synthetic shift", "[engi
   CHECK(error < 0.5 * before);
 }
 
-TEST_CASE("a vessel force bound of 0 is derived by the probe rows' rule from the vessel step and d_t", "[engine]") {
+TEST_CASE("a vessel force bound of 0 is derived by the inclusion rule from the vessel step and d_t", "[engine]") {
   const SceneFixture& f = fixture();
   Parameters p = f.parameters;
   p.constraints.max_vessel_force_n = 0;
   const SolveResult r = f.engine->solve(f.scene.targets, p);
-  const double expected = contact_force_bound_n(p.material.youngs_modulus_brain_n_per_mm2, p.material.poisson_ratio,
-                                                p.constraints.vessel_decimation_mm, p.constraints.outlier_threshold_mm);
+  const double expected = inclusion_force_bound_n(p.material.youngs_modulus_brain_n_per_mm2, p.material.poisson_ratio,
+                                                  p.constraints.vessel_decimation_mm, p.constraints.outlier_threshold_mm);
   int vessel_rows = 0;
   for (std::size_t j = 0; j < r.rows.size(); ++j) {
     if (r.rows[j].kind != ConstraintKind::kVessel) continue;
@@ -102,8 +102,8 @@ TEST_CASE("a vessel force bound of 0 is derived by the probe rows' rule from the
     CHECK(std::abs(r.lambda_n[j]) <= expected * (1 + 1e-12));
   }
   CHECK(vessel_rows > 0);
-  // 2 a E / (1 - nu^2) d_t with a = 2.5 mm / sqrt(pi): 7.96e-3 N for the defaults.
-  CHECK(expected == Approx(7.96e-3).epsilon(1e-3));
+  // 24 pi mu a d_t (1 - nu) / (5 - 6 nu) with a = 2.5 mm / sqrt(pi): 1.97e-2 N for the defaults.
+  CHECK(expected == Approx(1.973e-2).epsilon(1e-3));
 }
 
 TEST_CASE("registration is deterministic", "[engine]") {
