@@ -65,7 +65,9 @@ diverges: it counts as no correction (the preop error) and in the failed_draws c
 draw whose biomechanical solve did not converge (max_steps, stopped) is scored as it is and
 counted in unconverged_draws. Columns: grid, removed_percent, added_percent (truth grid) or
 threshold_factor, doppler_threshold (extraction grid), method, vessel_mm, tumor_mm,
-vessel_before_mm, tumor_before_mm, draws, failed_draws, unconverged_draws. DIR/robustness.png
+vessel_before_mm, tumor_before_mm, draws, failed_draws, unconverged_draws, vessel_view_mm,
+vessel_view_before_mm (the true tree's nodes in the US view, scored as `evaluate` scores
+them; empty when the case's tree has no points_before). DIR/robustness.png
 or DIR/robustness_extraction.png is drawn by scripts/plot_robustness.py (/usr/bin/python3
 and matplotlib, when present): failed draws are marked in their cells.
 )";
@@ -90,17 +92,19 @@ double median(std::vector<double> v) {
 // The draws of one cell for one method: their landmark errors and how many failed or did
 // not converge (the help text).
 struct CellDraws {
-  std::vector<double> vessel_mm, tumor_mm;
+  std::vector<double> vessel_mm, tumor_mm, vessel_view_mm;
   int failed = 0, unconverged = 0;
 };
 
-// What a grid shares: the case, its engine and truth.
+// What a grid shares: the case, its engine and truth, and the US view (its B-mode).
 struct GridScene {
   const ModelBundle& bundle;
   const RegistrationEngine& engine;
   const CaseTruth& truth;
   const VoxelGrid& mri_grid;
+  const ScalarVolume& us_view;
   double vessel_before_mm = 0, tumor_before_mm = 0;
+  std::optional<double> vessel_view_before_mm;  // nullopt: no tree-in-view score on this case
 };
 
 constexpr RegistrationMethod kGridMethods[] = {RegistrationMethod::kBiomechanical, RegistrationMethod::kRigid};
@@ -110,6 +114,7 @@ void add_failed_draw(const GridScene& scene, CellDraws& draws) {
   ++draws.failed;
   draws.vessel_mm.push_back(scene.vessel_before_mm);
   draws.tumor_mm.push_back(scene.tumor_before_mm);
+  if (scene.vessel_view_before_mm) draws.vessel_view_mm.push_back(*scene.vessel_view_before_mm);
 }
 
 // Registers one draw's data with `method` and adds its scores to `draws`.
@@ -119,11 +124,14 @@ void register_draw(const GridScene& scene, const UsData& data, const Parameters&
     const IntraopResult result = register_intraop(scene.engine, data, parameters, method);
     if (!result.fell_back_to_preop) {
       if (method == RegistrationMethod::kBiomechanical && !result.solve.converged()) ++draws.unconverged;
-      const FieldScore score = score_field(
-          scene.truth,
-          forward_displacement_field(scene.bundle.model.mesh, result.node_positions_mm, scene.mri_grid).displacement_mm);
+      const VectorVolume field =
+          forward_displacement_field(scene.bundle.model.mesh, result.node_positions_mm, scene.mri_grid).displacement_mm;
+      const FieldScore score = score_field(scene.truth, field);
       draws.vessel_mm.push_back(score.vessel.after.mean_mm);
       draws.tumor_mm.push_back(score.tumor.after.mean_mm);
+      if (const auto view = score_tree_in_view(scene.truth, scene.us_view, field)) {
+        draws.vessel_view_mm.push_back(view->after.mean_mm);
+      }
       return;
     }
     spdlog::warn("{} {}: the solve diverged, no correction", cell, to_string(method));
@@ -140,7 +148,13 @@ void write_cell(std::ofstream& csv, const std::string& prefix, const std::string
     const CellDraws& d = cells.at(method);
     csv << prefix << "," << to_string(method) << "," << median(d.vessel_mm) << "," << median(d.tumor_mm) << ","
         << scene.vessel_before_mm << "," << scene.tumor_before_mm << "," << d.vessel_mm.size() << "," << d.failed << ","
-        << d.unconverged << "\n";
+        << d.unconverged << ",";
+    if (scene.vessel_view_before_mm) {
+      csv << median(d.vessel_view_mm) << "," << *scene.vessel_view_before_mm;
+    } else {
+      csv << ",";
+    }
+    csv << "\n";
     spdlog::info("{}  {:<13} vessel {:.2f} mm  tumor {:.2f} mm  (before {:.2f} / {:.2f}); {} of {} draws failed, {} unconverged",
                  cell, to_string(method), median(d.vessel_mm), median(d.tumor_mm), scene.vessel_before_mm,
                  scene.tumor_before_mm, d.failed, d.vessel_mm.size(), d.unconverged);
@@ -201,15 +215,16 @@ int run_sweep(const Arguments& args) {
   read_vessel_tree_json(manifest.path("vessel_tree"), &truth);
   const ScalarVolume bmode = read_scalar_volume(manifest.path("bmode"));
   const VoxelGrid mri_grid(bundle.mri);
-  GridScene scene{bundle, engine, truth, mri_grid};
+  GridScene scene{bundle, engine, truth, mri_grid, bmode};
   {
-    const FieldScore preop =
-        score_field(truth, make_volume<std::array<float, 3>>(bundle.mri.size, bundle.mri.X_ras_ijk, {0, 0, 0}));
+    const VectorVolume zero = make_volume<std::array<float, 3>>(bundle.mri.size, bundle.mri.X_ras_ijk, {0, 0, 0});
+    const FieldScore preop = score_field(truth, zero);
     scene.vessel_before_mm = preop.vessel.before.mean_mm;
     scene.tumor_before_mm = preop.tumor.before.mean_mm;
+    if (const auto view = score_tree_in_view(truth, bmode, zero)) scene.vessel_view_before_mm = view->before.mean_mm;
   }
-  const std::string header =
-      "method,vessel_mm,tumor_mm,vessel_before_mm,tumor_before_mm,draws,failed_draws,unconverged_draws\n";
+  const std::string header = "method,vessel_mm,tumor_mm,vessel_before_mm,tumor_before_mm,draws,failed_draws,"
+                             "unconverged_draws,vessel_view_mm,vessel_view_before_mm\n";
 
   if (grid == "extraction") {
     const ScalarVolume doppler = read_scalar_volume(manifest.path("doppler"));

@@ -4,7 +4,8 @@ grid truth_skeleton (robustness.csv, the paper's Fig. 12): heatmaps of the media
 landmark error (mm) per cell, vessels removed (rows) x points added (columns) by the
 §7.2.2 noise model on the phantom's true vessel tree, our method and the rigid baseline
 side by side; '*' marks a cell worse than before, 'F n/m' the cells with n of m draws
-failed (counted as no correction).
+failed (counted as no correction). A third row, when the CSV has it: the error on the true
+tree's nodes in the US view.
 grid extraction (robustness_extraction.csv): the landmark errors against the Doppler
 threshold factor of the product's own extraction, both methods, the preop error dashed;
 failed draws are marked with a red cross.
@@ -17,15 +18,22 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
 METHODS = ["biomechanical", "rigid"]
-ERRORS = [("vessel_mm", "vessel_before_mm", "vessel"), ("tumor_mm", "tumor_before_mm", "tumor")]
+ERRORS = [("vessel_mm", "vessel_before_mm", "vessel landmark"), ("tumor_mm", "tumor_before_mm", "tumor landmark")]
+
+
+def errors_of(rows):
+    if all(r.get("vessel_view_mm") for r in rows):
+        return ERRORS + [("vessel_view_mm", "vessel_view_before_mm", "vessel tree in view")]
+    return ERRORS
 
 
 def truth_grid(rows, png):
     removed = sorted({float(r["removed_percent"]) for r in rows})
     added = sorted({float(r["added_percent"]) for r in rows})
-    fig, axes = plt.subplots(2, 2, figsize=(10, 8), squeeze=False)
+    errors = errors_of(rows)
+    fig, axes = plt.subplots(len(errors), 2, figsize=(10, 4 * len(errors)), squeeze=False)
     for col, method in enumerate(METHODS):
-        for row, (key, before_key, title) in enumerate(ERRORS):
+        for row, (key, before_key, title) in enumerate(errors):
             grid = [[0.0] * len(added) for _ in removed]
             labels = [[""] * len(added) for _ in removed]
             for r in rows:
@@ -55,8 +63,9 @@ def truth_grid(rows, png):
 
 
 def extraction_grid(rows, png):
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4), squeeze=False)
-    for col, (key, before_key, title) in enumerate(ERRORS):
+    errors = errors_of(rows)
+    fig, axes = plt.subplots(1, len(errors), figsize=(5 * len(errors), 4), squeeze=False)
+    for col, (key, before_key, title) in enumerate(errors):
         ax = axes[0][col]
         for method in METHODS:
             mine = sorted((r for r in rows if r["method"] == method), key=lambda r: float(r["threshold_factor"]))
@@ -67,7 +76,7 @@ def extraction_grid(rows, png):
                     markersize=10, label=None if not failed else f"{method}: failed")
         ax.axhline(float(rows[0][before_key]), linestyle="--", color="grey", label="before")
         ax.set_xlabel("Doppler threshold / automatic threshold")
-        ax.set_ylabel(f"mean {title} landmark error (mm)")
+        ax.set_ylabel(f"mean {title} error (mm)")
         ax.set_title(f"{title}: the product's Doppler extraction", fontsize=9)
         ax.legend(fontsize=8)
     fig.tight_layout()

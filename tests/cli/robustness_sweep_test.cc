@@ -81,7 +81,11 @@ TEST_CASE("sweep robustness: the truth-skeleton grid labels its rows and counts 
     CHECK(row.at("draws") == "2");
     CHECK(row.at("failed_draws") == "0");
     CHECK_NOTHROW(std::stoi(row.at("unconverged_draws")));
+    // The phantom's tree has points_before: the nodes in the US view are scored too.
+    CHECK(std::stod(row.at("vessel_view_before_mm")) > 0);
   }
   CHECK(rows[0].at("method") == "biomechanical");
   CHECK(rows[1].at("method") == "rigid");
+  // With the true tree as the US vessels, our correction lowers the error on it.
+  CHECK(std::stod(rows[0].at("vessel_view_mm")) < std::stod(rows[0].at("vessel_view_before_mm")));
 }
