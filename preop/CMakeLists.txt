@@ -7,6 +7,7 @@ add_library(brainshift_preop STATIC
   label_mesher.cc
   mesh_gate.cc
   tet_flips.cc
+  tet_splits.cc
   model_builder.cc
   model_bundle.cc
   model_domain.cc

@@ -2,6 +2,7 @@
 
 #include "core/mesh_quality.h"
 #include "preop/tet_flips.h"
+#include "preop/tet_splits.h"
 
 #include <algorithm>
 #include <array>
@@ -91,13 +92,17 @@ MeshGateReport check_mesh_gate(const TetMesh& mesh, const MeshGateOptions& optio
 MeshGateReport repair_mesh_for_gate(TetMesh& mesh, std::vector<std::uint8_t>& subdomains,
                                     const MeshGateOptions& options) {
   const FlipOptions flip_options{options.min_boundary_node_tets, options.min_dihedral_deg};
+  const SplitOptions split_options{options.min_boundary_node_tets, options.repair_below_tets, options.min_dihedral_deg};
   FlipReport flips;
-  const auto flip = [&] {
+  int splits = 0;
+  // Flips, then splits for the thin boundary nodes the flips left: both keep the domain.
+  const auto improve = [&] {
     const FlipReport f = improve_by_flips(mesh, subdomains, flip_options);
     flips.flips_23 += f.flips_23;
     flips.flips_32 += f.flips_32;
+    splits += split_for_thin_boundary_nodes(mesh, subdomains, split_options).splits;
   };
-  flip();  // first the flips, which keep the domain
+  improve();
   MeshGateReport r = check_mesh_gate(mesh, options);
   int rounds = 0, removed = 0;
   while (!r.passed && rounds < options.max_rounds && mesh.tet_count() > 0) {
@@ -120,7 +125,7 @@ MeshGateReport repair_mesh_for_gate(TetMesh& mesh, std::vector<std::uint8_t>& su
     const int before = mesh.tet_count();
     keep_tets(mesh, subdomains, keep);
     removed += before - mesh.tet_count();
-    flip();
+    improve();
     r = check_mesh_gate(mesh, options);
     if (!any && mesh.tet_count() == before) break;  // nothing this repair can remove
   }
@@ -128,13 +133,14 @@ MeshGateReport repair_mesh_for_gate(TetMesh& mesh, std::vector<std::uint8_t>& su
   r.removed_tets = removed;
   r.flips_23 = flips.flips_23;
   r.flips_32 = flips.flips_32;
+  r.splits = splits;
   return r;
 }
 
 std::string to_string(const MeshGateReport& r) {
   std::ostringstream s;
   s << (r.passed ? "gate passed" : "gate failed (" + r.reason + ")") << ": " << r.flips_23 << " 2-3 and " << r.flips_32
-    << " 3-2 flips, " << r.removed_tets << " tets removed in " << r.rounds << " repair rounds; min dihedral "
+    << " 3-2 flips, " << r.splits << " 1-4 splits, " << r.removed_tets << " tets removed in " << r.rounds << " repair rounds; min dihedral "
     << r.min_dihedral_deg << " deg, " << r.thin_boundary_nodes
     << " boundary nodes in fewer than 4 tets (" << r.ear_nodes << " in 1-2), " << r.components << " component(s)";
   return s.str();

@@ -51,7 +51,7 @@ TEST_CASE("mesh gate: a Kuhn box's corner nodes in 1-2 tets are ears, the repair
   CAPTURE(to_string(after));
   CHECK(after.ear_nodes == 0);  // nodes in 3 tets stay, counted (preop/mesh_gate.h)
   CHECK(after.components == 1);
-  CHECK(mesh.tet_count() == tets - after.removed_tets);
+  CHECK(mesh.tet_count() == tets - after.removed_tets + 3 * after.splits);  // a 1-4 split adds 3
   CHECK(after.removed_tets < tets / 4);
   REQUIRE_NOTHROW(mesh.validate());
 }
@@ -68,12 +68,14 @@ TEST_CASE("mesh gate: an ear tet is named, then removed with its node", "[preop]
 
   std::vector<std::uint8_t> subdomains(mesh.tet_count(), 1);
   subdomains.back() = 7;  // the ear's subdomain id, which must leave with it
-  const int nodes = mesh.node_count();
+  const Eigen::Vector3d apex = mesh.rest_positions_mm.row(mesh.node_count() - 1).transpose();
   const MeshGateReport after = repair_mesh_for_gate(mesh, subdomains, options);
   CAPTURE(to_string(after));
   CHECK(after.ear_nodes == 0);
   CHECK(after.removed_tets >= 1);
-  CHECK(mesh.node_count() < nodes);
+  bool apex_left = false;
+  for (int n = 0; n < mesh.node_count(); ++n) apex_left = apex_left || mesh.rest_positions_mm.row(n).transpose() == apex;
+  CHECK_FALSE(apex_left);
   CHECK(static_cast<int>(subdomains.size()) == mesh.tet_count());
   CHECK(std::count(subdomains.begin(), subdomains.end(), 7) == 0);
   CHECK(check_mesh_gate(mesh, options).ear_nodes == 0);
