@@ -1,6 +1,7 @@
 #include "preop/mesh_gate.h"
 
 #include "core/mesh_quality.h"
+#include "preop/sliver_smoothing.h"
 #include "preop/tet_flips.h"
 #include "preop/tet_splits.h"
 
@@ -94,12 +95,16 @@ MeshGateReport repair_mesh_for_gate(TetMesh& mesh, std::vector<std::uint8_t>& su
   const FlipOptions flip_options{options.min_boundary_node_tets, options.min_dihedral_deg};
   const SplitOptions split_options{options.min_boundary_node_tets, options.repair_below_tets, options.min_dihedral_deg};
   FlipReport flips;
-  int splits = 0;
-  // Flips, then splits for the thin boundary nodes the flips left: both keep the domain.
+  SliverSmoothingOptions smoothing_options;
+  smoothing_options.min_dihedral_deg = options.min_dihedral_deg;
+  int splits = 0, moves = 0;
+  // Flips, node moves for the slivers the flips left, then splits for the thin boundary
+  // nodes: all keep the domain.
   const auto improve = [&] {
     const FlipReport f = improve_by_flips(mesh, subdomains, flip_options);
     flips.flips_23 += f.flips_23;
     flips.flips_32 += f.flips_32;
+    moves += smooth_interior_slivers(mesh, subdomains, smoothing_options).moves;
     splits += split_for_thin_boundary_nodes(mesh, subdomains, split_options).splits;
   };
   improve();
@@ -134,13 +139,14 @@ MeshGateReport repair_mesh_for_gate(TetMesh& mesh, std::vector<std::uint8_t>& su
   r.flips_23 = flips.flips_23;
   r.flips_32 = flips.flips_32;
   r.splits = splits;
+  r.node_moves = moves;
   return r;
 }
 
 std::string to_string(const MeshGateReport& r) {
   std::ostringstream s;
   s << (r.passed ? "gate passed" : "gate failed (" + r.reason + ")") << ": " << r.flips_23 << " 2-3 and " << r.flips_32
-    << " 3-2 flips, " << r.splits << " 1-4 splits, " << r.removed_tets << " tets removed in " << r.rounds << " repair rounds; min dihedral "
+    << " 3-2 flips, " << r.node_moves << " node moves, " << r.splits << " 1-4 splits, " << r.removed_tets << " tets removed in " << r.rounds << " repair rounds; min dihedral "
     << r.min_dihedral_deg << " deg, " << r.thin_boundary_nodes
     << " boundary nodes in fewer than 4 tets (" << r.ear_nodes << " in 1-2), " << r.components << " component(s)";
   return s.str();

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <array>
 #include <optional>
+#include <tuple>
+#include <utility>
 
 namespace brainshift {
 namespace {
@@ -59,16 +61,10 @@ SplitReport split_for_thin_boundary_nodes(TetMesh& mesh, std::vector<std::uint8_
     return x;
   };
   std::vector<bool> split(static_cast<std::size_t>(tets), false);
-  std::vector<Eigen::Vector3d> new_points;
-  std::vector<std::array<int, 4>> new_tets;
-  std::vector<int> new_tet_source;  // the split tet whose attributes a new tet takes
-  SplitReport report;
-  for (int v = 0; v < nodes; ++v) {
-    const int degree = count[static_cast<std::size_t>(v)];
-    if (!boundary[static_cast<std::size_t>(v)] || degree < options.min_node_tets || degree >= options.min_boundary_node_tets)
-      continue;
-    std::optional<Split> best;
-    int best_tet = -1;
+  // The best split among node v's tets not split yet and holding no ear, with radius ratios
+  // down to min(bound, the tet's); the tet, or -1.
+  const auto best_split_at = [&](int v, double bound) {
+    std::pair<std::optional<Split>, int> best{std::nullopt, -1};
     for (int t : node_tets[static_cast<std::size_t>(v)]) {
       bool holds_ear = false;
       for (int c = 0; c < 4; ++c) {
@@ -77,12 +73,21 @@ SplitReport split_for_thin_boundary_nodes(TetMesh& mesh, std::vector<std::uint8_
       }
       if (split[static_cast<std::size_t>(t)] || holds_ear) continue;
       const Corners x = corners(t);
-      const auto s = best_split(x, options.min_dihedral_deg, std::min(options.min_radius_ratio, radius_ratio(x)));
-      if (s && (!best || s->min_dihedral_deg > best->min_dihedral_deg)) {
-        best = s;
-        best_tet = t;
-      }
+      const auto s = best_split(x, options.min_dihedral_deg, std::min(bound, radius_ratio(x)));
+      if (s && (!best.first || s->min_dihedral_deg > best.first->min_dihedral_deg)) best = {s, t};
     }
+    return best;
+  };
+  std::vector<Eigen::Vector3d> new_points;
+  std::vector<std::array<int, 4>> new_tets;
+  std::vector<int> new_tet_source;  // the split tet whose attributes a new tet takes
+  SplitReport report;
+  for (int v = 0; v < nodes; ++v) {
+    const int degree = count[static_cast<std::size_t>(v)];
+    if (!boundary[static_cast<std::size_t>(v)] || degree < options.min_node_tets || degree >= options.min_boundary_node_tets)
+      continue;
+    auto [best, best_tet] = best_split_at(v, options.min_radius_ratio);
+    if (!best) std::tie(best, best_tet) = best_split_at(v, options.fallback_radius_ratio);
     if (!best) continue;
     const int p = nodes + static_cast<int>(new_points.size());
     new_points.push_back(best->point);

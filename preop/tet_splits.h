@@ -12,9 +12,12 @@
 // p is chosen on a barycentric grid, p = sum_i k_i x_i / sum_i k_i with k_i in 1..7: the
 // point whose four tets have the largest smallest dihedral angle. A split is made only
 // when that angle is at least min_dihedral_deg and every new tet's radius ratio is at
-// least min(min_radius_ratio, the split tet's), so that a split never brings a sliver or
-// a needle. Each thin boundary node takes the best split among its tets; one whose tets
-// admit none stays thin (mesh_gate.h counts it against the gate).
+// least min(min_radius_ratio, the split tet's), so that a split brings no sliver and no
+// needle. Each thin boundary node takes the best split among its tets. A node whose tets
+// admit none takes the best with radius ratios down to fallback_radius_ratio: on the
+// suite's meshes, 1 node of each of 4 meshes needed it (its best splits at >= 10 deg had
+// radius ratios of 0.045-0.075; the meshes' smallest is about 0.1). One that admits none
+// even then stays thin (mesh_gate.h counts it against the gate).
 #pragma once
 
 #include "core/tet_mesh.h"
@@ -29,6 +32,7 @@ struct SplitOptions {
   int min_node_tets = 3;  // a boundary node in fewer tets is not split for
   double min_dihedral_deg = 10.0;
   double min_radius_ratio = 0.1;
+  double fallback_radius_ratio = 0.06;
 };
 
 struct SplitReport {

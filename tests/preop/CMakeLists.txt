@@ -7,6 +7,7 @@ add_executable(preop_tests
   model_bundle_test.cc
   tet_flips_test.cc
   tet_splits_test.cc
+  sliver_smoothing_test.cc
   ../imaging/synthetic_vessels.cc
 )
 target_link_libraries(preop_tests PRIVATE brainshift_preop Catch2::Catch2WithMain)

@@ -70,6 +70,11 @@ TEST_CASE("a 1-4 split puts each corner of a tet in two more tets, keeping the v
   CHECK(split_for_thin_boundary_nodes(m, subdomains, SplitOptions{}).splits == 0);
   SplitOptions ears;
   ears.min_node_tets = 1;
+  // No split reaches a radius ratio of 0.99: none at that bound and that fallback; the
+  // fallback bound alone lets one through.
+  ears.min_radius_ratio = ears.fallback_radius_ratio = 0.99;
+  CHECK(split_for_thin_boundary_nodes(m, subdomains, ears).splits == 0);
+  ears.fallback_radius_ratio = 0.1;
   const SplitReport r = split_for_thin_boundary_nodes(m, subdomains, ears);
   CHECK(r.splits == 1);  // a split tet is not split again in the same call
   REQUIRE(m.node_count() == 5);
