@@ -9,6 +9,7 @@
 #include "intraop/us_extraction.h"
 #include "preop/case_manifest.h"
 #include "preop/model_bundle.h"
+#include "preop/vtk_files.h"
 
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
@@ -16,6 +17,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 
 namespace brainshift::cli {
 
@@ -51,6 +53,10 @@ Options:
   --us-vessels FILE   US vessel centrelines given instead of the Doppler extraction, as JSON
                       {"points_after": [[r, a, s], ...], "edges": [[i, j], ...]} (RAS mm; the
                       format of a phantom's vessel_tree.json); --doppler is then not needed
+  --continue-from DIR start the solve from a previous registration's result (its output
+                      folder: deformed_mesh.vtu and provenance.json), as a console's
+                      ContinueFromLast does; refused unless DIR was registered with this
+                      bundle and converged
   --accept-unconverged  write the outputs of a solve that did not converge (exit code 3)
   --json              print a summary as JSON on stdout
   --config FILE       parameter file (default config/brainshift.yaml)
@@ -64,11 +70,32 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
+// The node positions of the converged registration in `folder`, made with the bundle of
+// `bundle_sha256` (its provenance says which).
+Positions previous_result_positions(const std::filesystem::path& folder, const std::string& bundle_sha256,
+                                    const TetMesh& mesh) {
+  const std::filesystem::path provenance_path = folder / "provenance.json";
+  std::ifstream in(provenance_path);
+  if (!in) throw std::invalid_argument("--continue-from: no provenance '" + provenance_path.string() + "'");
+  const nlohmann::json p = nlohmann::json::parse(in, nullptr, false);
+  if (!p.is_object() || !p.contains("bundle") || !p.contains("registration"))
+    throw std::invalid_argument("--continue-from: '" + provenance_path.string() + "' is not a registration's provenance");
+  const std::string used = p["bundle"].value("sha256", "");
+  if (used != bundle_sha256)
+    throw std::invalid_argument("--continue-from: '" + folder.string() + "' was registered with bundle " + used +
+                                ", not this one (" + bundle_sha256 + ")");
+  const std::string status = p["registration"].value("status", "");
+  if (status != "converged")
+    throw std::invalid_argument("--continue-from: the registration in '" + folder.string() + "' ended " + status +
+                                ", not converged: no equilibrium to continue from");
+  return read_vtu_positions((folder / "deformed_mesh.vtu").string(), mesh);
+}
+
 }  // namespace
 
 int run_register(const Arguments& args) {
-  args.check_known({"case", "bundle", "doppler", "bmode", "out", "method", "warp", "us-vessels", "accept-unconverged",
-                    "json", "config", "set"});
+  args.check_known({"case", "bundle", "doppler", "bmode", "out", "method", "warp", "us-vessels", "continue-from",
+                    "accept-unconverged", "json", "config", "set"});
   const auto load_start = Clock::now();
   Parameters parameters = load_parameters(args);
   const RegistrationMethod method = registration_method_from_string(args.get("method", "biomechanical"));
@@ -114,6 +141,14 @@ int run_register(const Arguments& args) {
     paths["us_vessels"] = args.get("us-vessels", "");
     read_vessel_tree_json(paths["us_vessels"], &given);
   }
+  Positions start_mm(0, 3);  // --continue-from: a previous result's node positions; empty: rest
+  if (args.has("continue-from")) {
+    if (method != RegistrationMethod::kBiomechanical)
+      throw std::invalid_argument("--continue-from goes with the biomechanical method, not " + to_string(method));
+    const std::filesystem::path from(args.get("continue-from", ""));
+    paths["continue_from"] = (from / "deformed_mesh.vtu").string();
+    start_mm = previous_result_positions(from, provenance.bundle_sha256, bundle.model.mesh);
+  }
   const ScalarVolume doppler = args.has("us-vessels") ? ScalarVolume{} : read_scalar_volume(paths["doppler"]);
   const ScalarVolume bmode = read_scalar_volume(paths["bmode"]);
   const RegistrationEngine engine(bundle.model, bundle.compliance);
@@ -129,7 +164,7 @@ int run_register(const Arguments& args) {
                                       ? extract_us_data(given.vessel_tree_after, bmode, parameters)
                                       : extract_us_data(doppler, bmode, parameters);
   for (const TimedStage& s : extraction.stages) spdlog::info("{:<11} {:6.3f} s  {}", s.name, s.seconds, s.summary);
-  const IntraopResult result = register_intraop(engine, extraction.data, parameters, method);
+  const IntraopResult result = register_intraop(engine, extraction.data, parameters, method, start_mm);
   for (const TimedStage& s : result.stages) spdlog::info("{:<11} {:6.3f} s  {}", s.name, s.seconds, s.summary);
   for (const std::string& w : result.warnings) spdlog::warn("{}", w);
   const bool unconverged = method == RegistrationMethod::kBiomechanical && !result.solve.converged();

@@ -19,6 +19,11 @@ using NamedArrays = std::map<std::string, std::vector<double>>;  // name -> one 
 // positions: #N x 3 (rest or deformed nodes).
 void write_vtu(const std::string& path, const TetMesh& mesh, const Positions& positions,
                const NamedArrays& cell_arrays = {}, const NamedArrays& point_arrays = {});
+// The point positions (#N x 3) of a .vtu that write_vtu wrote for `mesh` (a registration's
+// deformed_mesh.vtu). Throws std::runtime_error naming the path when it cannot be read, or
+// when its points or its tets are not those of `mesh`.
+Positions read_vtu_positions(const std::string& path, const TetMesh& mesh);
+
 void write_vtp_surface(const std::string& path, const Positions& vertices_mm, const Triangles& triangles,
                        const NamedArrays& point_arrays = {});
 void write_vtp_lines(const std::string& path, const Positions& points_mm, const Edges& edges,

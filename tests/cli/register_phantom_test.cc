@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <string>
 
@@ -99,6 +100,60 @@ TEST_CASE("register on the ellipsoid phantom reaches a converged equilibrium, st
   }
   CAPTURE(tumor_after_mm[0], tumor_after_mm[1]);
   CHECK(std::abs(tumor_after_mm[0] - tumor_after_mm[1]) < 0.3);
+}
+
+TEST_CASE("register --continue-from starts from a converged result of the same bundle, and refuses any other", "[cli]") {
+  // Issue 12's stability target: the tumor error moves by less than 0.3 mm between a start
+  // from rest and a start from the previous result.
+  const std::string case_dir = phantom_case().string();
+  const std::string rest = (work_folder() / "continue-rest").string(), again = (work_folder() / "continue-again").string();
+  REQUIRE(run_brainshift({"register", "--case", case_dir, "--out", rest}, "continue-rest").status == 0);
+  const Outcome continued = run_brainshift({"register", "--case", case_dir, "--out", again, "--continue-from", rest},
+                                           "continue-again");
+  INFO(continued.log);
+  REQUIRE(continued.status == 0);
+  CHECK(provenance_of(again)["registration"]["status"] == "converged");
+  CHECK(provenance_of(again)["inputs"].contains("continue_from"));
+  double tumor_mm[2] = {0, 0};
+  for (int k = 0; k < 2; ++k) {
+    const std::string out = k == 0 ? rest : again;
+    const Outcome scored = run_brainshift({"evaluate", "--case", case_dir, "--field", out + "/displacement_field.nii", "--json"},
+                                          "continue-evaluate-" + std::to_string(k));
+    REQUIRE(scored.status == 0);
+    tumor_mm[k] = json_in(scored.log)["tumor_after_mm"].get<double>();
+  }
+  CAPTURE(tumor_mm[0], tumor_mm[1]);
+  CHECK(std::abs(tumor_mm[0] - tumor_mm[1]) < 0.3);
+
+  // Refusals, each naming what is wrong.
+  const auto refused = [&](std::vector<std::string> extra, const std::string& log, const std::string& why) {
+    std::vector<std::string> a = {"register", "--case", case_dir, "--out", (work_folder() / log).string()};
+    a.insert(a.end(), extra.begin(), extra.end());
+    const Outcome r = run_brainshift(a, log);
+    INFO(r.log);
+    CHECK(r.status != 0);
+    CHECK(r.log.find(why) != std::string::npos);
+  };
+  refused({"--continue-from", (work_folder() / "no-such-run").string()}, "continue-missing", "no provenance");
+  refused({"--continue-from", rest, "--method", "rigid"}, "continue-rigid", "goes with the biomechanical method");
+  // A result of another bundle: the same folder with its provenance's bundle checksum changed.
+  const std::filesystem::path other = work_folder() / "continue-other";
+  std::filesystem::create_directories(other);
+  std::filesystem::copy_file(std::filesystem::path(rest) / "deformed_mesh.vtu", other / "deformed_mesh.vtu",
+                             std::filesystem::copy_options::overwrite_existing);
+  nlohmann::json p = provenance_of(rest);
+  p["bundle"]["sha256"] = std::string(64, '0');
+  std::ofstream(other / "provenance.json") << p.dump();
+  refused({"--continue-from", other.string()}, "continue-other-bundle", "was registered with bundle 000");
+  // An unconverged result: no equilibrium to continue from.
+  p = provenance_of(rest);
+  p["registration"]["status"] = "max_steps";
+  std::ofstream(other / "provenance.json") << p.dump();
+  refused({"--continue-from", other.string()}, "continue-unconverged", "ended max_steps, not converged");
+  // A truncated mesh file.
+  std::ofstream(other / "provenance.json") << provenance_of(rest).dump();
+  std::ofstream(other / "deformed_mesh.vtu") << "<?xml version=\"1.0\"?><VTKFile type=\"UnstructuredGrid\"";
+  refused({"--continue-from", other.string()}, "continue-truncated", "cannot be read as a VTK unstructured grid");
 }
 
 TEST_CASE("ablate runs footprint-only, vessels-only, all and rigid, each with only its rows", "[cli][ablate]") {
