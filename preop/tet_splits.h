@@ -15,8 +15,8 @@
 // least min(min_radius_ratio, the split tet's), so that a split brings no sliver and no
 // needle. Each thin boundary node takes the best split among its tets. A node whose tets
 // admit none takes the best with radius ratios down to fallback_radius_ratio: on the
-// suite's meshes, 1 node of each of 4 meshes needed it (its best splits at >= 10 deg had
-// radius ratios of 0.045-0.075; the meshes' smallest is about 0.1). One that admits none
+// suite's meshes, 1 node of each of 4 meshes needed it (its best split at >= 10 deg had a
+// radius ratio of 0.065-0.075; the meshes' smallest is about 0.1). One that admits none
 // even then stays thin (mesh_gate.h counts it against the gate).
 #pragma once
 
