@@ -130,7 +130,8 @@ nlohmann::json score_row(const CaseReference& reference, const VectorVolume& fie
 // method: ours or rigid, on the case's volumes, or ours-2d / rigid-2d on those reconstructed
 // from its sweep into `reconstructed`.
 nlohmann::json register_row(const CaseManifest& manifest, const CaseReference& reference, const fs::path& bundle,
-                            const fs::path& run_dir, const std::string& method, const std::vector<std::string>& pass, double preop_s, const fs::path& reconstructed) {
+                            const fs::path& run_dir, const std::string& method, const std::vector<std::string>& pass,
+                            double preop_s, const fs::path& reconstructed) {
   fs::remove_all(run_dir);
   const bool ours = method == "ours" || method == "ours-2d";
   std::vector<std::string> reg = {"--case", manifest.folder, "--bundle", bundle.string(), "--out", run_dir.string(),

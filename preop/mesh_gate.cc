@@ -146,7 +146,8 @@ MeshGateReport repair_mesh_for_gate(TetMesh& mesh, std::vector<std::uint8_t>& su
 std::string to_string(const MeshGateReport& r) {
   std::ostringstream s;
   s << (r.passed ? "gate passed" : "gate failed (" + r.reason + ")") << ": " << r.flips_23 << " 2-3 and " << r.flips_32
-    << " 3-2 flips, " << r.node_moves << " node moves, " << r.splits << " 1-4 splits, " << r.removed_tets << " tets removed in " << r.rounds << " repair rounds; min dihedral "
+    << " 3-2 flips, " << r.node_moves << " node moves, " << r.splits << " 1-4 splits, " << r.removed_tets
+    << " tets removed in " << r.rounds << " repair rounds; min dihedral "
     << r.min_dihedral_deg << " deg, " << r.thin_boundary_nodes
     << " boundary nodes in fewer than 4 tets (" << r.ear_nodes << " in 1-2), " << r.components << " component(s)";
   return s.str();

@@ -32,7 +32,9 @@ SliverSmoothingReport smooth_interior_slivers(TetMesh& mesh, const std::vector<s
     for (int c = 0; c < 4; ++c) node_tets[static_cast<std::size_t>(mesh.tets(t, c))].push_back(t);
   for (int v = 0; v < nodes; ++v) {  // a node on a subdomain interface stays too
     const auto& star = node_tets[static_cast<std::size_t>(v)];
-    for (int t : star) fixed[static_cast<std::size_t>(v)] = fixed[static_cast<std::size_t>(v)] || subdomains[t] != subdomains[star[0]];
+    for (int t : star) {
+      if (subdomains[t] != subdomains[star[0]]) fixed[static_cast<std::size_t>(v)] = true;
+    }
   }
 
   const auto corners = [&](int t, int v, const Eigen::Vector3d& p) {

@@ -35,7 +35,9 @@ std::optional<Split> best_split(const Corners& x, double min_dihedral, double mi
             angle = std::min(angle, min_dihedral_deg(made));
             ratio = std::min(ratio, radius_ratio(made));
           }
-          if (angle >= min_dihedral && ratio >= min_ratio && (!best || angle > best->min_dihedral_deg)) best = Split{p, angle};
+          if (angle >= min_dihedral && ratio >= min_ratio && (!best || angle > best->min_dihedral_deg)) {
+            best = Split{p, angle};
+          }
         }
   return best;
 }
@@ -53,7 +55,9 @@ SplitReport split_for_thin_boundary_nodes(TetMesh& mesh, std::vector<std::uint8_
   for (int t = 0; t < tets; ++t)
     for (int c = 0; c < 4; ++c) node_tets[static_cast<std::size_t>(mesh.tets(t, c))].push_back(t);
   std::vector<int> count(static_cast<std::size_t>(nodes));
-  for (int n = 0; n < nodes; ++n) count[static_cast<std::size_t>(n)] = static_cast<int>(node_tets[static_cast<std::size_t>(n)].size());
+  for (int n = 0; n < nodes; ++n) {
+    count[static_cast<std::size_t>(n)] = static_cast<int>(node_tets[static_cast<std::size_t>(n)].size());
+  }
 
   const auto corners = [&](int t) {
     Corners x;
@@ -84,8 +88,8 @@ SplitReport split_for_thin_boundary_nodes(TetMesh& mesh, std::vector<std::uint8_
   SplitReport report;
   for (int v = 0; v < nodes; ++v) {
     const int degree = count[static_cast<std::size_t>(v)];
-    if (!boundary[static_cast<std::size_t>(v)] || degree < options.min_node_tets || degree >= options.min_boundary_node_tets)
-      continue;
+    const bool thin = degree >= options.min_node_tets && degree < options.min_boundary_node_tets;
+    if (!boundary[static_cast<std::size_t>(v)] || !thin) continue;
     auto [best, best_tet] = best_split_at(v, options.min_radius_ratio);
     if (!best) std::tie(best, best_tet) = best_split_at(v, options.fallback_radius_ratio);
     if (!best) continue;

@@ -88,22 +88,27 @@ Positions read_vtu_positions(const std::string& path, const TetMesh& mesh) {
     throw std::runtime_error("mesh file '" + path + "' cannot be read as a VTK unstructured grid");
   }
   if (grid->GetNumberOfPoints() != mesh.node_count() || grid->GetNumberOfCells() != mesh.tet_count()) {
-    throw std::runtime_error("mesh file '" + path + "' has " + std::to_string(grid->GetNumberOfPoints()) + " points and " +
-                             std::to_string(grid->GetNumberOfCells()) + " cells, not the model's " +
-                             std::to_string(mesh.node_count()) + " nodes and " + std::to_string(mesh.tet_count()) + " tets");
+    throw std::runtime_error("mesh file '" + path + "' has " + std::to_string(grid->GetNumberOfPoints()) +
+                             " points and " + std::to_string(grid->GetNumberOfCells()) + " cells, not the model's " +
+                             std::to_string(mesh.node_count()) + " nodes and " + std::to_string(mesh.tet_count()) +
+                             " tets");
   }
   for (int t = 0; t < mesh.tet_count(); ++t) {
     vtkCell* cell = grid->GetCell(t);
     bool same = cell->GetCellType() == VTK_TETRA;
     for (int c = 0; c < 4 && same; ++c) same = cell->GetPointId(c) == mesh.tets(t, c);
-    if (!same) throw std::runtime_error("mesh file '" + path + "': cell " + std::to_string(t) + " is not the model's tet");
+    if (!same) {
+      throw std::runtime_error("mesh file '" + path + "': cell " + std::to_string(t) + " is not the model's tet");
+    }
   }
   Positions x(mesh.node_count(), 3);
   for (int n = 0; n < mesh.node_count(); ++n) {
     double p[3];
     grid->GetPoint(n, p);
     for (int c = 0; c < 3; ++c) {
-      if (!std::isfinite(p[c])) throw std::runtime_error("mesh file '" + path + "': point " + std::to_string(n) + " is not finite");
+      if (!std::isfinite(p[c])) {
+        throw std::runtime_error("mesh file '" + path + "': point " + std::to_string(n) + " is not finite");
+      }
       x(n, c) = p[c];
     }
   }

@@ -32,6 +32,7 @@ TEST_CASE("inclusion force bound: a rigid sphere of radius a = h / sqrt(pi) drag
   CHECK(inclusion_force_bound_n(1.5e-3, 0.45, 5, 1.5) == Approx(2 * f));
   CHECK(inclusion_force_bound_n(1.5e-3, 0.45, 2.5, 4.5) == Approx(3 * f));
   CHECK_THROWS_WITH(inclusion_force_bound_n(1.5e-3, 0.5, 2.5, 1.5), Catch::Contains("inclusion force bound: Poisson"));
+  CHECK_THROWS_WITH(inclusion_force_bound_n(1.5e-3, 0.45, 2.5, 0), Catch::Contains("displacement (mm) = 0"));
 }
 
 TEST_CASE("contact force bound refuses values out of range, naming them", "[bound]") {
