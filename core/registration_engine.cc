@@ -32,12 +32,15 @@ void check_vertex_set(const std::vector<int>& vertices, Eigen::Index count, cons
 }
 
 // Range of Aitken's relaxation factor. The floor lets the steps damp the modes that the
-// K0 step overshoots more than 16 times (they cycle at a factor of 1/8): those of tets
-// under the compression barrier, whose stiffness K0 leaves out. At 1/8 such modes cycled
-// at 4.5-8.3 mm of residual in 4 of 48 colin27 suite solves (12 cases, two mesh seeds,
-// with and without the falx-cut islands); at 1/32 none did, and 44 of 48 converged
-// against 41.
-constexpr double kMinRelaxation = 1.0 / 32;
+// K0 step overshoots: those of tets under the compression barrier, whose stiffness K0
+// leaves out. Where Aitken's estimate falls below it, the steps go on at the floor. At
+// 1/32, a solve continued from its own result (register --continue-from, s2 temporal left
+// analytic a7) crept at the floor with a growing residual, 0.25 -> 0.57 mm over 50 steps,
+// and stopped at max_steps; at 1/8 it converged in 45 steps, every other continuation of
+// the 12 suite cases as before, and the 24 solves from rest of the suite (two mesh seeds)
+// took the same steps (9.7 against 9.8 mean on seed 2) to the same results. (At an earlier
+// state, before the 2 mm facet distance, 1/8 had cycled in 4 of 48 suite solves.)
+constexpr double kMinRelaxation = 1.0 / 8;
 constexpr double kMaxRelaxation = 1.5;
 // The line search rejects a trial state whose merit is more than this many times the
 // current one (the modified Newton iteration is not monotone).
