@@ -37,9 +37,10 @@ void check_vertex_set(const std::vector<int>& vertices, Eigen::Index count, cons
 // 1/32, a solve continued from its own result (register --continue-from, s2 temporal left
 // analytic a7) crept at the floor with a growing residual, 0.25 -> 0.57 mm over 50 steps,
 // and stopped at max_steps; at 1/8 it converged in 45 steps, every other continuation of
-// the 12 suite cases as before, and the 24 solves from rest of the suite (two mesh seeds)
-// took the same steps (9.7 against 9.8 mean on seed 2) to the same results. (At an earlier
-// state, before the 2 mm facet distance, 1/8 had cycled in 4 of 48 suite solves.)
+// the 12 suite cases as before. The 24 solves from rest of the suite (two mesh seeds) all
+// converged either way: on seed 1 in the same steps to the same results, on seed 2 in 9.7
+// steps mean against 9.8, the same accuracy to 0.1 point. (At an earlier state, before
+// the 2 mm facet distance, 1/8 had cycled in 4 of 48 suite solves.)
 constexpr double kMinRelaxation = 1.0 / 8;
 constexpr double kMaxRelaxation = 1.5;
 // The line search rejects a trial state whose merit is more than this many times the
