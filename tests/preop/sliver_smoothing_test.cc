@@ -3,19 +3,15 @@
 #include "preop/sliver_smoothing.h"
 
 #include "../core/test_meshes.h"
+#include "tet_mesh_checks.h"
 #include "core/mesh_quality.h"
 
 #include <catch2/catch.hpp>
 
 using namespace brainshift;
+using test::total_volume;
 
 namespace {
-
-double total_volume(const TetMesh& m) {
-  double v = 0;
-  for (int t = 0; t < m.tet_count(); ++t) v += m.signed_volume(t, m.rest_positions_mm);
-  return v;
-}
 
 // A 3 x 3 x 3 Kuhn box of 30 mm whose interior node nearest (10, 10, 10) is moved most of
 // the way onto the plane of one of its tets' opposite faces: that tet becomes a sliver.

@@ -4,6 +4,7 @@
 #include "preop/tet_flips.h"
 
 #include "../core/test_meshes.h"
+#include "tet_mesh_checks.h"
 #include "core/mesh_quality.h"
 
 #include <catch2/catch.hpp>
@@ -13,6 +14,7 @@
 #include <set>
 
 using namespace brainshift;
+using test::total_volume;
 
 namespace {
 
@@ -28,47 +30,23 @@ TetMesh bipyramid(double q_offset_x) {
   return m;
 }
 
-double total_volume(const TetMesh& m) {
-  double v = 0;
-  for (int t = 0; t < m.tet_count(); ++t) v += m.signed_volume(t, m.rest_positions_mm);
-  return v;
-}
-
-std::set<std::array<int, 3>> boundary(const TetMesh& m) {
-  const auto faces = boundary_faces(m);
-  std::set<std::array<int, 3>> out;
-  for (Eigen::Index f = 0; f < faces.rows(); ++f) {
-    std::array<int, 3> key = {faces(f, 0), faces(f, 1), faces(f, 2)};
-    std::sort(key.begin(), key.end());
-    out.insert(key);
-  }
-  return out;
-}
-
-int tets_of(const TetMesh& m, int node) {
-  int n = 0;
-  for (int t = 0; t < m.tet_count(); ++t)
-    for (int c = 0; c < 4; ++c) n += m.tets(t, c) == node;
-  return n;
-}
-
 }  // namespace
 
 TEST_CASE("a 2-3 flip gives a boundary node in one tet three, keeping the volume and the boundary", "[flips]") {
   TetMesh m = bipyramid(0);
   std::vector<std::uint8_t> subdomains(2, 1);
-  const auto faces_before = boundary(m);
+  const auto faces_before = test::boundary_face_set(m);
   const double volume = total_volume(m);
   const FlipReport r = improve_by_flips(m, subdomains, FlipOptions{});
   CHECK(r.flips_23 == 1);
   REQUIRE(m.tet_count() == 3);
   CHECK(subdomains.size() == 3);
   CHECK(m.labels.size() == 3);
-  CHECK(tets_of(m, 3) == 3);  // the apex v
-  CHECK(tets_of(m, 4) == 3);  // and q
+  CHECK(test::tets_per_node(m)[3] == 3);  // the apex v
+  CHECK(test::tets_per_node(m)[4] == 3);  // and q
   CHECK(total_volume(m) == Approx(volume));
   for (int t = 0; t < 3; ++t) CHECK(m.signed_volume(t, m.rest_positions_mm) > 0);
-  CHECK(boundary(m) == faces_before);
+  CHECK(test::boundary_face_set(m) == faces_before);
   m.validate();
 }
 
@@ -101,7 +79,7 @@ TEST_CASE("on a jittered box the flips never lower the smallest angle nor change
   m.materials.assign(m.tet_count(), Material{});
   std::vector<std::uint8_t> subdomains(m.tet_count(), 1);
   const MeshQuality before = mesh_quality(m);
-  const auto faces_before = boundary(m);
+  const auto faces_before = test::boundary_face_set(m);
   const double volume = total_volume(m);
   FlipOptions options;
   options.min_dihedral_deg = 25;  // the jitter leaves several tets below this
@@ -111,7 +89,7 @@ TEST_CASE("on a jittered box the flips never lower the smallest angle nor change
   const MeshQuality after = mesh_quality(m);
   CHECK(after.min_dihedral_deg >= before.min_dihedral_deg - 1e-9);
   CHECK(total_volume(m) == Approx(volume).epsilon(1e-12));
-  CHECK(boundary(m) == faces_before);
+  CHECK(test::boundary_face_set(m) == faces_before);
   CHECK(subdomains.size() == static_cast<std::size_t>(m.tet_count()));
   for (int t = 0; t < m.tet_count(); ++t) REQUIRE(m.signed_volume(t, m.rest_positions_mm) > 0);
   m.validate();

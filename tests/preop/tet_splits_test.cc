@@ -3,6 +3,7 @@
 #include "preop/tet_splits.h"
 
 #include "../core/test_meshes.h"
+#include "tet_mesh_checks.h"
 #include "core/mesh_quality.h"
 
 #include <catch2/catch.hpp>
@@ -11,6 +12,9 @@
 #include <set>
 
 using namespace brainshift;
+using test::boundary_face_set;
+using test::tets_per_node;
+using test::total_volume;
 
 namespace {
 
@@ -25,35 +29,11 @@ TetMesh one_tet(const Eigen::Vector3d& apex) {
   return m;
 }
 
-double total_volume(const TetMesh& m) {
-  double v = 0;
-  for (int t = 0; t < m.tet_count(); ++t) v += m.signed_volume(t, m.rest_positions_mm);
-  return v;
-}
-
-std::set<std::array<int, 3>> boundary(const TetMesh& m) {
-  const auto faces = boundary_faces(m);
-  std::set<std::array<int, 3>> out;
-  for (Eigen::Index f = 0; f < faces.rows(); ++f) {
-    std::array<int, 3> key = {faces(f, 0), faces(f, 1), faces(f, 2)};
-    std::sort(key.begin(), key.end());
-    out.insert(key);
-  }
-  return out;
-}
-
-std::vector<int> tets_per_node(const TetMesh& m) {
-  std::vector<int> count(m.node_count(), 0);
-  for (int t = 0; t < m.tet_count(); ++t)
-    for (int c = 0; c < 4; ++c) ++count[m.tets(t, c)];
-  return count;
-}
-
 // Boundary nodes in exactly `tets` tets.
 int boundary_nodes_in(const TetMesh& m, int tets) {
   const auto count = tets_per_node(m);
   std::set<int> on_boundary;
-  for (const auto& f : boundary(m)) on_boundary.insert(f.begin(), f.end());
+  for (const auto& f : boundary_face_set(m)) on_boundary.insert(f.begin(), f.end());
   int n = 0;
   for (int v : on_boundary) n += count[v] == tets;
   return n;
@@ -64,7 +44,7 @@ int boundary_nodes_in(const TetMesh& m, int tets) {
 TEST_CASE("a 1-4 split puts each corner of a tet in two more tets, keeping the volume and the boundary", "[splits]") {
   TetMesh m = one_tet({5, 2.89, 8.16});  // a regular tet of 10 mm edges
   std::vector<std::uint8_t> subdomains(1, 3);
-  const auto faces_before = boundary(m);
+  const auto faces_before = boundary_face_set(m);
   const double volume = total_volume(m);
   // Its nodes are in 1 tet: ears, which the default leaves to the gate's removal.
   CHECK(split_for_thin_boundary_nodes(m, subdomains, SplitOptions{}).splits == 0);
@@ -80,7 +60,7 @@ TEST_CASE("a 1-4 split puts each corner of a tet in two more tets, keeping the v
   REQUIRE(m.node_count() == 5);
   REQUIRE(m.tet_count() == 4);
   CHECK(tets_per_node(m) == std::vector<int>{3, 3, 3, 3, 4});
-  CHECK(boundary(m) == faces_before);  // the new node 4 is on no boundary face
+  CHECK(boundary_face_set(m) == faces_before);  // the new node 4 is on no boundary face
   CHECK(total_volume(m) == Approx(volume));
   for (int t = 0; t < 4; ++t) {
     CHECK(m.signed_volume(t, m.rest_positions_mm) > 0);
@@ -128,7 +108,7 @@ TEST_CASE("around an edge, the splits raise its two nodes in 3 tets and leave th
   std::vector<std::uint8_t> subdomains(3, 1);
   REQUIRE(boundary_nodes_in(m, 3) == 2);
   REQUIRE(boundary_nodes_in(m, 2) == 3);
-  const auto faces_before = boundary(m);
+  const auto faces_before = boundary_face_set(m);
   const double volume = total_volume(m);
   // Each tet holds ring nodes in 2 tets: ears, whose tets are left to the gate.
   CHECK(split_for_thin_boundary_nodes(m, subdomains, SplitOptions{}).splits == 0);
@@ -141,7 +121,7 @@ TEST_CASE("around an edge, the splits raise its two nodes in 3 tets and leave th
   const auto count = tets_per_node(m);
   CHECK(count[0] >= 5);
   CHECK(count[1] >= 5);
-  CHECK(boundary(m) == faces_before);
+  CHECK(boundary_face_set(m) == faces_before);
   CHECK(total_volume(m) == Approx(volume).epsilon(1e-12));
   CHECK(mesh_quality(m).min_dihedral_deg >= 10);
   CHECK(subdomains.size() == static_cast<std::size_t>(m.tet_count()));
