@@ -126,6 +126,16 @@ void TcpStream::write_all(std::vector<std::span<const std::byte>> pieces, Millis
   }
 }
 
+bool TcpStream::wait_writable(Milliseconds timeout) {
+  if (fd_ < 0) throw ProtocolError("wait on a closed socket");
+  try {
+    wait_for(fd_, POLLOUT, timeout, "write");
+    return true;
+  } catch (const TimeoutError&) {
+    return false;
+  }
+}
+
 void TcpStream::shutdown_write() {
   if (fd_ >= 0) ::shutdown(fd_, SHUT_WR);
 }

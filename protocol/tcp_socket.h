@@ -47,6 +47,9 @@ class TcpStream {
   // request, passes a short timeout and a predicate.
   void write_all(std::vector<std::span<const std::byte>> pieces, Milliseconds timeout,
                  const std::function<bool()>& keep_waiting = nullptr);
+  // Waits until a write would take bytes (or the connection failed, which the next write
+  // reports); false after `timeout`.
+  bool wait_writable(Milliseconds timeout);
   void shutdown_write();
   bool is_open() const { return fd_ >= 0; }
   void close();

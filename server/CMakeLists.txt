@@ -16,6 +16,7 @@ add_library(brainshift_server STATIC
   pipeline.cc
   replay.cc
   result_writer.cc
+  send_gate.cc
   service.cc
   service_stream.cc
   session_builder.cc

@@ -4,6 +4,7 @@
 #include <sys/socket.h>
 
 #include <algorithm>
+#include <functional>
 #include <utility>
 
 #include "protocol/frame_io.h"
@@ -20,9 +21,9 @@ protocol::ErrorKind framing_error_kind(const std::string& what) {
   return protocol::ErrorKind::kInvalidInput;
 }
 
-Connection::Connection(Service& service, protocol::TcpStream stream, int fd, std::string peer,
+Connection::Connection(Service& service, SendGate& gate, protocol::TcpStream stream, int fd, std::string peer,
                        ConnectionOptions options)
-    : service_(service), stream_(std::move(stream)), fd_(fd), peer_(std::move(peer)), options_(options) {}
+    : service_(service), gate_(gate), stream_(std::move(stream)), fd_(fd), peer_(std::move(peer)), options_(options) {}
 
 Connection::~Connection() {
   request_stop();
@@ -43,6 +44,7 @@ void Connection::join() {
 }
 
 void Connection::post(OutgoingMessage message) {
+  const bool reply = message.lane == Lane::kReply;
   {
     std::lock_guard lock(mutex_);
     if (dropped_) return;
@@ -63,6 +65,7 @@ void Connection::post(OutgoingMessage message) {
     }
   }
   wake_.notify_one();
+  if (reply) gate_.poke();  // a writer waiting for its turn sends the reply first
 }
 
 void Connection::drop_unsent_result_sets_locked(std::uint64_t newer_set) {
@@ -92,12 +95,27 @@ void Connection::bound_small_messages_locked(std::deque<OutgoingMessage>& lane) 
   lane.erase(oldest);
 }
 
-std::optional<OutgoingMessage> Connection::next_message_locked() {
-  if (dropped_) return std::nullopt;
+bool Connection::notice_due_locked() const {
   // The notice waits for the end of the result set being sent (a set is never split).
   const bool inside_set = !stream_lane_.empty() && stream_lane_.front().result_set != 0 &&
                           stream_lane_.front().result_set == sending_set_;
-  if (dropped_since_sent_.any() && !inside_set) {
+  return dropped_since_sent_.any() && !inside_set;
+}
+
+std::deque<OutgoingMessage>* Connection::next_lane_locked() {
+  if (notice_due_locked()) return nullptr;
+  std::deque<OutgoingMessage>& lane = reply_lane_.empty() ? stream_lane_ : reply_lane_;
+  return lane.empty() ? nullptr : &lane;
+}
+
+bool Connection::next_is_gated_locked() {
+  const std::deque<OutgoingMessage>* lane = dropped_ ? nullptr : next_lane_locked();
+  return lane && lane->front().wire.size() >= kGatedMessageBytes;
+}
+
+std::optional<OutgoingMessage> Connection::next_message_locked() {
+  if (dropped_) return std::nullopt;
+  if (notice_due_locked()) {
     const Dropped d = std::exchange(dropped_since_sent_, Dropped{});
     protocol::Status status = protocol::status_for(
         protocol::ErrorKind::kOk, "while this peer was not reading, " + std::to_string(d.messages) + " queued message(s) (" +
@@ -107,10 +125,10 @@ std::optional<OutgoingMessage> Connection::next_message_locked() {
     const protocol::Envelope env{protocol::HeaderVersion::kV1, "BRAINSHIFT", 0, 0, {}};
     return OutgoingMessage{protocol::encode_status(status, env), nullptr};
   }
-  std::deque<OutgoingMessage>& lane = reply_lane_.empty() ? stream_lane_ : reply_lane_;
-  if (lane.empty()) return std::nullopt;
-  OutgoingMessage message = std::move(lane.front());
-  lane.pop_front();
+  std::deque<OutgoingMessage>* lane = next_lane_locked();
+  if (!lane) return std::nullopt;
+  OutgoingMessage message = std::move(lane->front());
+  lane->pop_front();
   queued_bytes_ -= message.wire.size();
   if (message.result_set != 0) sending_set_ = message.result_set;
   return message;
@@ -127,6 +145,7 @@ void Connection::drop(const std::string& why) {
   stop_.store(true);
   ::shutdown(fd_, SHUT_RDWR);
   wake_.notify_one();
+  gate_.poke();
 }
 
 void Connection::read_loop() {
@@ -189,6 +208,39 @@ void Connection::write_loop() {
     if (!stop_seen) stop_seen = Clock::now();
     return Clock::now() - *stop_seen < options_.send_timeout;
   };
+  // This writer's place and turn at the gate (send_gate.h), both given back on every way out.
+  struct Turn {
+    SendGate& gate;
+    std::optional<SendGate::Place> place;
+    bool held = false;
+    void wait(const std::function<bool()>& give_up, bool in_flight = false) {
+      if (!place) place = in_flight ? gate.join_line_first() : gate.join_line();
+      held = gate.wait_turn(*place, give_up);
+      if (held) place.reset();
+    }
+    void give_back() {
+      if (held) gate.release();
+      held = false;
+    }
+    ~Turn() {
+      give_back();
+      if (place) gate.leave_line(*place);
+    }
+  } turn{gate_};
+  const auto reply_waiting = [&] {
+    std::lock_guard lock(mutex_);
+    return !reply_lane_.empty() || dropped_;
+  };
+  // While the holder's peer takes no bytes: the gate goes back until the peer reads again.
+  const auto wait_off_gate = [&] {
+    if (!keep_waiting()) return false;
+    turn.give_back();
+    while (!stream_.wait_writable(options_.poll_interval)) {
+      if (!keep_waiting()) return false;
+    }
+    if (!stop_.load()) turn.wait([&] { return stop_.load(); }, /*in_flight=*/true);
+    return true;
+  };
   for (;;) {
     std::optional<OutgoingMessage> message;
     {
@@ -196,15 +248,26 @@ void Connection::write_loop() {
       wake_.wait(lock, [&] {
         return !reply_lane_.empty() || !stream_lane_.empty() || dropped_since_sent_.any() || no_more_input_ || dropped_;
       });
+      // Stopping, the queue goes out without turns (each message bounded by send_timeout).
+      if (!turn.held && !stop_.load() && next_is_gated_locked()) {
+        lock.unlock();
+        turn.wait([&] { return stop_.load() || reply_waiting(); });
+        continue;  // with the turn, or to send the reply that came first
+      }
       message = next_message_locked();
       if (!message) break;
     }
     try {
-      protocol::send_message(stream_, message->wire, options_.poll_interval, keep_waiting);
+      if (turn.held) {
+        protocol::send_message(stream_, message->wire, SendGate::kHoldWhileStalled, wait_off_gate);
+      } else {
+        protocol::send_message(stream_, message->wire, options_.poll_interval, keep_waiting);
+      }
     } catch (const protocol::ProtocolError& e) {
       drop(std::string("sending failed: ") + e.what());
       break;
     }
+    if (message->wire.size() >= kGatedMessageBytes) turn.give_back();
   }
   // Everything queued was sent: wake the reader (it may still be polling) and finish.
   stop_.store(true);

@@ -6,7 +6,10 @@
 // tracker, a US source) keeps streaming whatever the daemon sends it.
 //
 // The writer thread sends the session's outgoing messages (outbox.h): the reply lane first,
-// then the stream lane in post order, switching only at message boundaries. A peer that
+// then the stream lane in post order, switching only at message boundaries. A message of at
+// least kGatedMessageBytes waits for its turn at the daemon's SendGate before it begins
+// (send_gate.h), and a reply posted meanwhile goes first; a peer that takes no byte for
+// SendGate::kHoldWhileStalled gives the turn back until it reads again. A peer that
 // does not read is never closed for it: the writer waits on the socket for as long as the
 // connection lives, and the queue stays bounded instead:
 //   - a result set that has not begun to be sent is dropped when a newer one is posted
@@ -38,6 +41,7 @@
 #include "protocol/frame_reader.h"
 #include "protocol/tcp_socket.h"
 #include "server/outbox.h"
+#include "server/send_gate.h"
 #include "server/service.h"
 
 namespace brainshift::server {
@@ -58,7 +62,9 @@ protocol::ErrorKind framing_error_kind(const std::string& what);
 
 class Connection : public Outbox, public std::enable_shared_from_this<Connection> {
  public:
-  Connection(Service& service, protocol::TcpStream stream, int fd, std::string peer, ConnectionOptions options);
+  // `gate` is shared by all the daemon's connections and outlives them.
+  Connection(Service& service, SendGate& gate, protocol::TcpStream stream, int fd, std::string peer,
+             ConnectionOptions options);
   ~Connection() override;
 
   void start();
@@ -83,9 +89,14 @@ class Connection : public Outbox, public std::enable_shared_from_this<Connection
   void drop(const std::string& why);  // abandon the queue and wake both threads
   void drop_unsent_result_sets_locked(std::uint64_t newer_set);
   void bound_small_messages_locked(std::deque<OutgoingMessage>& lane);
+  bool notice_due_locked() const;  // the Dropped STATUS goes next
+  // The lane next_message_locked takes from; nullptr when the notice goes next or nothing waits.
+  std::deque<OutgoingMessage>* next_lane_locked();
+  bool next_is_gated_locked();
   std::optional<OutgoingMessage> next_message_locked();
 
   Service& service_;
+  SendGate& gate_;
   protocol::TcpStream stream_;
   const int fd_;
   const std::string peer_;

@@ -135,7 +135,7 @@ void Daemon::accept_one() {
   }
   const int one = 1;
   ::setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
-  auto connection = std::make_shared<Connection>(*service_, std::move(stream), fd, who, options_.connection);
+  auto connection = std::make_shared<Connection>(*service_, send_gate_, std::move(stream), fd, who, options_.connection);
   connection->start();
   connections_.push_back(std::move(connection));
 }

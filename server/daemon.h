@@ -61,6 +61,7 @@ class Daemon {
   int wake_pipe_[2] = {-1, -1};
   std::uint16_t port_ = 0;
   std::unique_ptr<Service> service_;
+  SendGate send_gate_;  // before connections_: their writers give it back as they end
   std::vector<std::shared_ptr<Connection>> connections_;
 };
 

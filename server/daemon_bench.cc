@@ -100,12 +100,30 @@ std::vector<TrackerSample> run_tracker(const std::string& host, std::uint16_t po
 
 struct ViewerSample {
   std::uint64_t bytes = 0;
-  std::vector<double> query_rtt_s;  // the querying viewer's GET_STATUS round trips
+  std::vector<double> query_rtt_s;            // the querying viewer's GET_STATUS round trips
+  std::vector<double> streaming_query_rtt_s;  // those of them made while results streamed
 };
 
+// A result set runs from its DISPLACEMENT to its PROVENANCE (server/README.md).
+bool is_result_message(const std::string& device) {
+  return device == "DISPLACEMENT" || device == "WARPED_MRI" || device == "SURFACE" || device == "VESSELS" ||
+         device == "TUMOR" || device == "PROVENANCE";
+}
+
+json rtt_figures(std::vector<double> rtt) {
+  std::sort(rtt.begin(), rtt.end());
+  return json{{"queries", rtt.size()},
+              {"query_rtt_median_ms", rtt.empty() ? 0 : 1e3 * rtt[rtt.size() / 2]},
+              {"query_rtt_p99_ms", rtt.empty() ? 0 : 1e3 * rtt[rtt.size() * 99 / 100]},
+              {"query_rtt_max_ms", rtt.empty() ? 0 : 1e3 * rtt.back()}};
+}
+
 // A viewer: selects the case and reads until `stop`; if `query`, sends a GET_STATUS every
-// 20 ms and times each answer.
+// `query_interval` and times each answer. `inside_sets` counts the viewers between the
+// DISPLACEMENT and the PROVENANCE of a result set: a query counts as made while results
+// stream when one was at the time it was sent, or a result message arrived before its answer.
 ViewerSample run_viewer(const std::string& host, std::uint16_t port, const std::string& case_id, bool query,
+                        std::chrono::milliseconds query_interval, std::atomic<int>& inside_sets,
                         const std::atomic<bool>& stop) {
   ViewerSample sample;
   protocol::TcpStream stream = protocol::TcpStream::connect(host, port, std::chrono::milliseconds(5000));
@@ -115,23 +133,33 @@ ViewerSample run_viewer(const std::string& host, std::uint16_t port, const std::
   protocol::send_message(stream, protocol::encode_command("COMMAND", select, {protocol::HeaderVersion::kV1, "Viewer", 0, 0, {}}),
                          timeout);
   std::optional<Clock::time_point> asked;
+  bool inside_set = false;
+  bool asked_while_streaming = false;
   std::string device;
   auto last_query = Clock::now();
   for (int n = 0; !stop.load();) {
-    if (query && !asked && Clock::now() - last_query > std::chrono::milliseconds(20)) {
+    if (query && !asked && Clock::now() - last_query >= query_interval) {
       device = "VIEWQ" + std::to_string(n++ % 1000);
       last_query = Clock::now();
       asked = last_query;
+      asked_while_streaming = inside_sets.load() > 0;
       protocol::send_message(stream, protocol::encode_query("GET_STATUS", {protocol::HeaderVersion::kV1, device, 0, 0, {}}),
                              timeout);
     }
     try {
       auto f = protocol::receive_frame(stream, reader,
-                                       protocol::ReadTimeouts{std::chrono::milliseconds(20), timeout});
+                                       protocol::ReadTimeouts{query ? query_interval : std::chrono::milliseconds(20), timeout});
       if (!f) break;
       sample.bytes += f->raw_header.size() + f->body.size();
+      if (is_result_message(f->header.device_name)) {
+        const bool inside = f->header.device_name != "PROVENANCE";
+        if (inside != inside_set) inside_sets += inside ? 1 : -1;
+        inside_set = inside;
+        asked_while_streaming = asked_while_streaming || asked.has_value();
+      }
       if (asked && f->header.type == "STATUS" && f->header.device_name == device) {
         sample.query_rtt_s.push_back(seconds_since(*asked));
+        if (asked_while_streaming) sample.streaming_query_rtt_s.push_back(sample.query_rtt_s.back());
         asked.reset();
       }
     } catch (const protocol::TimeoutError&) {
@@ -165,8 +193,11 @@ json run_peers(const DaemonBenchOptions& options, const std::string& host, std::
   std::thread tracker([&] { samples = run_tracker(host, port, options.transform_burst, options.transforms_per_second, stop); });
   std::vector<ViewerSample> viewer_samples(static_cast<std::size_t>(options.viewers));
   std::vector<std::thread> viewers;
+  std::atomic<int> inside_sets{0};
   for (int v = 0; v < options.viewers; ++v) {
-    viewers.emplace_back([&, v] { viewer_samples[v] = run_viewer(host, port, options.case_id, v == 0, stop); });
+    viewers.emplace_back([&, v] {
+      viewer_samples[v] = run_viewer(host, port, options.case_id, v == 0, options.query_interval, inside_sets, stop);
+    });
   }
   ReplaySummary summary;
   std::string error;
@@ -196,16 +227,13 @@ json run_peers(const DaemonBenchOptions& options, const std::string& host, std::
               {"transform_otherwise", summarize(idle)},
               {"problems", summary.problems}};
   if (options.viewers > 0) {
-    std::vector<double> rtt = viewer_samples.front().query_rtt_s;
-    std::sort(rtt.begin(), rtt.end());
     json bytes = json::array();
     for (const auto& v : viewer_samples) bytes.push_back(v.bytes);
-    report["viewers"] = json{{"count", options.viewers},
-                             {"bytes_received", bytes},
-                             {"queries", rtt.size()},
-                             {"query_rtt_median_ms", rtt.empty() ? 0 : 1e3 * rtt[rtt.size() / 2]},
-                             {"query_rtt_p99_ms", rtt.empty() ? 0 : 1e3 * rtt[rtt.size() * 99 / 100]},
-                             {"query_rtt_max_ms", rtt.empty() ? 0 : 1e3 * rtt.back()}};
+    json viewers = rtt_figures(viewer_samples.front().query_rtt_s);
+    viewers["count"] = options.viewers;
+    viewers["bytes_received"] = bytes;
+    viewers["while_streaming"] = rtt_figures(viewer_samples.front().streaming_query_rtt_s);
+    report["viewers"] = viewers;
   }
   if (!error.empty()) report["error"] = error;
   return report;

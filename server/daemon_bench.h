@@ -10,13 +10,16 @@
 //     (an upper bound of a TRANSFORM's latency) and the GET_STATUS round trip, each split by
 //     whether a registration was running;
 //   - with `viewers` > 0, that many viewer sessions on the case that read every result, the
-//     first of which also sends a GET_STATUS every 20 ms: its round trip while results
-//     stream (replies go ahead of queued bulk results, at message boundaries) and the
-//     bytes each viewer received;
+//     first of which also sends a GET_STATUS every `query_interval` (or, when one is still
+//     unanswered, as soon as it is answered): its round trip while results
+//     stream (replies go ahead of queued bulk results, at message boundaries), over all its
+//     queries and over those made while results streamed to it (`while_streaming`), and
+//     the bytes each viewer received;
 //   - memory: resident and peak of this process (daemon, replay client, tracker, viewers).
 // Figures only: nothing passes or fails on time (DESIGN.md §3).
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -32,6 +35,7 @@ struct DaemonBenchOptions {
   int transform_burst = 10;          // TRANSFORMs per burst before each GET_STATUS
   double transforms_per_second = 1000;  // pace of the tracker; 0 = as fast as the daemon takes them
   int viewers = 0;                   // sessions that select the recording's case and read its results
+  std::chrono::milliseconds query_interval{20};  // the querying viewer's GET_STATUS period
   std::string case_id;               // the recording's case (for the viewers)
 };
 

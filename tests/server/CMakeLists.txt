@@ -12,6 +12,7 @@ add_executable(brainshift_server_tests
   fault_test.cc
   outbound_test.cc
   process_test.cc
+  send_gate_test.cc
   session_replay_test.cc
   stream_test.cc
 )

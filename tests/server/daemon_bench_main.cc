@@ -5,10 +5,11 @@
 // report JSON. With the real pipeline, call run_daemon_bench with it and the colin27
 // session's recording instead.
 // --viewers N adds N viewer sessions on the case (the first times GET_STATUS while results
-// stream; server/daemon_bench.h).
+// stream, one every --query-ms, default 20; server/daemon_bench.h).
 // --to HOST:PORT --recording FILE --case ID runs the same peers against a running daemon
 // (e.g. `brainshift serve`, the product pipeline) and a recording of one of its sessions.
 //   brainshift_daemon_bench [--work DIR] [--solve-ms N] [--acquisitions N] [--rate TRANSFORMS_PER_S] [--viewers N]
+//                           [--query-ms N]
 //                           [--to HOST:PORT --recording FILE --case ID]
 #include <algorithm>
 #include <cstdio>
@@ -52,6 +53,7 @@ int main(int argc, char** argv) {
   int acquisitions = 5;
   double rate = 1000;
   int viewers = 0;
+  int query_ms = 20;
   std::string to, given_recording, case_id = "bench";
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--work")) work = argv[i + 1];
@@ -59,6 +61,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--acquisitions")) acquisitions = std::stoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--rate")) rate = std::stod(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--viewers")) viewers = std::stoi(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--query-ms")) query_ms = std::stoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--to")) to = argv[i + 1];
     else if (!std::strcmp(argv[i], "--recording")) given_recording = argv[i + 1];
     else if (!std::strcmp(argv[i], "--case")) case_id = argv[i + 1];
@@ -81,6 +84,7 @@ int main(int argc, char** argv) {
     options.recording = given_recording;
     options.transforms_per_second = rate;
     options.viewers = viewers;
+    options.query_interval = std::chrono::milliseconds(query_ms);
     options.case_id = case_id;
     std::puts(server::run_daemon_bench_against(options, to.substr(0, colon),
                                                static_cast<std::uint16_t>(std::stoi(to.substr(colon + 1))))
@@ -96,6 +100,7 @@ int main(int argc, char** argv) {
   options.work_dir = work;
   options.transforms_per_second = rate;
   options.viewers = viewers;
+  options.query_interval = std::chrono::milliseconds(query_ms);
   options.case_id = "bench";
   std::puts(server::run_daemon_bench(options, pipeline, Parameters{}).c_str());
   fs::remove(recording);

@@ -115,6 +115,20 @@ TEST_CASE("a viewer that does not read keeps its connection and the newest resul
   CHECK(viewer.command("GetStatus").attribute("Status") == "SUCCESS");
 }
 
+TEST_CASE("a viewer that does not read does not hold back the results of the sessions that do", "[outbound]") {
+  // Bulk messages take turns (server/send_gate.h); the stalled viewer's writer is inside its
+  // first DISPLACEMENT, which its peer never takes, so it must give its turn back.
+  ViewerScene scene;
+  Client reader(scene.daemon.port());
+  reader.command("SelectCase", {{"Case", "case1"}});
+  for (int k = 1; k <= 3; ++k) {
+    send_acquisition(scene.console, {static_cast<double>(k), 0, 0}, {0, 0, 0});
+    CHECK(first_vector(receive_results(scene.console).displacement)[0] == Approx(k));
+    CHECK(first_vector(receive_results(reader).displacement)[0] == Approx(k));
+    scene.console.wait_job("Done");
+  }
+}
+
 TEST_CASE("a reply to GET_STATUS is not queued behind bulk results", "[outbound]") {
   ViewerScene scene;
   Client& console = scene.console;
