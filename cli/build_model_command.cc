@@ -79,7 +79,9 @@ int run_build_model(const Arguments& args) {
   json["mesh"] = {{"nodes", q.nodes}, {"tets", q.tets}, {"min_dihedral_deg", q.min_dihedral_deg},
                   {"max_dihedral_deg", q.max_dihedral_deg}, {"min_radius_ratio", q.min_radius_ratio},
                   {"mean_radius_ratio", q.mean_radius_ratio}, {"mean_edge_mm", q.mean_edge_mm},
-                  {"removed_tets", report.removed_tets}};
+                  {"removed_tets", report.removed_tets},     {"gate_passed", report.mesh_gate.passed},
+                  {"gate", to_string(report.mesh_gate)},      {"mesh_seed", report.mesh_seed},
+                  {"meshings", report.mesh_attempts}};
   json["inputs_sha256"] = bundle.input_sha256;
   std::ofstream(out + ".json") << json.dump(2) << "\n";
   if (args.has("export")) {

@@ -16,6 +16,7 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <tuple>
 
 namespace brainshift {
 namespace {
@@ -191,9 +192,26 @@ ModelBundle build_model(const PreopImages& images, const Parameters& parameters,
   meshing.fine_cell_size_mm = mp.tumor_cell_size_mm;
   meshing.fine_subdomain = static_cast<int>(ModelSubdomain::kTumor);
   meshing.facet_distance_mm = mp.facet_distance_mm;
-  meshing.seed = static_cast<std::uint64_t>(mp.mesh_seed);
-  LabelMesh meshed = mesh_label_volume(domain.subdomains, meshing);
-  report.mesh_gate = repair_mesh_for_gate(meshed.mesh, meshed.subdomains, MeshGateOptions{});
+  // CGAL's perturbation is random (model.mesh_seed) and can leave a sliver on a sharp
+  // crease of the surface that no repair opens: 2 of the 6 suite meshes stopped at 9.2 and
+  // 9.7 deg (issue 12). Such a mesh is made again with the next seeds, up to kMeshSeeds in
+  // all: the first that passes the gate is kept, else the best (gate_rank).
+  constexpr int kMeshSeeds = 4;
+  const auto gate_rank = [](const MeshGateReport& g) {
+    return std::make_tuple(g.passed, g.components == 1, -g.thin_boundary_nodes, g.min_dihedral_deg);
+  };
+  LabelMesh meshed;
+  for (int attempt = 0; attempt < kMeshSeeds && !report.mesh_gate.passed; ++attempt) {
+    meshing.seed = static_cast<std::uint64_t>(mp.mesh_seed) + static_cast<std::uint64_t>(attempt);
+    LabelMesh candidate = mesh_label_volume(domain.subdomains, meshing);
+    const MeshGateReport gate = repair_mesh_for_gate(candidate.mesh, candidate.subdomains, MeshGateOptions{});
+    report.mesh_attempts = attempt + 1;
+    if (attempt == 0 || gate_rank(gate) > gate_rank(report.mesh_gate)) {
+      meshed = std::move(candidate);
+      report.mesh_gate = gate;
+      report.mesh_seed = static_cast<std::int64_t>(meshing.seed);
+    }
+  }
   // Refused: a mesh the solver cannot use (detached parts). A mesh short of the degree or
   // angle targets is used, and the build report says by how much.
   if (report.mesh_gate.components != 1) {
@@ -218,7 +236,9 @@ ModelBundle build_model(const PreopImages& images, const Parameters& parameters,
   report.mesh_quality = mesh_quality(model.mesh);
   report.removed_tets = meshed.removed_tets;
   timer.end("mesh", to_string(report.mesh_quality) + "; " + std::to_string(meshed.removed_tets) +
-                        " tets outside the largest face-connected component removed; " + to_string(report.mesh_gate));
+                        " tets outside the largest face-connected component removed; " + to_string(report.mesh_gate) +
+                        "; seed " + std::to_string(report.mesh_seed) + " (" + std::to_string(report.mesh_attempts) +
+                        " of at most " + std::to_string(kMeshSeeds) + " meshings)");
 
   model.surface = make_collision_surface(model.mesh, mp.surface_spacing_mm);
   {

@@ -22,6 +22,7 @@
 #include "preop/model_bundle.h"
 
 #include <array>
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <string>
@@ -49,6 +50,8 @@ struct BuildReport {
   MeshQuality mesh_quality;
   int removed_tets = 0;  // tets outside the largest face-connected component
   MeshGateReport mesh_gate;  // after its repair (preop/mesh_gate.h)
+  std::int64_t mesh_seed = 0;  // the CGAL seed of the mesh kept: model.mesh_seed, or a later one
+  int mesh_attempts = 0;       // meshings made: the next seeds are tried while the gate fails
   int mra_points_outside_mesh = 0;  // MRA skeleton points dropped: outside the FE mesh
   double total_seconds = 0;
 };

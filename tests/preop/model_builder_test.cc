@@ -91,6 +91,14 @@ TEST_CASE("build_model runs every stage and gives a usable, deterministic bundle
   CHECK(gate.ear_nodes == 0);
   CHECK(gate.components == 1);
   CHECK(gate.thin_boundary_nodes == report.mesh_gate.thin_boundary_nodes);
+  // The next seeds are meshed only while the gate fails, and the first mesh that passes is
+  // kept (preop/model_builder.cc).
+  const std::int64_t first_seed = coarse().model.mesh_seed;
+  CAPTURE(report.mesh_seed, report.mesh_attempts);
+  CHECK(report.mesh_attempts >= 1);
+  CHECK(report.mesh_seed >= first_seed);
+  CHECK(report.mesh_seed < first_seed + report.mesh_attempts);
+  if (report.mesh_gate.passed) CHECK(report.mesh_seed == first_seed + report.mesh_attempts - 1);
 
   // A second build hands out the engine it factorized: the one a load of its saved bundle
   // gives (the daemon registers with it after a build, without reading the file back).
