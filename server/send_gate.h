@@ -57,7 +57,7 @@ class SendGate {
  private:
   struct InLine {
     Place place = 0;
-    bool waiting = false;  // in wait_turn now; the turn passes over the others
+    bool waiting = false;  // in wait_turn now; the turn passes over places that are not
   };
 
   std::mutex mutex_;
