@@ -36,7 +36,10 @@ void Connection::start() {
   writer_ = std::thread([this] { write_loop(); });
 }
 
-void Connection::request_stop() { stop_.store(true); }
+void Connection::request_stop() {
+  stop_.store(true);
+  gate_.poke();  // a writer waiting for its turn stops waiting
+}
 
 void Connection::join() {
   if (reader_.joinable()) reader_.join();
