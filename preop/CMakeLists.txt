@@ -8,6 +8,7 @@ add_library(brainshift_preop STATIC
   mesh_gate.cc
   tet_flips.cc
   tet_splits.cc
+  tet_stars.cc
   sliver_smoothing.cc
   model_builder.cc
   model_bundle.cc

@@ -1,6 +1,7 @@
 #include "preop/sliver_smoothing.h"
 
 #include "core/mesh_quality.h"
+#include "preop/tet_stars.h"
 
 #include <algorithm>
 #include <array>
@@ -23,15 +24,10 @@ struct StarQuality {
 SliverSmoothingReport smooth_interior_slivers(TetMesh& mesh, const std::vector<std::uint8_t>& subdomains,
                                               const SliverSmoothingOptions& options) {
   const int nodes = mesh.node_count(), tets = mesh.tet_count();
-  std::vector<bool> fixed(static_cast<std::size_t>(nodes), false);
-  const auto faces = boundary_faces(mesh);
-  for (Eigen::Index f = 0; f < faces.rows(); ++f)
-    for (int c = 0; c < 3; ++c) fixed[static_cast<std::size_t>(faces(f, c))] = true;
-  std::vector<std::vector<int>> node_tets(static_cast<std::size_t>(nodes));
-  for (int t = 0; t < tets; ++t)
-    for (int c = 0; c < 4; ++c) node_tets[static_cast<std::size_t>(mesh.tets(t, c))].push_back(t);
+  std::vector<bool> fixed = boundary_nodes(mesh);
+  const std::vector<std::vector<int>> stars = node_tets(mesh);
   for (int v = 0; v < nodes; ++v) {  // a node on a subdomain interface stays too
-    const auto& star = node_tets[static_cast<std::size_t>(v)];
+    const auto& star = stars[static_cast<std::size_t>(v)];
     for (int t : star) {
       if (subdomains[t] != subdomains[star[0]]) fixed[static_cast<std::size_t>(v)] = true;
     }
@@ -47,7 +43,7 @@ SliverSmoothingReport smooth_interior_slivers(TetMesh& mesh, const std::vector<s
   };
   const auto star_quality = [&](int v, const Eigen::Vector3d& p) {
     StarQuality q{180, 1};
-    for (int t : node_tets[static_cast<std::size_t>(v)]) {
+    for (int t : stars[static_cast<std::size_t>(v)]) {
       const Corners x = corners(t, v, p);
       const double volume6 = (x[1] - x[0]).dot((x[2] - x[0]).cross(x[3] - x[0]));
       if ((volume6 > 0) != (mesh.signed_volume(t, mesh.rest_positions_mm) > 0)) return StarQuality{};
@@ -60,7 +56,7 @@ SliverSmoothingReport smooth_interior_slivers(TetMesh& mesh, const std::vector<s
   const auto candidates = [&](int v, int t) {
     const Eigen::Vector3d x = mesh.rest_positions_mm.row(v).transpose();
     std::set<int> neighbours;
-    for (int s : node_tets[static_cast<std::size_t>(v)])
+    for (int s : stars[static_cast<std::size_t>(v)])
       for (int c = 0; c < 4; ++c)
         if (mesh.tets(s, c) != v) neighbours.insert(mesh.tets(s, c));
     Eigen::Vector3d centroid = Eigen::Vector3d::Zero();

@@ -1,6 +1,7 @@
 #include "preop/tet_splits.h"
 
 #include "core/mesh_quality.h"
+#include "preop/tet_stars.h"
 
 #include <algorithm>
 #include <array>
@@ -47,16 +48,11 @@ std::optional<Split> best_split(const Corners& x, double min_dihedral, double mi
 SplitReport split_for_thin_boundary_nodes(TetMesh& mesh, std::vector<std::uint8_t>& subdomains,
                                           const SplitOptions& options) {
   const int nodes = mesh.node_count(), tets = mesh.tet_count();
-  std::vector<bool> boundary(static_cast<std::size_t>(nodes), false);
-  const auto faces = boundary_faces(mesh);
-  for (Eigen::Index f = 0; f < faces.rows(); ++f)
-    for (int c = 0; c < 3; ++c) boundary[static_cast<std::size_t>(faces(f, c))] = true;
-  std::vector<std::vector<int>> node_tets(static_cast<std::size_t>(nodes));
-  for (int t = 0; t < tets; ++t)
-    for (int c = 0; c < 4; ++c) node_tets[static_cast<std::size_t>(mesh.tets(t, c))].push_back(t);
+  const std::vector<bool> boundary = boundary_nodes(mesh);
+  const std::vector<std::vector<int>> stars = node_tets(mesh);
   std::vector<int> count(static_cast<std::size_t>(nodes));
   for (int n = 0; n < nodes; ++n) {
-    count[static_cast<std::size_t>(n)] = static_cast<int>(node_tets[static_cast<std::size_t>(n)].size());
+    count[static_cast<std::size_t>(n)] = static_cast<int>(stars[static_cast<std::size_t>(n)].size());
   }
 
   const auto corners = [&](int t) {
@@ -69,7 +65,7 @@ SplitReport split_for_thin_boundary_nodes(TetMesh& mesh, std::vector<std::uint8_
   // down to min(bound, the tet's); the tet, or -1.
   const auto best_split_at = [&](int v, double bound) {
     std::pair<std::optional<Split>, int> best{std::nullopt, -1};
-    for (int t : node_tets[static_cast<std::size_t>(v)]) {
+    for (int t : stars[static_cast<std::size_t>(v)]) {
       bool holds_ear = false;
       for (int c = 0; c < 4; ++c) {
         const auto n = static_cast<std::size_t>(mesh.tets(t, c));
