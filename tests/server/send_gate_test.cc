@@ -4,6 +4,7 @@
 
 #include <array>
 #include <atomic>
+#include <memory>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -32,6 +33,22 @@ struct Holders {
   }
 };
 
+// Starts a waiter for `place` that never gives up and, with the turn, notes `who` in
+// `holders` and gives the gate back; returns once the waiter is in wait_turn.
+std::thread start_waiter(SendGate& gate, SendGate::Place place, Holders& holders, char who) {
+  auto waiting = std::make_shared<std::atomic<bool>>(false);  // asked again at each recheck
+  std::thread t([&gate, &holders, place, who, waiting] {
+    if (gate.wait_turn(place, [waiting] {
+          waiting->store(true);
+          return false;
+        })) {
+      holders.hold_and_release(gate, who);
+    }
+  });
+  wait_until(*waiting);
+  return t;
+}
+
 }  // namespace
 
 TEST_CASE("the send gate gives its turns in the order the places were taken", "[send_gate]") {
@@ -40,19 +57,9 @@ TEST_CASE("the send gate gives its turns in the order the places were taken", "[
 
   const std::array<SendGate::Place, 3> places{gate.join_line(), gate.join_line(), gate.join_line()};
   const std::array<char, 3> names{'a', 'b', 'c'};
-  std::array<std::atomic<bool>, 3> waiting{};
   Holders holders;
   std::vector<std::thread> waiters;
-  for (int w = 2; w >= 0; --w) {  // they begin to wait in the reverse order
-    waiters.emplace_back([&, w] {
-      const bool held = gate.wait_turn(places[w], [&] {
-        waiting[w].store(true);
-        return false;
-      });
-      if (held) holders.hold_and_release(gate, names[w]);
-    });
-    wait_until(waiting[w]);
-  }
+  for (int w = 2; w >= 0; --w) waiters.push_back(start_waiter(gate, places[w], holders, names[w]));  // reverse order
   gate.release();
   for (auto& t : waiters) t.join();
   CHECK(holders.order == std::vector<char>{'a', 'b', 'c'});
@@ -69,7 +76,7 @@ TEST_CASE("a waiter that gives up keeps its place: the turn passes over it while
   CHECK_FALSE(gate.wait_turn(a, [] { return true; }));
 
   Holders holders;
-  std::atomic<bool> b_waiting{false}, c_waiting{false}, b_holds{false}, a_waiting{false};
+  std::atomic<bool> b_waiting{false}, b_holds{false};
   std::atomic<bool> b_may_release{false};
   std::thread tb([&] {
     // b never gives up, so wait_turn returns only with the turn.
@@ -81,28 +88,12 @@ TEST_CASE("a waiter that gives up keeps its place: the turn passes over it while
     holders.hold_and_release(gate, 'b');
   });
   wait_until(b_waiting);
-  std::thread tc([&] {
-    if (gate.wait_turn(c, [&] {
-          c_waiting.store(true);
-          return false;
-        })) {
-      holders.hold_and_release(gate, 'c');
-    }
-  });
-  wait_until(c_waiting);
+  std::thread tc = start_waiter(gate, c, holders, 'c');
   gate.release();  // a is away: b gets the turn
   wait_until(b_holds);
 
   // a comes back while b holds: its place is before c's.
-  std::thread ta([&] {
-    if (gate.wait_turn(a, [&] {
-          a_waiting.store(true);
-          return false;
-        })) {
-      holders.hold_and_release(gate, 'a');
-    }
-  });
-  wait_until(a_waiting);
+  std::thread ta = start_waiter(gate, a, holders, 'a');
   b_may_release.store(true);
   for (std::thread* t : {&ta, &tb, &tc}) t->join();
   CHECK(holders.order == std::vector<char>{'b', 'a', 'c'});
@@ -113,26 +104,9 @@ TEST_CASE("a place taken first goes ahead of the line", "[send_gate]") {
   REQUIRE(gate.wait_turn(gate.join_line(), [] { return false; }));
   const SendGate::Place later = gate.join_line();
   const SendGate::Place in_flight = gate.join_line_first();
-  std::array<std::atomic<bool>, 2> waiting{};
   Holders holders;
-  std::thread t_later([&] {
-    if (gate.wait_turn(later, [&] {
-          waiting[0].store(true);
-          return false;
-        })) {
-      holders.hold_and_release(gate, 'l');
-    }
-  });
-  wait_until(waiting[0]);
-  std::thread t_first([&] {
-    if (gate.wait_turn(in_flight, [&] {
-          waiting[1].store(true);
-          return false;
-        })) {
-      holders.hold_and_release(gate, 'f');
-    }
-  });
-  wait_until(waiting[1]);
+  std::thread t_later = start_waiter(gate, later, holders, 'l');
+  std::thread t_first = start_waiter(gate, in_flight, holders, 'f');
   gate.release();
   t_later.join();
   t_first.join();
