@@ -15,6 +15,7 @@
 #include "protocol/status_query.h"
 #include "protocol/transform_codec.h"
 #include "server/daemon.h"
+#include "server/device_names.h"
 #include "server/replay.h"
 #include "server/result_writer.h"
 
@@ -104,12 +105,6 @@ struct ViewerSample {
   std::vector<double> streaming_query_rtt_s;  // those of them made while results streamed
 };
 
-// A result set runs from its DISPLACEMENT to its PROVENANCE (server/README.md).
-bool is_result_message(const std::string& device) {
-  return device == "DISPLACEMENT" || device == "WARPED_MRI" || device == "SURFACE" || device == "VESSELS" ||
-         device == "TUMOR" || device == "PROVENANCE";
-}
-
 json rtt_figures(std::vector<double> rtt) {
   std::sort(rtt.begin(), rtt.end());
   return json{{"queries", rtt.size()},
@@ -151,8 +146,8 @@ ViewerSample run_viewer(const std::string& host, std::uint16_t port, const std::
                                        protocol::ReadTimeouts{query ? query_interval : std::chrono::milliseconds(20), timeout});
       if (!f) break;
       sample.bytes += f->raw_header.size() + f->body.size();
-      if (is_result_message(f->header.device_name)) {
-        const bool inside = f->header.device_name != "PROVENANCE";
+      if (is_registration_result(f->header.device_name)) {  // DISPLACEMENT .. PROVENANCE
+        const bool inside = f->header.device_name != kProvenance;
         if (inside != inside_set) inside_sets += inside ? 1 : -1;
         inside_set = inside;
         asked_while_streaming = asked_while_streaming || asked.has_value();

@@ -38,5 +38,9 @@ inline bool is_preop_image(const std::string& r) { return r == kMri || r == kLab
 inline bool is_preop_mesh(const std::string& r) { return r == kBrainMesh || r == kTumorMesh || r == kMraVessels; }
 inline bool is_us(const std::string& r) { return r == kDoppler || r == kBmode; }
 inline bool is_us_frame(const std::string& r) { return r == kDopplerFrame || r == kBmodeFrame; }
+// The messages of a registration's result set, DISPLACEMENT first and PROVENANCE last.
+inline bool is_registration_result(const std::string& d) {
+  return d == kDisplacement || d == kWarpedMri || d == kSurface || d == kVessels || d == kTumor || d == kProvenance;
+}
 
 }  // namespace brainshift::server

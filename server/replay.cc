@@ -11,6 +11,7 @@
 #include "protocol/recording_reader.h"
 #include "protocol/status_codec.h"
 #include "protocol/string_codec.h"
+#include "server/device_names.h"
 
 namespace brainshift::server {
 namespace {
@@ -21,10 +22,9 @@ using protocol::Frame;
 std::vector<std::byte> bytes_of(const protocol::WireMessage& m) { return m.flatten(); }
 
 bool is_result_device(const std::string& type, const std::string& device) {
-  return ((type == "IMAGE" || type == "POLYDATA") &&
-          (device == "DISPLACEMENT" || device == "WARPED_MRI" || device == "SURFACE" || device == "VESSELS" ||
-           device == "TUMOR" || device == "RECON_BMODE" || device == "RECON_DOPPLER")) ||
-         (type == "STRING" && device == "PROVENANCE");
+  if (type == "STRING") return device == kProvenance;
+  return (type == "IMAGE" || type == "POLYDATA") && device != kProvenance &&
+         (is_registration_result(device) || device == kReconBmode || device == kReconDoppler);
 }
 
 class Driver {
