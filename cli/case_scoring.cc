@@ -26,6 +26,15 @@ CaseReference read_case_reference(const CaseManifest& manifest, const Parameters
   return r;
 }
 
+std::filesystem::path write_true_vessels_in_view(const CaseReference& reference, const std::filesystem::path& folder) {
+  if (!reference.us_view || reference.truth.vessel_tree_after.points_ras_mm.empty())
+    throw std::invalid_argument("the case has no vessel_tree or no bmode: no true vessels in the US view");
+  std::filesystem::create_directories(folder);
+  const std::filesystem::path path = folder / "true_vessels_in_view.json";
+  write_vessel_tree_json(tree_inside_volume(reference.truth.vessel_tree_after, *reference.us_view), path.string());
+  return path;
+}
+
 CaseScore score_case(const CaseReference& reference, const VectorVolume& field_mm) {
   CaseScore score{score_field(reference.truth, field_mm), std::nullopt, std::nullopt};
   if (const auto& t = reference.true_field) {

@@ -41,6 +41,13 @@ struct CaseReference {
 // Throws what read_true_field and the ground-truth readers throw.
 CaseReference read_case_reference(const CaseManifest& manifest, const Parameters& parameters);
 
+// The case's true deformed vessel tree (vessel_tree, points_after) inside its US view,
+// written for `register --us-vessels` as FOLDER/true_vessels_in_view.json, whose path it
+// returns: the ceiling rows of validate and ablate, what a perfect Doppler extraction would
+// give from that view. Throws std::invalid_argument when the case has no vessel tree or no
+// B-mode, std::runtime_error when the file cannot be written.
+std::filesystem::path write_true_vessels_in_view(const CaseReference& reference, const std::filesystem::path& folder);
+
 struct CaseScore {
   FieldScore landmarks;
   std::optional<DenseFieldScore> dense;

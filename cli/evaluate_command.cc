@@ -148,9 +148,8 @@ std::string write_noisy_vessels(const CaseManifest& manifest, double removed, do
   const SkeletonGraph noisy = add_skeleton_noise(seen, noise, seed, &report);
   spdlog::info("noise model: {} true vessel nodes in the sweep, {} removed, {} added ({} spurious vessels)",
                report.input_nodes, report.removed_nodes, report.added_nodes, report.spurious_vessels);
-  nlohmann::json j = {{"frame", "RAS"}, {"units", "mm"}, {"points_after", noisy.points_ras_mm}, {"edges", noisy.edges}};
   const std::string path = (std::filesystem::path(manifest.folder) / "noisy_vessels.json").string();
-  std::ofstream(path) << j.dump() << "\n";
+  write_vessel_tree_json(noisy, path);
   return path;
 }
 

@@ -215,7 +215,7 @@ int run_sweep(const Arguments& args) {
   read_vessel_tree_json(manifest.path("vessel_tree"), &truth);
   const ScalarVolume bmode = read_scalar_volume(manifest.path("bmode"));
   const VoxelGrid mri_grid(bundle.mri);
-  GridScene scene{bundle, engine, truth, mri_grid, bmode};
+  GridScene scene{bundle, engine, truth, mri_grid, bmode, 0, 0, std::nullopt};
   {
     const VectorVolume zero = make_volume<std::array<float, 3>>(bundle.mri.size, bundle.mri.X_ras_ijk, {0, 0, 0});
     const FieldScore preop = score_field(truth, zero);

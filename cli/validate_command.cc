@@ -57,6 +57,10 @@ With --sweep 2d the phantoms also get a freehand 2D sweep (phantom --sweep 2d; t
 volumes are the same), reconstructed once per case (reconstruct --case, into
 DIR/cases/<case>/reconstructed), and two more rows per case, ours-2d and rigid-2d: the
 registrations of the reconstructed volumes, scored the same way.
+Every case also gets the row ours-true-vessels, a ceiling and not a method: ours with the
+US vessels replaced by the phantom's true deformed tree inside the B-mode sweep, no noise
+(register --us-vessels), scored the same way. What a perfect Doppler extraction would give
+from this view; the landmarks beyond the view move only by the model's extrapolation.
 Exit code 0 when every row is filled.
 )";
 
@@ -98,7 +102,7 @@ std::string case_name(const SuiteCase& c) {
   return o.str();
 }
 
-const std::vector<std::string> kMethods = {"ours", "rigid", "elastix"};
+const std::vector<std::string> kMethods = {"ours", "rigid", "elastix", "ours-true-vessels"};
 const std::vector<std::string> kSweepMethods = {"ours-2d", "rigid-2d"};  // with --sweep 2d
 
 void write_json_atomically(const fs::path& path, const nlohmann::json& j) {
@@ -128,18 +132,20 @@ nlohmann::json score_row(const CaseReference& reference, const VectorVolume& fie
 
 // Ours or rigid through `register`, into a scratch folder removed afterwards.
 // method: ours or rigid, on the case's volumes, or ours-2d / rigid-2d on those reconstructed
-// from its sweep into `reconstructed`.
+// from its sweep into `reconstructed`, or ours-true-vessels: ours with the true deformed
+// tree inside the case's B-mode sweep as the US vessels.
 nlohmann::json register_row(const CaseManifest& manifest, const CaseReference& reference, const fs::path& bundle,
                             const fs::path& run_dir, const std::string& method, const std::vector<std::string>& pass,
                             double preop_s, const fs::path& reconstructed) {
   fs::remove_all(run_dir);
-  const bool ours = method == "ours" || method == "ours-2d";
+  const bool ours = method.starts_with("ours");
   std::vector<std::string> reg = {"--case", manifest.folder, "--bundle", bundle.string(), "--out", run_dir.string(),
                                   "--method", ours ? "biomechanical" : "rigid", "--accept-unconverged"};
   if (method.ends_with("-2d")) {
     reg.insert(reg.end(), {"--doppler", (reconstructed / "us_doppler.nii.gz").string(), "--bmode",
                            (reconstructed / "us_bmode.nii.gz").string()});
   }
+  if (method == "ours-true-vessels") reg.insert(reg.end(), {"--us-vessels", write_true_vessels_in_view(reference, run_dir).string()});
   reg.insert(reg.end(), pass.begin(), pass.end());
   run_register(Arguments(reg));
   const RegistrationOutput output = read_registration_output(run_dir);
@@ -401,7 +407,8 @@ int run_validate(const Arguments& args) {
       lines << m << ": not run\n";
       continue;
     }
-    lines << m << ": " << rows << " cases, vessel " << fixed(s.vessel_percent / rows) << "% corrected (worst "
+    lines << m << (m == "ours-true-vessels" ? " (a ceiling: the true vessels in the US view instead of the extraction)" : "")
+          << ": " << rows << " cases, vessel " << fixed(s.vessel_percent / rows) << "% corrected (worst "
           << fixed(s.worst_vessel) << "%), tumor " << fixed(s.tumor_percent / rows) << "% (worst " << fixed(s.worst_tumor)
           << "%), " << s.converged << " " << (m.starts_with("ours") ? "converged" : "done") << ", intraop "
           << fixed(s.intraop_s / rows, 2) << " s mean";

@@ -92,6 +92,14 @@ void read_vessel_tree_json(const std::string& path, CaseTruth* truth) {
                              std::to_string(g.points_ras_mm.size()) + " points");
 }
 
+void write_vessel_tree_json(const SkeletonGraph& tree, const std::string& path) {
+  nlohmann::json j = {{"frame", "RAS"}, {"units", "mm"}, {"points_after", tree.points_ras_mm}, {"edges", tree.edges}};
+  if (!tree.radii_mm.empty()) j["radii_mm"] = tree.radii_mm;
+  std::ofstream out(path);
+  out << j.dump() << "\n";
+  if (!out) throw std::runtime_error("cannot write '" + path + "'");
+}
+
 std::vector<int> points_inside_volume(const SkeletonGraph& tree, const ScalarVolume& us_volume) {
   const VoxelGrid grid(us_volume);
   std::vector<int> inside;

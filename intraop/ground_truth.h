@@ -43,6 +43,10 @@ struct CaseTruth {
 // finite numbers).
 CaseTruth read_landmarks_json(const std::string& path);
 void read_vessel_tree_json(const std::string& path, CaseTruth* truth);
+// A tree in the format read_vessel_tree_json reads and `register --us-vessels` takes (RAS mm:
+// points_after, edges, radii_mm when it has them). Throws std::runtime_error naming the file
+// when it cannot be written.
+void write_vessel_tree_json(const SkeletonGraph& tree, const std::string& path);
 
 // The part of a tree whose points lie in the swept region of a US volume (voxels > 0 at the
 // nearest voxel), edges between two kept points kept: what a Doppler could have seen.

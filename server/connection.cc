@@ -229,7 +229,7 @@ void Connection::write_loop() {
       give_back();
       if (place) gate.leave_line(*place);
     }
-  } turn{gate_};
+  } turn{gate_, std::nullopt, false};
   const auto reply_waiting = [&] {
     std::lock_guard lock(mutex_);
     return !reply_lane_.empty() || dropped_;

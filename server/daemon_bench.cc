@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <atomic>
 #include <mutex>
-#include <optional>
 #include <nlohmann/json.hpp>
 #include <thread>
 #include <vector>
@@ -127,7 +126,8 @@ ViewerSample run_viewer(const std::string& host, std::uint16_t port, const std::
   protocol::CommandMessage select{1, "SelectCase", 3, "<Command Name=\"SelectCase\" Case=\"" + case_id + "\"/>"};
   protocol::send_message(stream, protocol::encode_command("COMMAND", select, {protocol::HeaderVersion::kV1, "Viewer", 0, 0, {}}),
                          timeout);
-  std::optional<Clock::time_point> asked;
+  bool asked = false;  // a query is out, sent at asked_at
+  Clock::time_point asked_at{};
   bool inside_set = false;
   bool asked_while_streaming = false;
   std::string device;
@@ -136,7 +136,8 @@ ViewerSample run_viewer(const std::string& host, std::uint16_t port, const std::
     if (query && !asked && Clock::now() - last_query >= query_interval) {
       device = "VIEWQ" + std::to_string(n++ % 1000);
       last_query = Clock::now();
-      asked = last_query;
+      asked = true;
+      asked_at = last_query;
       asked_while_streaming = inside_sets.load() > 0;
       protocol::send_message(stream, protocol::encode_query("GET_STATUS", {protocol::HeaderVersion::kV1, device, 0, 0, {}}),
                              timeout);
@@ -150,12 +151,12 @@ ViewerSample run_viewer(const std::string& host, std::uint16_t port, const std::
         const bool inside = f->header.device_name != kProvenance;
         if (inside != inside_set) inside_sets += inside ? 1 : -1;
         inside_set = inside;
-        asked_while_streaming = asked_while_streaming || asked.has_value();
+        asked_while_streaming = asked_while_streaming || asked;
       }
       if (asked && f->header.type == "STATUS" && f->header.device_name == device) {
-        sample.query_rtt_s.push_back(seconds_since(*asked));
+        sample.query_rtt_s.push_back(seconds_since(asked_at));
         if (asked_while_streaming) sample.streaming_query_rtt_s.push_back(sample.query_rtt_s.back());
-        asked.reset();
+        asked = false;
       }
     } catch (const protocol::TimeoutError&) {
       // silence between messages: poll the stop flag and the query clock

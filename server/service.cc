@@ -424,7 +424,7 @@ void Service::on_us_image(SessionId id, const std::string& case_id, const std::s
       acquisition->bmode = std::move(cs.bmode->volume);
       cs.doppler.reset();
       cs.bmode.reset();
-      cs.last_acquisition = StampedAcquisition{acquisition, stamp};
+      cs.last_acquisition = StampedAcquisition{acquisition, stamp, ""};
       ready = cs.last_acquisition;
     }
   }
@@ -605,7 +605,7 @@ void Service::send_results(const std::string& case_id, std::shared_ptr<const Reg
     provenance = stand_in.dump();
     if (provenance.size() > kMaxStringBytes) provenance = json{{"error", "provenance too large"}}.dump();
   }
-  post_result_set(case_id, result_set, [&](protocol::HeaderVersion version) {
+  post_result_set(case_id, [&](protocol::HeaderVersion version) {
     std::vector<OutgoingMessage> messages;
     const auto facts = result_facts(*outputs);
     auto env = [&](const char* device) {
@@ -633,7 +633,7 @@ std::uint64_t Service::new_result_set() {
   return next_result_set_++;
 }
 
-void Service::post_result_set(const std::string& case_id, std::uint64_t result_set,
+void Service::post_result_set(const std::string& case_id,
                               const std::function<std::vector<OutgoingMessage>(protocol::HeaderVersion)>& encode) {
   std::vector<Target> targets;
   {

@@ -184,10 +184,10 @@ class Service {
   void on_job_event(const JobEvent& event);
   void send_results(const std::string& case_id, std::shared_ptr<const RegistrationOutputs> outputs,
                     std::uint64_t stamp, std::uint64_t result_set);
-  // Posts one result set to the sessions that receive the case's results: `encode` makes
-  // its messages once per header version (the CRC64 of a large body is the costly part),
-  // and the sessions of one version share them.
-  void post_result_set(const std::string& case_id, std::uint64_t result_set,
+  // Posts one result set (its messages carry its number) to the sessions that receive the
+  // case's results: `encode` makes its messages once per header version (the CRC64 of a
+  // large body is the costly part), and the sessions of one version share them.
+  void post_result_set(const std::string& case_id,
                        const std::function<std::vector<OutgoingMessage>(protocol::HeaderVersion)>& encode);
   std::uint64_t new_result_set();
 

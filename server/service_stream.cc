@@ -169,7 +169,7 @@ void Service::send_reconstruction(const std::string& case_id, const Acquisition&
                                   std::uint64_t result_set) {
   auto bmode = std::make_shared<protocol::ImageVolume>(from_scalar_volume(acquisition.bmode));
   auto doppler = std::make_shared<protocol::ImageVolume>(from_scalar_volume(acquisition.doppler));
-  post_result_set(case_id, result_set, [&](protocol::HeaderVersion version) {
+  post_result_set(case_id, [&](protocol::HeaderVersion version) {
     std::vector<OutgoingMessage> messages;
     messages.push_back({protocol::encode_image(*bmode, {version, kReconBmode, stamp, 0, {}}), bmode, Lane::kStream, result_set});
     messages.push_back(

@@ -156,7 +156,8 @@ TEST_CASE("register --continue-from starts from a converged result of the same b
   refused({"--continue-from", other.string()}, "continue-truncated", "cannot be read as a VTK unstructured grid");
 }
 
-TEST_CASE("ablate runs footprint-only, vessels-only, all and rigid, each with only its rows", "[cli][ablate]") {
+TEST_CASE("ablate runs footprint-only, vessels-only, all, rigid and the true-vessels ceiling, each with only its rows",
+          "[cli][ablate]") {
   const std::string case_dir = phantom_case().string();
   const Outcome run = run_brainshift({"ablate", "--case", case_dir, "--json"}, "ablate");
   INFO(run.log);
@@ -170,7 +171,7 @@ TEST_CASE("ablate runs footprint-only, vessels-only, all and rigid, each with on
     if (rows.is_array()) break;
   }
   REQUIRE(rows.is_array());
-  REQUIRE(rows.size() == 4);
+  REQUIRE(rows.size() == 5);  // a phantom: the fifth is the true-vessels ceiling
   CHECK(rows[0]["variant"] == "footprint+dura");
   CHECK(rows[0]["phi_rows"] == 0);
   CHECK(rows[0]["beta_rows"].get<int>() > 0);
@@ -182,6 +183,10 @@ TEST_CASE("ablate runs footprint-only, vessels-only, all and rigid, each with on
   CHECK(rows[2]["phi_rows"].get<int>() > 0);
   CHECK(rows[3]["variant"] == "rigid");
   CHECK(rows[3]["status"] == "rigid");
+  CHECK(rows[4]["variant"] == "true-vessels");
+  CHECK(rows[4]["beta_rows"] == rows[2]["beta_rows"]);  // the same footprint, other vessels
+  CHECK(rows[4]["phi_rows"].get<int>() > 0);
+  CHECK(rows[4]["phi_rows"] != rows[2]["phi_rows"]);
   // The same before for every variant: one case, one truth.
   for (const auto& r : rows) {
     CHECK(r["tumor_before_mm"].get<double>() == rows[0]["tumor_before_mm"].get<double>());

@@ -258,3 +258,28 @@ TEST_CASE("the tree-in-view score counts the true tree's nodes inside the US swe
   CHECK_THROWS_WITH(read_vessel_tree_json(tree, &truth), Catch::Contains("points_before has 1 points for 2 points_after"));
   std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("write_vessel_tree_json writes a tree that read_vessel_tree_json reads back, radii included", "[landmarks][skeleton]") {
+  const auto dir = std::filesystem::temp_directory_path() / ("tree_json_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "tree.json").string();
+  SkeletonGraph tree;
+  tree.points_ras_mm = {{0.25, -1, 2}, {3, 4.5, -6}, {7, 8, 9.125}};
+  tree.edges = {{0, 1}, {1, 2}};
+  tree.radii_mm = {0.5, 0.75, 1};
+  write_vessel_tree_json(tree, path);
+  CaseTruth back;
+  read_vessel_tree_json(path, &back);
+  CHECK(back.vessel_tree_after.points_ras_mm == tree.points_ras_mm);
+  CHECK(back.vessel_tree_after.edges == tree.edges);
+  CHECK(back.vessel_tree_after.radii_mm == tree.radii_mm);
+  CHECK(back.vessel_tree_before_mm.rows() == 0);  // what a US extraction gives: intraop positions only
+
+  tree.radii_mm.clear();  // unknown radii are left out, not written as zeros
+  write_vessel_tree_json(tree, path);
+  read_vessel_tree_json(path, &back);
+  CHECK(back.vessel_tree_after.radii_mm.empty());
+  CHECK_THROWS_WITH(write_vessel_tree_json(tree, (dir / "no" / "such" / "folder.json").string()),
+                    Catch::Contains("cannot write") && Catch::Contains("folder.json"));
+  std::filesystem::remove_all(dir);
+}
