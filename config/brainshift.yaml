@@ -25,6 +25,8 @@ model:                           # preop model building (§5.1); changes need a 
   mra_crop_margin_mm: 40.0       # MRA crop box = tumor bounding box grown by this
   skeleton_spacing_mm: 2.5       # skeleton B-spline resampling step (§5.1.5); 1 -> 2.5 (the vessel decimation step):
                                  # the same suite accuracy, a third of the MRA collision points (validate suite)
+  mra_centreline_radius_mm: 1.5  # sub-voxel MRA centrelines, the cross-section searched; 0: off (validate suite:
+                                 # vessel / in view / tumor 63.8 / 80.3 / 86.5% against 63.0 / 78.2 / 85.7% with both off)
   mesh_seed: 1                   # seed of the mesher's random generator
 material:
   youngs_modulus_brain_n_per_mm2: 1.5e-3   # E brain (1.5 kPa), > 0
@@ -48,6 +50,7 @@ solver:
   barrier_volume_ratio: 0.9      # compression barrier J_min (core/corotational_fem.h); 0: off
 intraop:                         # extraction and registration; settable during surgery
   doppler_threshold: 0           # Doppler vessel threshold (image units); 0: automatic
+  doppler_centreline_radius_mm: 1.5  # sub-voxel Doppler centrelines, the cross-section searched; 0: off
   bmode_threshold: 0             # B-mode footprint threshold (image units); 0: automatic
   craniotomy_margin_mm: 5.0      # dura contacts this close to the aligned footprint are off
   rigid_prealign: 0              # 1: rigidly pre-align the US data to the model (localization errors)

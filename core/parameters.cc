@@ -47,6 +47,8 @@ const std::vector<Entry>& entries() {
        [](Parameters& p) -> double& { return p.model.mra_crop_margin_mm; }, {}},
       {"model.skeleton_spacing_mm", "skeleton B-spline resampling step, mm",
        [](Parameters& p) -> double& { return p.model.skeleton_spacing_mm; }, {}},
+      {"model.mra_centreline_radius_mm", "sub-voxel MRA centrelines: cross-section searched, mm; 0: off",
+       [](Parameters& p) -> double& { return p.model.mra_centreline_radius_mm; }, {}},
       {"model.mesh_seed", "seed of the mesher's random generator", {},
        [](Parameters& p) -> int& { return p.model.mesh_seed; }},
       {"material.youngs_modulus_brain_n_per_mm2", "E brain, N/mm^2 (1.5 kPa)",
@@ -85,6 +87,8 @@ const std::vector<Entry>& entries() {
        [](Parameters& p) -> double& { return p.solver.barrier_volume_ratio; }, {}},
       {"intraop.doppler_threshold", "Doppler vessel threshold, image units; 0: automatic",
        [](Parameters& p) -> double& { return p.intraop.doppler_threshold; }, {}},
+      {"intraop.doppler_centreline_radius_mm", "sub-voxel Doppler centrelines: cross-section searched, mm; 0: off",
+       [](Parameters& p) -> double& { return p.intraop.doppler_centreline_radius_mm; }, {}},
       {"intraop.bmode_threshold", "B-mode footprint threshold, image units; 0: automatic",
        [](Parameters& p) -> double& { return p.intraop.bmode_threshold; }, {}},
       {"intraop.craniotomy_margin_mm", "dura contacts this close to the footprint are off, mm",
@@ -185,6 +189,8 @@ void Parameters::validate() const {
   require(in(g.mra_crop_margin_mm, 0, 200), "model.mra_crop_margin_mm", g.mra_crop_margin_mm, "in [0, 200]");
   require(in(g.skeleton_spacing_mm, 0.2, 10), "model.skeleton_spacing_mm", g.skeleton_spacing_mm,
           "in [0.2, 10]");
+  require(g.mra_centreline_radius_mm == 0 || in(g.mra_centreline_radius_mm, 0.5, 5), "model.mra_centreline_radius_mm",
+          g.mra_centreline_radius_mm, "0 or in [0.5, 5]");
   require(g.mesh_seed >= 0, "model.mesh_seed", g.mesh_seed, ">= 0");
   const auto& m = material;
   require(std::isfinite(m.youngs_modulus_brain_n_per_mm2) && m.youngs_modulus_brain_n_per_mm2 > 0,
@@ -215,6 +221,8 @@ void Parameters::validate() const {
           s.barrier_volume_ratio, "in [0, 1)");
   const auto& i = intraop;
   require(in(i.doppler_threshold, 0, 1e30), "intraop.doppler_threshold", i.doppler_threshold, ">= 0");
+  require(i.doppler_centreline_radius_mm == 0 || in(i.doppler_centreline_radius_mm, 0.5, 5),
+          "intraop.doppler_centreline_radius_mm", i.doppler_centreline_radius_mm, "0 or in [0.5, 5]");
   require(in(i.bmode_threshold, 0, 1e30), "intraop.bmode_threshold", i.bmode_threshold, ">= 0");
   require(in(i.craniotomy_margin_mm, 0, 50), "intraop.craniotomy_margin_mm", i.craniotomy_margin_mm, "in [0, 50]");
   require(i.rigid_prealign == 0 || i.rigid_prealign == 1, "intraop.rigid_prealign", i.rigid_prealign, "0 or 1");

@@ -74,6 +74,8 @@ struct ModelParameters {
                                        // solves diverged; 20 mm: 67 nodes, all 3 converge)
   double mra_crop_margin_mm = 40.0;    // MRA crop box = tumor bounding box grown by this; in [0, 200]
   double skeleton_spacing_mm = 2.5;    // B-spline resampling of skeleton branches (§5.1.5); in [0.2, 10]
+  double mra_centreline_radius_mm = 1.5;  // sub-voxel MRA centrelines (imaging/centreline_refinement.h): the
+                                          // cross-section searched; 0: off; 0 or [0.5, 5]
   int mesh_seed = 1;                   // CGAL's random generator; >= 0
 };
 
@@ -81,6 +83,8 @@ struct ModelParameters {
 // (the daemon accepts them per case during surgery).
 struct IntraopParameters {
   double doppler_threshold = 0;         // Doppler vessel threshold, image units; 0: automatic (§5.2.1); >= 0
+  double doppler_centreline_radius_mm = 1.5;  // sub-voxel Doppler centrelines (imaging/centreline_refinement.h):
+                                              // the cross-section searched; 0: off; 0 or [0.5, 5]
   double bmode_threshold = 0;           // B-mode footprint threshold, image units; 0: automatic (§5.2.2); >= 0
   double craniotomy_margin_mm = 5.0;    // dura contacts this close to the aligned footprint are off (§5.2.4); [0, 50]
   int rigid_prealign = 0;               // 1: rigid pre-alignment of the US data to the model first (§8.1.1); 0 or 1

@@ -14,6 +14,7 @@ add_library(brainshift_imaging STATIC
   probe_footprint.cc
   vessel_skeleton.cc
   image_grid.cc
+  centreline_refinement.cc
 )
 target_include_directories(brainshift_imaging PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(brainshift_imaging SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})

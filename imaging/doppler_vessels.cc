@@ -64,6 +64,7 @@ SkeletonGraph extract_doppler_vessels(const ScalarVolume& doppler, const Doppler
   } catch (const std::runtime_error& e) {
     throw std::runtime_error(std::string("Doppler volume: ") + e.what() + context());
   }
+  if (options.refinement) refine_centreline(skeleton.graph, doppler, *options.refinement, &r.refinement);
   r.components_found = skeleton.components_found;
   r.components_kept = skeleton.components_kept;
   r.branches = skeleton.branches;

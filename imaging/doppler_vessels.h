@@ -6,11 +6,14 @@
 // on the voxels > 0 only. Zero is what a reconstruction writes outside the swept region and
 // where no flow was seen, so the nonzero voxels are flow plus noise, the two classes Otsu
 // separates; counting the zeros would pull the threshold into the noise.
-// Vessel voxels: value >= threshold. Output in patient RAS mm with radii (mm).
+// Vessel voxels: value >= threshold. With options.refinement, the centrelines then move
+// between voxel centres to the Doppler signal's centroid across each branch
+// (imaging/centreline_refinement.h). Output in patient RAS mm with radii (mm).
 #pragma once
 
 #include "core/skeleton_graph.h"
 #include "core/volume.h"
+#include "imaging/centreline_refinement.h"
 #include "imaging/vessel_skeleton.h"
 
 #include <cstdint>
@@ -21,6 +24,7 @@ namespace brainshift {
 struct DopplerExtractionOptions {
   std::optional<float> threshold;  // operator threshold, Doppler units; empty: automatic (Otsu)
   SkeletonParameters skeleton;
+  std::optional<CentrelineRefinementParameters> refinement = CentrelineRefinementParameters{};  // nullopt: off
 };
 
 struct DopplerExtractionReport {
@@ -33,6 +37,7 @@ struct DopplerExtractionReport {
   int branches = 0;
   int junctions = 0;
   int ends = 0;
+  CentrelineRefinementReport refinement;  // points moved and their mean move
 };
 
 // Throws std::invalid_argument on a malformed volume, a non-finite voxel or threshold, or

@@ -185,7 +185,11 @@ SkeletonGraph extract_mra_vessels(const ScalarVolume& mra, const MraExtractionOp
   } catch (const std::runtime_error& e) {
     throw std::runtime_error(std::string("no MRA vessel in the crop: ") + e.what() + context());
   }
+  // Step 6.
+  CentrelineRefinementReport refinement;
+  if (options.refinement) refine_centreline(skeleton.graph, mra, *options.refinement, &refinement);
   if (report) {
+    report->refinement = refinement;
     report->threshold = voxel_threshold;
     report->mask_voxels = mask_voxels;
     report->components_kept = skeleton.components_kept;

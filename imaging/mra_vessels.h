@@ -20,15 +20,19 @@
 //  5. skeletonize (§5.1.5) with options.skeleton: 26-connected components under
 //     skeleton.min_component_volume_mm3 (noise) and round blobs (no branch survives the tip
 //     trimming) give no skeleton.
+//  6. With options.refinement, the centrelines move between voxel centres to the MRA
+//     intensity's centroid across each branch (imaging/centreline_refinement.h).
 // Output: centreline points in patient RAS mm with radii (mm), edges.
 #pragma once
 
 #include "core/skeleton_graph.h"
 #include "core/volume.h"
+#include "imaging/centreline_refinement.h"
 #include "imaging/vessel_skeleton.h"
 
 #include <array>
 #include <cstdint>
+#include <optional>
 
 namespace brainshift {
 
@@ -36,6 +40,7 @@ struct MraExtractionOptions {
   std::array<double, 3> crop_centre_ras_mm{};   // centre of the crop box, patient RAS mm
   std::array<double, 3> crop_half_extent_mm{};  // half sizes of the box along R, A, S, mm; > 0
   SkeletonParameters skeleton;
+  std::optional<CentrelineRefinementParameters> refinement = CentrelineRefinementParameters{};  // nullopt: step 6 off
 };
 
 struct MraExtractionReport {
@@ -44,6 +49,7 @@ struct MraExtractionReport {
   int components_kept = 0;         // components that gave a skeleton
   int branches = 0;
   int junctions = 0;
+  CentrelineRefinementReport refinement;  // step 6: points moved and their mean move
 };
 
 // Throws std::invalid_argument on a malformed volume, a non-positive or non-finite crop

@@ -97,6 +97,11 @@ UsExtraction extract_us_data(const ScalarVolume& doppler, const ScalarVolume& bm
 
   DopplerExtractionOptions vessel_options;
   if (ip.doppler_threshold > 0) vessel_options.threshold = static_cast<float>(ip.doppler_threshold);
+  if (ip.doppler_centreline_radius_mm > 0) {
+    vessel_options.refinement->radius_mm = ip.doppler_centreline_radius_mm;
+  } else {
+    vessel_options.refinement.reset();
+  }
   DopplerExtractionReport vessel_report;
   x.vessels = prefixed("Doppler volume", [&] { return extract_doppler_vessels(doppler, vessel_options, &vessel_report); });
   x.doppler_threshold = vessel_report.threshold;
@@ -106,6 +111,10 @@ UsExtraction extract_us_data(const ScalarVolume& doppler, const ScalarVolume& bm
     s << x.vessels.points_ras_mm.size() << " skeleton points, " << vessel_report.branches << " branches, "
       << vessel_report.junctions << " junctions; threshold " << vessel_report.threshold
       << (vessel_report.automatic ? " (automatic)" : " (operator)");
+    if (vessel_options.refinement) {
+      s << "; " << vessel_report.refinement.moved << " centreline points refined, mean move "
+        << vessel_report.refinement.mean_move_mm << " mm";
+    }
     x.stages.push_back({"vessels", seconds_since(start), s.str()});
   }
 

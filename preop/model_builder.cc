@@ -264,6 +264,11 @@ ModelBundle build_model(const PreopImages& images, const Parameters& parameters,
   mra.crop_centre_ras_mm = {centre.x(), centre.y(), centre.z()};
   mra.crop_half_extent_mm = {half.x(), half.y(), half.z()};
   mra.skeleton.resample_spacing_mm = mp.skeleton_spacing_mm;
+  if (mp.mra_centreline_radius_mm > 0) {
+    mra.refinement->radius_mm = mp.mra_centreline_radius_mm;
+  } else {
+    mra.refinement.reset();
+  }
   MraExtractionReport mra_report;
   const bool given = images.mra.voxel_count() == 0;
   int outside_mesh = 0;
@@ -284,7 +289,12 @@ ModelBundle build_model(const PreopImages& images, const Parameters& parameters,
                            std::to_string(skeleton.edges.size()) + " edges inside the model (" +
                            std::to_string(outside_mesh) + " points outside the FE mesh dropped)" +
                            (given ? std::string(" (given centrelines)")
-                                  : " (MIP threshold " + std::to_string(mra_report.threshold) + ")"));
+                                  : " (MIP threshold " + std::to_string(mra_report.threshold) +
+                                        (mra.refinement ? "; " + std::to_string(mra_report.refinement.moved) +
+                                                              " extracted centreline points refined, mean move " +
+                                                              std::to_string(mra_report.refinement.mean_move_mm) + " mm"
+                                                        : std::string()) +
+                                        ")"));
 
   auto engine = std::make_shared<const RegistrationEngine>(model);
   bundle.compliance = engine->compliance();

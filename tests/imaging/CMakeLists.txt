@@ -1,5 +1,6 @@
 # Unit tests of the image-processing layer (Catch2 2.13, one executable, discovered by ctest).
 add_executable(imaging_tests
+  centreline_refinement_test.cc
   doppler_vessels_test.cc
   image_io_test.cc
   mask_components_test.cc
