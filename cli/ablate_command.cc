@@ -63,9 +63,9 @@ int run_ablate(const Arguments& args) {
   const CaseReference reference = read_case_reference(manifest, parameters);
 
   std::vector<Variant> variants = {{"footprint+dura", "biomechanical", {"constraints.vessel_rows=0"}},
-                                         {"vessels+dura", "biomechanical", {"constraints.probe_rows=0"}},
-                                         {"all", "biomechanical", {}},
-                                         {"rigid", "rigid", {}}};
+                                   {"vessels+dura", "biomechanical", {"constraints.probe_rows=0"}},
+                                   {"all", "biomechanical", {}},
+                                   {"rigid", "rigid", {}}};
   if (reference.us_view && !reference.truth.vessel_tree_after.points_ras_mm.empty())
     variants.push_back({"true-vessels", "biomechanical", {}, true});
   nlohmann::json all = nlohmann::json::array();

@@ -145,7 +145,9 @@ nlohmann::json register_row(const CaseManifest& manifest, const CaseReference& r
     reg.insert(reg.end(), {"--doppler", (reconstructed / "us_doppler.nii.gz").string(), "--bmode",
                            (reconstructed / "us_bmode.nii.gz").string()});
   }
-  if (method == "ours-true-vessels") reg.insert(reg.end(), {"--us-vessels", write_true_vessels_in_view(reference, run_dir).string()});
+  if (method == "ours-true-vessels") {
+    reg.insert(reg.end(), {"--us-vessels", write_true_vessels_in_view(reference, run_dir).string()});
+  }
   reg.insert(reg.end(), pass.begin(), pass.end());
   run_register(Arguments(reg));
   const RegistrationOutput output = read_registration_output(run_dir);

@@ -15,7 +15,7 @@
 // Junctions (3 or more neighbours), isolated points and points with no weight stay where
 // they are. Every point moves from the positions given (one pass, order-free). Patient
 // RAS mm. Measured on colin27 s1 frontal right (the skeleton's median distance to the
-// true centreline): MRA 0.37 -> 0.18 mm, Doppler 0.30 -> 0.19 mm (README, "sub-voxel
+// true centreline): MRA 0.37 -> 0.19 mm, Doppler 0.30 -> 0.21 mm (README, "sub-voxel
 // centrelines").
 #pragma once
 
@@ -30,7 +30,7 @@ struct CentrelineRefinementParameters {
 };
 
 struct CentrelineRefinementReport {
-  int moved = 0;          // points moved
+  int moved = 0;            // points moved
   double mean_move_mm = 0;  // their mean move
 };
 
