@@ -43,7 +43,7 @@ const std::vector<Configuration>& configurations() {
       {"steps-20", {"solver.max_steps=20"}, "at most 20 steps"},
       {"tolerance-0.01", {"solver.step_tolerance_mm=0.01"}, "step tolerance 0.01 mm"},
       {"footprint-10", {"constraints.footprint_decimation_mm=10"}, "footprint 1 point / 10 mm (paper)"},
-      {"footprint-3", {"constraints.footprint_decimation_mm=3"}, "footprint 1 point / 3 mm"},
+      {"footprint-5", {"constraints.footprint_decimation_mm=5"}, "footprint 1 point / 5 mm (the default before issue 14)"},
       {"vessels-5", {"constraints.vessel_decimation_mm=5"}, "US vessels 1 point / 5 mm"},
       {"surface-6", {"model.surface_spacing_mm=6"}, "collision surface 6 mm"},
       {"mesh-7", {"model.cell_size_mm=7", "model.tumor_cell_size_mm=4"}, "tets 7 mm (tumor 4 mm)"},

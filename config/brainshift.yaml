@@ -34,7 +34,8 @@ material:
   poisson_ratio: 0.45                      # nu, in (-1, 0.5)
 constraints:
   vessel_decimation_mm: 2.5      # US vessel skeleton: 1 point / 2.5 mm (§5.2.3)
-  footprint_decimation_mm: 5.0   # probe footprint: 1 point / 5 mm (§5.2.3 says 10; 5 measured better, issue 5)
+  footprint_decimation_mm: 2.0   # probe footprint: 1 point / 2 mm (§5.2.3 says 10; 5 measured better, issue 5; 2 better
+                                 # than 5 on the suite, issue 14: 64.7 / 81.1 / 87.3% against 63.8 / 80.3 / 86.5%)
   outlier_threshold_mm: 1.5      # d_t, eq. 24
   max_vessel_force_n: 0          # f_max per vessel row, eq. 25; 0: derived, a 2.5 mm patch dragged by d_t inside the tissue (1.97e-2 N at these defaults; core/contact_force_bound.h)
   probe_max_indentation_mm: 10.0 # deepest local dent one probe row may make (1 cm, the largest shift); sets its force bound

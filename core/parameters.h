@@ -22,7 +22,8 @@ struct MaterialParameters {
 
 struct ConstraintParameters {
   double vessel_decimation_mm = 2.5;      // US skeleton sampling, 1 point / 2.5 mm (§5.2.3); > 0
-  double footprint_decimation_mm = 5.0;   // footprint sampling (paper §5.2.3: 10 mm; 5 measured better); > 0
+  double footprint_decimation_mm = 2.0;   // footprint sampling (paper §5.2.3: 10 mm; 5 measured better than 10 in
+                                          // issue 5, 2 better than 5 on the suite in issue 14); > 0
   double outlier_threshold_mm = 1.5;      // d_t of eq. 24; > 0
   double max_vessel_force_n = 0;          // f_max of eq. 25, per Phi row; >= 0; 0: derived, the force that
                                           // drags a patch of one vessel step inside the tissue by d_t

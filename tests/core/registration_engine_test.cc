@@ -23,6 +23,8 @@ struct SceneFixture {
     o.fe_spacing_mm = 10;
     o.surface_spacing_mm = 10;
     scene = make_synthetic_scene(o, parameters.material);
+    // The probe rows read the footprint at the sampling it was decimated to.
+    parameters.constraints.footprint_decimation_mm = o.footprint_sampling_mm;
     engine = std::make_unique<RegistrationEngine>(scene.model);
     result = engine->solve(scene.targets, parameters);
   }
@@ -293,6 +295,7 @@ TEST_CASE("a single footprint point pressed 5 mm into the brain reaches equilibr
     CAPTURE(depth_bound_mm);
     Parameters p = f.parameters;
     p.constraints.probe_max_indentation_mm = depth_bound_mm;
+    p.constraints.footprint_decimation_mm = 5;  // a rim of 3.75 mm around the lone point reaches a node of the 10 mm mesh
     const SolveResult r = f.engine->solve(t, p);
     CAPTURE(r.report.message, r.report.steps);
     CHECK(r.report.converged());
