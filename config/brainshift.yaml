@@ -39,6 +39,7 @@ constraints:
   outlier_threshold_mm: 1.5      # d_t, eq. 24
   max_vessel_force_n: 0          # f_max per vessel row, eq. 25; 0: derived, a 2.5 mm patch dragged by d_t inside the tissue (1.97e-2 N at these defaults; core/contact_force_bound.h)
   probe_max_indentation_mm: 10.0 # deepest local dent one probe row may make (1 cm, the largest shift); sets its force bound
+  probe_face_roughness_mm: 2.5   # no probe row where the footprint deviates from its local plane by more (RMS): a sulcus or a hole (issue 12)
   probe_rows: 1                  # 0: no probe (beta) rows, an ablation (brainshift ablate)
   vessel_rows: 1                 # 0: no vessel (Phi) rows, an ablation
   vessel_pairing: 1              # 0: nearest current MRA segment (§6.2.4); 1: nearest after a rigid vessel fit (suite 61.5% / 85.5% against 51.4% / 71.2%)

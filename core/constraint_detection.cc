@@ -97,11 +97,12 @@ ProbeFilterReport detect_probe_contacts(const Triangles& faces, const Positions&
                                 ", expected a unit vector");
   }
   if (!(options.patch_force_bound_n > 0) || !(options.outlier_threshold_mm > 0) || !(options.spacing_mm > 0) ||
-      !(options.search_radius_mm > 0)) {
+      !(options.search_radius_mm > 0) || !(options.face_roughness_limit_mm > 0)) {
     throw std::invalid_argument("probe contacts: force bound " + std::to_string(options.patch_force_bound_n) +
                                 " N, outlier threshold " + std::to_string(options.outlier_threshold_mm) +
-                                " mm, spacing " + std::to_string(options.spacing_mm) + " mm and search radius " +
-                                std::to_string(options.search_radius_mm) + " mm must be > 0");
+                                " mm, spacing " + std::to_string(options.spacing_mm) + " mm, search radius " +
+                                std::to_string(options.search_radius_mm) + " mm and face roughness limit " +
+                                std::to_string(options.face_roughness_limit_mm) + " mm must be > 0");
   }
   // Area-weighted outward normals and a third of the face areas, per boundary node.
   std::map<int, std::pair<Eigen::Vector3d, double>> boundary;  // node -> (normal sum, area)
@@ -157,6 +158,7 @@ ProbeFilterReport detect_probe_contacts(const Triangles& faces, const Positions&
     if (nearest_mm > rim_mm) continue;                                  // beyond the rim of the face
     if (!(normal_area.first.normalized().dot(beam) < -0.5)) continue;  // a side or the far side of the brain
     if (shadowed(node, xb)) continue;                                   // a fold between it and the probe
+    ++report.candidates;
     // Face height at the node: the least-squares plane h = c0 + c . (s - sb) through the
     // nearby points, weighted exp(-|s - sb|^2 / (2 h^2)), its slope c damped by two rows
     // (h / 2) sqrt(sum w) c_k = 0: a plane whose points spread less than about h / 2 in a
@@ -177,7 +179,14 @@ ProbeFilterReport detect_probe_contacts(const Triangles& faces, const Positions&
     a.row(near.size()) << 0, damping, 0;
     a.row(near.size() + 1) << 0, 0, damping;
     heights.tail<2>().setZero();
-    const double face_height_mm = a.colPivHouseholderQr().solve(heights)[0];
+    const Eigen::Vector3d plane = a.colPivHouseholderQr().solve(heights);
+    // The face's roughness there: the weighted RMS deviation of the points from the plane.
+    const Eigen::VectorXd deviations = heights.head(near.size()) - a.topRows(near.size()) * plane;
+    if (deviations.squaredNorm() > options.face_roughness_limit_mm * options.face_roughness_limit_mm * weight_sum) {
+      ++report.rejected_rough;  // a sulcus or a hole of the footprint: the height at the node is not known
+      continue;
+    }
+    const double face_height_mm = plane[0];
     ConstraintRow row;
     row.kind = ConstraintKind::kProbe;
     row.vertex_count = 1;
@@ -190,7 +199,6 @@ ProbeFilterReport detect_probe_contacts(const Triangles& faces, const Positions&
     row.source = node;
     candidates.push_back(row);
   }
-  report.candidates = static_cast<int>(candidates.size());
   if (candidates.empty()) return report;
   std::vector<double> depths, deviations;
   for (const ConstraintRow& row : candidates) depths.push_back(row.violation_mm);

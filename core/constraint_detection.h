@@ -30,7 +30,15 @@
 //     damped where the points do not spread across it: at the rim a line of points
 //     tilted the plane into a 10 mm cliff between two nodes 2 mm apart), and A_b a third
 //     of the boundary faces around b: the force bound f_beta of a footprint patch h^2
-//     (contact_force_bound.h) shared by area. Then the median rule
+//     (contact_force_bound.h) shared by area. A node gets no row where the face is rough
+//     around it: the points' weighted RMS deviation from that plane exceeds
+//     face_roughness_limit_mm (2.5 mm), where the footprint dips into a sulcus or a hole
+//     and the height under the node is not known. Measured on the suite (issue 12,
+//     the 418 nodes under the face): where the points deviated 2-3 mm from the plane, its
+//     height lay 0.87 mm deeper than the node's true height on average (p90 3.2 mm);
+//     under 0.5 mm, 0.25 mm shallower (p90 0.34 mm deeper). On s3 parietal left analytic
+//     a5 one such node was pushed 7.7 mm in the first step, 1.68 times the case's largest
+//     shift, where the truth moves it 2.9 mm. Then the median rule
 //     |delta_b - median| <= max(d_t, 3 sigma), sigma = 1.4826 MAD (eq. 24 with a robust
 //     width: the indentation varies across a tilted footprint).
 //     Measured on colin27 (issue 12): the paper's rows, one per footprint point on a
@@ -75,13 +83,16 @@ struct ProbeRowOptions {
   double outlier_threshold_mm = 1.5;    // d_t of the median rule; > 0
   double search_radius_mm = 25;         // boundary nodes farther than this from every footprint point
                                         // are not under the face (2 d_max + h at the defaults); > 0
+  double face_roughness_limit_mm = 2.5; // no row where the footprint's weighted RMS deviation from the
+                                        // plane fitted at the node exceeds this; > 0
 };
 
 struct ProbeFilterReport {
   int candidates = 0;            // boundary nodes under the probe face and facing it
+  int rejected_rough = 0;        // the footprint around the node is rougher than face_roughness_limit_mm
   int rejected_outliers = 0;     // depth outside the median window
-  double median_depth_mm = 0;    // median delta over the candidates
-  int kept() const { return candidates - rejected_outliers; }
+  double median_depth_mm = 0;    // median delta over the candidates not rejected as rough
+  int kept() const { return candidates - rejected_rough - rejected_outliers; }
 };
 
 // beta rows on the boundary nodes under the probe face. boundary_faces: the FE

@@ -65,6 +65,8 @@ const std::vector<Entry>& entries() {
        [](Parameters& p) -> double& { return p.constraints.outlier_threshold_mm; }, {}},
       {"constraints.max_vessel_force_n", "f_max of eq. 25, N per vessel row; 0: derived (core/contact_force_bound.h)",
        [](Parameters& p) -> double& { return p.constraints.max_vessel_force_n; }, {}},
+      {"constraints.probe_face_roughness_mm", "largest RMS deviation of the footprint from its local plane at a probe row, mm",
+       [](Parameters& p) -> double& { return p.constraints.probe_face_roughness_mm; }, {}},
       {"constraints.probe_max_indentation_mm", "deepest local dent of one probe row (sets its force bound), mm",
        [](Parameters& p) -> double& { return p.constraints.probe_max_indentation_mm; }, {}},
       {"constraints.probe_rows", "1: beta rows from the probe footprint; 0: none (ablation)",
@@ -205,6 +207,7 @@ void Parameters::validate() const {
           c.footprint_decimation_mm, "> 0");
   require(c.outlier_threshold_mm > 0, "constraints.outlier_threshold_mm", c.outlier_threshold_mm, "> 0");
   require(c.max_vessel_force_n >= 0, "constraints.max_vessel_force_n", c.max_vessel_force_n, ">= 0 (0: derived)");
+  require(c.probe_face_roughness_mm > 0, "constraints.probe_face_roughness_mm", c.probe_face_roughness_mm, "> 0");
   require(in(c.probe_max_indentation_mm, 1e-9, 20), "constraints.probe_max_indentation_mm",
           c.probe_max_indentation_mm, "in (0, 20]");
   require(c.probe_rows == 0 || c.probe_rows == 1, "constraints.probe_rows", c.probe_rows, "0 or 1");

@@ -30,6 +30,10 @@ struct ConstraintParameters {
                                           // (core/contact_force_bound.h: inclusion_force_bound_n)
   double probe_max_indentation_mm = 10.0; // d_max: deepest local dent one probe row may make on its own; its
                                           // force bound f_beta follows (core/contact_force_bound.h); in (0, 20]
+  double probe_face_roughness_mm = 2.5;   // no beta row where the footprint near the node deviates from its local
+                                          // plane by more than this (weighted RMS, mm): it dips into a sulcus or
+                                          // a hole there (core/constraint_detection.h); chosen on the suite in
+                                          // issue 12 among 1.5-3; > 0
   int probe_rows = 1;                     // 0: no beta rows (an ablation, brainshift ablate); 0 or 1
   int vessel_rows = 1;                    // 0: no Phi rows (an ablation); 0 or 1
   int vessel_pairing = 1;                 // 0: each US vessel point with the nearest current MRA segment (§6.2.4);

@@ -287,6 +287,7 @@ RegistrationEngine::StepSetup RegistrationEngine::make_setup(const IntraopTarget
   setup.probe.patch_force_bound_n = contact_force_bound_n(mp.youngs_modulus_brain_n_per_mm2, mp.poisson_ratio,
                                                           cp.footprint_decimation_mm, cp.probe_max_indentation_mm);
   setup.probe.outlier_threshold_mm = cp.outlier_threshold_mm;
+  setup.probe.face_roughness_limit_mm = cp.probe_face_roughness_mm;
   setup.probe.search_radius_mm = 2 * cp.probe_max_indentation_mm + cp.footprint_decimation_mm;
   setup.vessel_threshold_mm = cp.outlier_threshold_mm;
   // f_max given, or derived: a vessel row may drag the patch of one vessel step, inside the

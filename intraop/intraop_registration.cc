@@ -143,7 +143,8 @@ IntraopResult register_intraop(const RegistrationEngine& engine, const UsData& d
       << " outliers, " << r.solve.vessel_filter.rejected_same_segment << " duplicates rejected, "
       << r.solve.by_kind[static_cast<int>(ConstraintKind::kVessel)].at_force_bound << " at f_max), beta rows "
       << r.solve.by_kind[static_cast<int>(ConstraintKind::kProbe)].rows << " on boundary nodes under the probe ("
-      << r.solve.probe_filter.rejected_outliers << " outliers, "
+      << r.solve.probe_filter.rejected_rough << " on a rough face, " << r.solve.probe_filter.rejected_outliers
+      << " outliers, "
       << r.solve.by_kind[static_cast<int>(ConstraintKind::kProbe)].at_force_bound << " at f_beta); residual "
       << r.solve.residual_mm << " mm, violation " << r.solve.violation_mm << " mm, " << r.solve.inverted_elements
       << " inverted elements";

@@ -110,6 +110,7 @@ std::string provenance_json(const ProvenanceInputs& inputs, const Parameters& pa
                             {"median_distance_mm", s.vessel_filter.median_distance_mm}};
     reg["probe_filter"] = {{"candidates", s.probe_filter.candidates},
                            {"kept", s.probe_filter.kept()},
+                           {"rough_rejected", s.probe_filter.rejected_rough},
                            {"outliers_rejected", s.probe_filter.rejected_outliers},
                            {"median_depth_mm", s.probe_filter.median_depth_mm}};
   }

@@ -164,6 +164,57 @@ TEST_CASE("probe rows: nodes facing away are not under the face, depth outliers 
   CHECK(static_cast<int>(rows.size()) == report.kept());
 }
 
+TEST_CASE("probe rows: no row where the footprint dips into a sulcus, a tilted face is not rough", "[detection]") {
+  const SurfaceMesh plane = grid_square(0, true);
+  const Eigen::Vector3d beam(0, 0, -1);
+  // A face 1 mm under the surface, sampled every 1 mm over [1, 9]^2, with a sulcus along
+  // x = 5 where the footprint lies 8 mm deeper.
+  Positions grooved(81, 3), tilted(81, 3);
+  for (int i = 0; i < 9; ++i)
+    for (int j = 0; j < 9; ++j) {
+      const double x = 1 + j, y = 1 + i;
+      grooved.row(9 * i + j) << x, y, j == 4 ? -9.0 : -1.0;
+      tilted.row(9 * i + j) << x, y, -1 - 0.4 * x;  // 22 degrees: a slope, not a roughness
+    }
+  const int centre = 11 * 5 + 5;
+  ProbeRowOptions options = kProbeOptions;
+  std::vector<int> nodes;
+  std::vector<ConstraintRow> rows;
+  const ProbeFilterReport report = detect_probe_contacts(plane.triangles, plane.vertices_mm, grooved, beam, options,
+                                                         0, nodes, rows);
+  CHECK(report.candidates == 121);
+  CHECK(report.rejected_rough > 0);
+  CHECK(report.kept() == static_cast<int>(rows.size()));
+  CHECK(std::find(nodes.begin(), nodes.end(), centre) == nodes.end());
+  for (const ConstraintRow& row : rows) {
+    // The rows left stand on the flat face beside the sulcus, within a millimetre of it.
+    CHECK(std::abs(plane.vertices_mm(row.source, 0) - 5) >= 2);
+    CHECK(row.violation_mm == Approx(-1).margin(1.0));
+  }
+  // Without the limit the plane over the sulcus averages its depth in, and presses the
+  // node above it deeper than the face beside it.
+  options.face_roughness_limit_mm = 100;
+  nodes.clear();
+  rows.clear();
+  const ProbeFilterReport unlimited = detect_probe_contacts(plane.triangles, plane.vertices_mm, grooved, beam,
+                                                            options, 0, nodes, rows);
+  CHECK(unlimited.rejected_rough == 0);
+  const auto at_centre = std::find(nodes.begin(), nodes.end(), centre);
+  REQUIRE(at_centre != nodes.end());
+  CHECK(rows[at_centre - nodes.begin()].violation_mm < -2);
+  // A tilted face is fitted by its plane exactly: no node is rejected as rough.
+  options = kProbeOptions;
+  nodes.clear();
+  rows.clear();
+  const ProbeFilterReport on_slope = detect_probe_contacts(plane.triangles, plane.vertices_mm, tilted, beam,
+                                                           options, 0, nodes, rows);
+  CHECK(on_slope.candidates == 121);
+  CHECK(on_slope.rejected_rough == 0);
+  options.face_roughness_limit_mm = 0;
+  CHECK_THROWS_WITH(detect_probe_contacts(plane.triangles, plane.vertices_mm, tilted, beam, options, 0, nodes, rows),
+                    Catch::Contains("face roughness limit"));
+}
+
 TEST_CASE("the probe face normal is the footprint plane's normal, turned into the brain", "[detection]") {
   Positions footprint(25, 3);  // a 5 x 5 patch on the tilted plane z = 0.5 x
   for (int i = 0; i < 5; ++i)
