@@ -15,8 +15,8 @@
 // Junctions (3 or more neighbours), isolated points and points with no weight stay where
 // they are. Every point moves from the positions given (one pass, order-free). Patient
 // RAS mm. Measured on colin27 s1 frontal right (the skeleton's median distance to the
-// true centreline): MRA 0.37 -> 0.19 mm, Doppler 0.30 -> 0.21 mm (README, "sub-voxel
-// centrelines").
+// true centreline): MRA 0.37 -> 0.19 mm, Doppler 0.30 -> 0.21 mm
+// (docs/measurements/history.md, "sub-voxel centrelines").
 #pragma once
 
 #include "core/skeleton_graph.h"
