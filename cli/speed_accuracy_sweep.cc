@@ -46,6 +46,8 @@ const std::vector<Configuration>& configurations() {
       {"footprint-5", {"constraints.footprint_decimation_mm=5"}, "footprint 1 point / 5 mm (the default before issue 14)"},
       {"vessels-5", {"constraints.vessel_decimation_mm=5"}, "US vessels 1 point / 5 mm"},
       {"surface-6", {"model.surface_spacing_mm=6"}, "collision surface 6 mm"},
+      {"mesh-15", {"model.cell_size_mm=15"}, "tets 15 mm (coarser than the default)"},
+      {"mesh-12", {"model.cell_size_mm=12"}, "tets 12 mm (coarser than the default)"},
       {"mesh-7", {"model.cell_size_mm=7", "model.tumor_cell_size_mm=4"}, "tets 7 mm (tumor 4 mm)"},
       {"mesh-5-steps-20",
        {"model.cell_size_mm=5", "model.tumor_cell_size_mm=3", "model.surface_spacing_mm=6", "solver.max_steps=20"},

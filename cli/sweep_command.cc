@@ -36,7 +36,7 @@ Usage:
 
 speed-accuracy registers every case with each configuration (default; steps-1, steps-8,
 steps-20: solver.max_steps; tolerance-0.01: solver.step_tolerance_mm; footprint-10, footprint-5,
-vessels-5: decimation steps; surface-6, mesh-7, mesh-5-steps-20: other tet sizes or
+vessels-5: decimation steps; surface-6, mesh-15, mesh-12, mesh-7, mesh-5-steps-20: other tet sizes or
 collision surfaces) through `brainshift register`, each with a model bundle built with its
 own model parameters (cached in DIR/bundles), and the rigid baseline and elastix (unless
 --no-elastix) on the same cases. Writes DIR/speed_accuracy_runs.csv (one row per
