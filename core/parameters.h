@@ -69,7 +69,8 @@ struct LabelParameters {
 // Preop model building (§5.1): meshing, collision surface, boundary conditions, MRA.
 // Changing any of these needs a new model bundle (a new compliance precomputation).
 struct ModelParameters {
-  double cell_size_mm = 9.0;           // CGAL Mesh_3 max tet circumradius, brain; in [1, 30] (knee, issue 5)
+  double cell_size_mm = 9.0;           // CGAL Mesh_3 max tet circumradius, brain; in [1, 30] (7, 12, 15 mm no
+                                       // better on the suite, issue 12: docs/measurements/README.md)
   double tumor_cell_size_mm = 5.0;     // same inside the tumor; in [1, 30]
   double facet_distance_mm = 2.0;      // max distance boundary facets - label boundary; in [0.1, 10]
   double surface_spacing_mm = 9.0;     // collision/dura surface target edge length; in [1, 30]

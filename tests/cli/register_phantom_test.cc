@@ -92,6 +92,12 @@ TEST_CASE("register on the ellipsoid phantom reaches a converged equilibrium, st
     const auto& beta = reg["constraints"]["beta_probe_unilateral"];
     REQUIRE(beta["rows"].get<int>() > 0);
     CHECK(beta["at_force_bound"].get<int>() * 4 <= beta["rows"].get<int>());
+    // The probe filter accounts for every node under the face: a row, a rough face or a
+    // depth outlier.
+    const auto& filter = reg["probe_filter"];
+    CHECK(filter["kept"] == beta["rows"]);
+    CHECK(filter["kept"].get<int>() + filter["rough_rejected"].get<int>() + filter["outliers_rejected"].get<int>() ==
+          filter["candidates"].get<int>());
     const Outcome scored =
         run_brainshift({"evaluate", "--case", case_dir, "--field", out + "/displacement_field.nii", "--json"},
                        "evaluate-" + tolerances[k]);
