@@ -33,8 +33,9 @@
 //     (contact_force_bound.h) shared by area. A node gets no row where the face is rough
 //     around it: the points' weighted RMS deviation from that plane exceeds
 //     face_roughness_limit_mm (2.5 mm), where the footprint dips into a sulcus or a hole
-//     and the height under the node is not known. Measured on the suite (issue 12,
-//     the 418 nodes under the face): where the points deviated 2-3 mm from the plane, its
+//     and the height under the node is not known. Measured on the suite (issue 12, a
+//     Python study of the 418 nodes under the face at 61e7fee, docs/measurements/
+//     history.md): where the points deviated 2-3 mm from the plane, its
 //     height lay 0.87 mm deeper than the node's true height on average (p90 3.2 mm);
 //     under 0.5 mm, 0.25 mm shallower (p90 0.34 mm deeper). On s3 parietal left analytic
 //     a5 one such node was pushed 7.7 mm in the first step, 1.68 times the case's largest

@@ -202,7 +202,8 @@ TEST_CASE("probe rows: no row where the footprint dips into a sulcus, a tilted f
   const auto at_centre = std::find(nodes.begin(), nodes.end(), centre);
   REQUIRE(at_centre != nodes.end());
   CHECK(rows[at_centre - nodes.begin()].violation_mm < -2);
-  // A tilted face is fitted by its plane exactly: no node is rejected as rough.
+  // A tilted face is fitted by its plane, up to what the slope damping leaves: no node is
+  // rejected as rough.
   options = kProbeOptions;
   nodes.clear();
   rows.clear();
