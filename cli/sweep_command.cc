@@ -42,7 +42,7 @@ own model parameters (cached in DIR/bundles), and the rigid baseline and elastix
 --no-elastix) on the same cases. Writes DIR/speed_accuracy_runs.csv (one row per
 configuration and case: intraop seconds from provenance.json, mean vessel and tumor
 landmark errors), DIR/speed_accuracy.csv (means over the cases) and
-DIR/speed_accuracy.png (intraop time against tumor error, Pareto front and default
+DIR/speed_accuracy.png (intraop time against tumor and vessel error, Pareto fronts and default
 marked; scripts/plot_speed_accuracy.py).
 
 robustness:
