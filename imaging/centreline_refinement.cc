@@ -30,6 +30,13 @@ Vec tangent(const SkeletonGraph& s, const std::vector<std::vector<int>>& neighbo
 
 }  // namespace
 
+std::optional<CentrelineRefinementParameters> centreline_refinement_of_radius(double radius_mm) {
+  if (!(radius_mm > 0)) return std::nullopt;
+  CentrelineRefinementParameters parameters;
+  parameters.radius_mm = radius_mm;
+  return parameters;
+}
+
 void refine_centreline(SkeletonGraph& skeleton, const ScalarVolume& intensity,
                        const CentrelineRefinementParameters& parameters, CentrelineRefinementReport* report) {
   if (!(parameters.radius_mm > 0) || !(parameters.slab_mm > 0) || !std::isfinite(parameters.radius_mm) ||

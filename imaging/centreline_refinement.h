@@ -22,6 +22,8 @@
 #include "core/skeleton_graph.h"
 #include "core/volume.h"
 
+#include <optional>
+
 namespace brainshift {
 
 struct CentrelineRefinementParameters {
@@ -33,6 +35,10 @@ struct CentrelineRefinementReport {
   int moved = 0;            // points moved
   double mean_move_mm = 0;  // their mean move
 };
+
+// The refinement of a configured cross-section radius (model.mra_centreline_radius_mm,
+// intraop.doppler_centreline_radius_mm): the default slab at that radius; none at 0 or less.
+std::optional<CentrelineRefinementParameters> centreline_refinement_of_radius(double radius_mm);
 
 // Throws std::invalid_argument on parameters out of range, a malformed volume (as
 // ImageGrid), or edges indexing outside the skeleton.

@@ -1,6 +1,7 @@
 #include "intraop/us_extraction.h"
 
 #include "core/point_decimation.h"
+#include "imaging/centreline_refinement.h"
 #include "imaging/doppler_vessels.h"
 #include "imaging/probe_footprint.h"
 
@@ -97,11 +98,7 @@ UsExtraction extract_us_data(const ScalarVolume& doppler, const ScalarVolume& bm
 
   DopplerExtractionOptions vessel_options;
   if (ip.doppler_threshold > 0) vessel_options.threshold = static_cast<float>(ip.doppler_threshold);
-  if (ip.doppler_centreline_radius_mm > 0) {
-    vessel_options.refinement->radius_mm = ip.doppler_centreline_radius_mm;
-  } else {
-    vessel_options.refinement.reset();
-  }
+  vessel_options.refinement = centreline_refinement_of_radius(ip.doppler_centreline_radius_mm);
   DopplerExtractionReport vessel_report;
   x.vessels = prefixed("Doppler volume", [&] { return extract_doppler_vessels(doppler, vessel_options, &vessel_report); });
   x.doppler_threshold = vessel_report.threshold;

@@ -2,6 +2,7 @@
 
 #include "core/barycentric_mapping.h"
 #include "core/registration_engine.h"
+#include "imaging/centreline_refinement.h"
 #include "imaging/mra_vessels.h"
 #include "preop/boundary_conditions.h"
 #include "preop/collision_surface.h"
@@ -264,11 +265,7 @@ ModelBundle build_model(const PreopImages& images, const Parameters& parameters,
   mra.crop_centre_ras_mm = {centre.x(), centre.y(), centre.z()};
   mra.crop_half_extent_mm = {half.x(), half.y(), half.z()};
   mra.skeleton.resample_spacing_mm = mp.skeleton_spacing_mm;
-  if (mp.mra_centreline_radius_mm > 0) {
-    mra.refinement->radius_mm = mp.mra_centreline_radius_mm;
-  } else {
-    mra.refinement.reset();
-  }
+  mra.refinement = centreline_refinement_of_radius(mp.mra_centreline_radius_mm);
   MraExtractionReport mra_report;
   const bool given = images.mra.voxel_count() == 0;
   int outside_mesh = 0;

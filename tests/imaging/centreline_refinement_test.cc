@@ -106,3 +106,13 @@ TEST_CASE("centreline refinement refuses parameters out of range and edges outsi
   g.edges.push_back({0, 99});
   CHECK_THROWS_WITH(refine_centreline(g, v), Catch::Contains("edge [0, 99] outside the 9 points"));
 }
+
+TEST_CASE("a configured radius of 0 or less turns the refinement off, a positive one sets its cross-section",
+          "[skeleton][refinement]") {
+  CHECK_FALSE(centreline_refinement_of_radius(0).has_value());
+  CHECK_FALSE(centreline_refinement_of_radius(-1).has_value());
+  const auto on = centreline_refinement_of_radius(2.0);
+  REQUIRE(on.has_value());
+  CHECK(on->radius_mm == 2.0);
+  CHECK(on->slab_mm == CentrelineRefinementParameters{}.slab_mm);
+}
