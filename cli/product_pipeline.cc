@@ -168,6 +168,7 @@ class ProductPipeline final : public server::Pipeline {
     out.forward_displacement_ras_mm = outputs.forward_displacement_mm;
     out.warped_mri = outputs.warped_mri;
     out.solve_status = to_string(result.solve.status);
+    out.warnings = result.warnings;
     const BrainModel& m = model->bundle->model;
     out.surface = triangles_mesh(outputs.surface_vertices_mm, m.surface.triangles);
     out.vessels = lines_mesh(outputs.vessel_points_mm, m.vessels.edges);

@@ -190,7 +190,8 @@ int run_register(const Arguments& args) {
                         {"write_seconds", write_seconds},
                         {"load_seconds", provenance.load_seconds},
                         {"warnings", result.warnings},
-                        {"too_sparse", result.too_sparse}};
+                        {"too_sparse", result.too_sparse},
+                        {"localization_suspected", result.localization_suspected}};
     if (method == RegistrationMethod::kBiomechanical) j["status"] = to_string(result.solve.status);
     std::printf("%s\n", j.dump(2).c_str());
   }

@@ -97,6 +97,8 @@ const std::vector<Entry>& entries() {
        [](Parameters& p) -> double& { return p.intraop.craniotomy_margin_mm; }, {}},
       {"intraop.rigid_prealign", "1: rigid pre-alignment of the US data first, 0: none", {},
        [](Parameters& p) -> int& { return p.intraop.rigid_prealign; }},
+      {"intraop.footprint_outside_limit_mm", "footprint farther outside the brain surface (median): localization warning, mm",
+       [](Parameters& p) -> double& { return p.intraop.footprint_outside_limit_mm; }, {}},
       {"intraop.background_value", "warped-image value where the brain has left, image units",
        [](Parameters& p) -> double& { return p.intraop.background_value; }, {}},
       {"intraop.probe_face", "1: transducer on the k = 0 side of the B-mode grid; 0: unknown", {},
@@ -229,6 +231,8 @@ void Parameters::validate() const {
   require(in(i.bmode_threshold, 0, 1e30), "intraop.bmode_threshold", i.bmode_threshold, ">= 0");
   require(in(i.craniotomy_margin_mm, 0, 50), "intraop.craniotomy_margin_mm", i.craniotomy_margin_mm, "in [0, 50]");
   require(i.rigid_prealign == 0 || i.rigid_prealign == 1, "intraop.rigid_prealign", i.rigid_prealign, "0 or 1");
+  require(i.footprint_outside_limit_mm > 0 && i.footprint_outside_limit_mm <= 25, "intraop.footprint_outside_limit_mm",
+          i.footprint_outside_limit_mm, "in (0, 25]");
   require(std::isfinite(i.background_value), "intraop.background_value", i.background_value, "finite");
   require(i.probe_face == 0 || i.probe_face == 1, "intraop.probe_face", i.probe_face, "0 or 1");
   require(i.min_vessel_points >= 0, "intraop.min_vessel_points", i.min_vessel_points, ">= 0");

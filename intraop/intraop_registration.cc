@@ -105,9 +105,20 @@ IntraopResult register_intraop(const RegistrationEngine& engine, const UsData& d
   {
     std::ostringstream s;
     s << r.craniotomy.deactivated_dura_vertices.size() << " dura contacts off; footprint "
-      << r.craniotomy.footprint_distance_mm << " mm from the surface before ICP, "
+      << r.craniotomy.footprint_distance_mm << " mm from the surface before ICP (median "
+      << r.craniotomy.footprint_elevation_mm << " mm outside), "
       << r.craniotomy.footprint_to_surface.mean_distance_all_mm << " mm after";
     watch.end("craniotomy", s.str());
+  }
+  if (r.craniotomy.footprint_elevation_mm > parameters.intraop.footprint_outside_limit_mm) {
+    std::ostringstream s;
+    s << "the probe footprint lies " << r.craniotomy.footprint_elevation_mm
+      << " mm outside the preop brain surface (median; intraop.footprint_outside_limit_mm = "
+      << parameters.intraop.footprint_outside_limit_mm
+      << " mm): the brain does not rise that far out of the craniotomy, so the US data are likely "
+         "mislocated (tracking, probe calibration or patient registration) and the correction follows them";
+    r.localization_suspected = true;
+    r.warnings.push_back(s.str());
   }
 
   IntraopTargets targets;

@@ -8,8 +8,10 @@
 // not the model, onto the model (footprint to the brain surface, vessels to the MRA
 // skeleton), so that the precomputed compliance stays valid; its inverse is composed into
 // the result, so node positions are always in the intraop (US) frame.
-// Graceful degradation: too few vessel points, a solve that does not converge or leaves
-// inverted elements are reported as warnings; a solve that diverges is redone without the
+// Graceful degradation: too few vessel points, a footprint outside the preop brain surface
+// (a localization error, §8.1.1 patient 3: only one that lifts the probe shows, since a
+// probe moved inwards or along the surface looks like brain shift), a solve that does not
+// converge or leaves inverted elements are reported as warnings; a solve that diverges is redone without the
 // probe rows (beta), and if that diverges too the preop model is returned unchanged. The
 // result's solve.status says whether it is an equilibrium: callers refuse to present an
 // unconverged result as a correction (brainshift register, the daemon's pipeline).
@@ -57,6 +59,8 @@ struct IntraopResult {
   bool dropped_probe_rows = false;    // the solve diverged with beta rows and was redone without them
   bool fell_back_to_preop = false;    // the biomechanical solve diverged: no correction returned
   bool too_sparse = false;            // fewer than intraop.min_vessel_points vessel points
+  bool localization_suspected = false;  // the footprint lies more than intraop.footprint_outside_limit_mm
+                                        // outside the preop brain surface (median)
   std::vector<std::string> warnings;  // human-readable, one per problem
   std::vector<TimedStage> stages;
 };

@@ -56,6 +56,7 @@ std::string provenance_json(const ProvenanceInputs& inputs, const Parameters& pa
   nlohmann::json reg;
   reg["warnings"] = result.warnings;
   reg["too_sparse"] = result.too_sparse;
+  reg["localization_suspected"] = result.localization_suspected;
   reg["fell_back_to_preop"] = result.fell_back_to_preop;
   reg["dropped_probe_rows"] = result.dropped_probe_rows;
   if (result.method == RegistrationMethod::kRigid) {
@@ -69,6 +70,7 @@ std::string provenance_json(const ProvenanceInputs& inputs, const Parameters& pa
     reg["prealignment"] = transform_json(result.prealignment);
     reg["craniotomy"] = {{"deactivated_dura_vertices", result.craniotomy.deactivated_dura_vertices.size()},
                          {"footprint_distance_before_mm", result.craniotomy.footprint_distance_mm},
+                         {"footprint_elevation_mm", result.craniotomy.footprint_elevation_mm},
                          {"footprint_distance_after_mm", result.craniotomy.footprint_to_surface.mean_distance_all_mm}};
     reg["status"] = to_string(s.status);
     reg["converged"] = s.converged();

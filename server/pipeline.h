@@ -31,6 +31,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "core/parameters.h"
 #include "core/skeleton_graph.h"
@@ -70,6 +71,10 @@ struct RegistrationOutputs {
   // The solve's status word ("converged"; a pipeline never returns an unconverged result,
   // it throws NotConverged): sent with the results (server/README.md, "Result facts").
   std::string solve_status;
+  // The registration's warnings, one sentence each (a footprint outside the brain surface:
+  // a likely localization error; too few vessel points; ...): sent with the results, joined
+  // by "; " (server/README.md, "Result facts").
+  std::vector<std::string> warnings;
   // Inputs, parameters, solver report, versions, as JSON; a top-level "summary" string (e.g.
   // "vessel error 4.1 -> 1.2 mm, 71% corrected") is printed by `brainshift replay`. Keep it
   // deterministic (no wall-clock times) so that replays reproduce it byte for byte, and

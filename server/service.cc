@@ -73,10 +73,13 @@ const std::vector<std::string>& accepted_types() {
 std::vector<std::pair<std::string, std::vector<protocol::MetadataEntry>>> result_facts(
     const RegistrationOutputs& outputs) {
   const auto entry = [](const char* key, std::string value) { return protocol::MetadataEntry{key, 3, std::move(value)}; };
+  const std::string warnings = join(outputs.warnings, "; ");
   return {{kDisplacement,
            {entry("Kind", "forward_displacement"), entry("Units", "mm"), entry("ComponentFrame", "RAS"),
-            entry("SolveStatus", outputs.solve_status)}},
-          {kWarpedMri, {entry("Kind", "warped_mri"), entry("Units", "MRI intensity"), entry("SolveStatus", outputs.solve_status)}}};
+            entry("SolveStatus", outputs.solve_status), entry("Warnings", warnings)}},
+          {kWarpedMri,
+           {entry("Kind", "warped_mri"), entry("Units", "MRI intensity"), entry("SolveStatus", outputs.solve_status),
+            entry("Warnings", warnings)}}};
 }
 
 json case_json(const CaseSummary& s) {

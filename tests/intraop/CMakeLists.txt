@@ -1,6 +1,7 @@
-# Unit tests of the intraop outputs (image update, landmark metrics, markups) and the
-# image-update benchmark (prints figures, no pass/fail).
+# Unit tests of the intraop stages (craniotomy, registration, image update, landmark
+# metrics, markups) and the image-update benchmark (prints figures, no pass/fail).
 add_executable(intraop_tests
+  craniotomy_test.cc
   elastix_reference_test.cc
   image_update_test.cc
   intraop_registration_test.cc

@@ -143,3 +143,36 @@ TEST_CASE("a rigid pre-alignment absorbs a localization error", "[intraop]") {
   CHECK(after < 0.5 * before);
   CHECK(r.prealignment.translation_mm.norm() > 3);
 }
+
+TEST_CASE("a localization error that lifts the probe out of the brain is reported, one that lowers it is not",
+          "[intraop]") {
+  // The scene's craniotomy faces +z and its footprint lies about 4-6 mm inside the preop
+  // surface (the sag). Data moved 12 mm up put it well outside; moved 3 mm down it only
+  // looks like more brain shift, which nothing in the data can tell apart.
+  const Fixture& f = fixture();
+  const auto moved = [&](double dz_mm) {
+    UsData d = f.data;
+    const Eigen::RowVector3d offset(0, 0, dz_mm);
+    d.vessel_points_mm.rowwise() += offset;
+    d.footprint_mm.rowwise() += offset;
+    d.footprint_dense_mm.rowwise() += offset;
+    return d;
+  };
+  const IntraopResult lifted = register_intraop(f.engine, moved(12), Parameters{}, RegistrationMethod::kBiomechanical);
+  CAPTURE(lifted.craniotomy.footprint_elevation_mm);
+  CHECK(lifted.craniotomy.footprint_elevation_mm > Parameters{}.intraop.footprint_outside_limit_mm);
+  CHECK(lifted.localization_suspected);
+  REQUIRE_FALSE(lifted.warnings.empty());
+  CHECK_THAT(lifted.warnings.front(), Catch::Contains("outside the preop brain surface") &&
+                                          Catch::Contains("intraop.footprint_outside_limit_mm"));
+
+  const IntraopResult lowered = register_intraop(f.engine, moved(-3), Parameters{}, RegistrationMethod::kBiomechanical);
+  CAPTURE(lowered.craniotomy.footprint_elevation_mm);
+  CHECK_FALSE(lowered.localization_suspected);
+  CHECK(lowered.warnings.empty());
+
+  // The limit decides: raised above the lifted footprint's elevation, no warning.
+  Parameters tolerant;
+  tolerant.intraop.footprint_outside_limit_mm = lifted.craniotomy.footprint_elevation_mm + 0.5;
+  CHECK_FALSE(register_intraop(f.engine, moved(12), tolerant, RegistrationMethod::kBiomechanical).localization_suspected);
+}

@@ -426,12 +426,24 @@ TEST_CASE("result IMAGEs say what they are: v2 metadata, and the Done STATUS for
   CHECK(meta["Units"] == "mm");
   CHECK(meta["ComponentFrame"] == "RAS");
   CHECK(meta["SolveStatus"] == "converged");
+  CHECK(meta.count("Warnings") == 1);
+  CHECK(meta["Warnings"].empty());
   const protocol::Frame warped = v2.receive_from("IMAGE", "WARPED_MRI");
   CHECK_FALSE(warped.metadata.empty());
   const json done = json::parse(v1.wait_job("Done").message);
   CHECK(done["results"]["DISPLACEMENT"]["ComponentFrame"] == "RAS");
   CHECK(done["results"]["DISPLACEMENT"]["Units"] == "mm");
   CHECK(done["results"]["WARPED_MRI"]["SolveStatus"] == "converged");
+
+  // A converged result the pipeline has doubts about says so beside its status.
+  d.pipeline().warnings = {"the probe footprint lies 4 mm outside the preop brain surface", "only 5 US vessel points"};
+  send_acquisition(v1, {5, 0, 0}, {0, 0, 0});
+  std::map<std::string, std::string> doubted;
+  for (const auto& m : v2.receive_from("IMAGE", "DISPLACEMENT").metadata) doubted[m.key] = m.value;
+  CHECK(doubted["SolveStatus"] == "converged");
+  CHECK(doubted["Warnings"] == "the probe footprint lies 4 mm outside the preop brain surface; only 5 US vessel points");
+  const json done_doubted = json::parse(v1.wait_job("Done").message);
+  CHECK(done_doubted["results"]["WARPED_MRI"]["Warnings"] == doubted["Warnings"]);
 }
 
 TEST_CASE("TRANSFORM streaming is handled while a registration runs", "[daemon]") {

@@ -162,6 +162,7 @@ RegistrationOutputs FakePipeline::register_acquisition(const std::filesystem::pa
   out.forward_displacement_ras_mm = make_volume<std::array<float, 3>>(bundle.mri.size, bundle.mri.X_ras_ijk, u);
   out.warped_mri = bundle.mri;
   out.solve_status = "converged";
+  out.warnings = warnings;
   for (auto& v : out.warped_mri.voxels) v += u[0];
   const auto c = grid_centre_ras(bundle.mri);
   out.surface = moved_triangle(c, u);

@@ -28,6 +28,7 @@
 #include <map>
 #include <mutex>
 #include <string>
+#include <vector>
 
 #include "server/pipeline.h"
 
@@ -71,6 +72,9 @@ class FakePipeline : public Pipeline {
   std::atomic<int> uninterruptible_solve_ms{0};
   // Bytes of padding added to the provenance JSON (to exceed the 65535-byte STRING limit).
   std::atomic<int> provenance_padding_bytes{0};
+  // The warnings every registration reports (set before the acquisition is sent: the job
+  // queue orders the write before the worker's read).
+  std::vector<std::string> warnings;
 
  private:
   // Marks the bundle loaded; true if it already was (same path and modification time).
