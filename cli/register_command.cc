@@ -38,6 +38,12 @@ parameters, stage timings, solve report, warnings). Nothing is written when it f
 when the solve does not converge (exit code 1 with the solver's reason) unless
 --accept-unconverged asks for the outputs anyway (exit code 3, the status in provenance.json).
 
+A probe footprint more than intraop.footprint_outside_limit_mm (2 mm) outside the preop
+brain surface means mislocated US data (tracking, probe calibration or patient
+registration): a warning says so, and at intraop.rigid_prealign = 2 (the default) the data
+are rigidly pre-aligned to the model first, so the result follows them rigidly (right for a
+patient registration error, wrong for a calibration error; 0 never pre-aligns, 1 always).
+
 Options:
   --case DIR          case folder (case.json with roles doppler, bmode); bundle DIR/model.bsm,
                       output DIR/registration (or DIR/registration-rigid) unless given
@@ -191,7 +197,8 @@ int run_register(const Arguments& args) {
                         {"load_seconds", provenance.load_seconds},
                         {"warnings", result.warnings},
                         {"too_sparse", result.too_sparse},
-                        {"localization_suspected", result.localization_suspected}};
+                        {"localization_suspected", result.localization_suspected},
+                        {"prealigned", result.prealigned}};
     if (method == RegistrationMethod::kBiomechanical) j["status"] = to_string(result.solve.status);
     std::printf("%s\n", j.dump(2).c_str());
   }

@@ -55,8 +55,9 @@ intraop:                         # extraction and registration; settable during 
   doppler_centreline_radius_mm: 1.5  # sub-voxel Doppler centrelines, the cross-section searched; 0: off
   bmode_threshold: 0             # B-mode footprint threshold (image units); 0: automatic
   craniotomy_margin_mm: 5.0      # dura contacts this close to the aligned footprint are off
-  rigid_prealign: 0              # 1: rigidly pre-align the US data to the model (localization errors)
-  footprint_outside_limit_mm: 2.0  # footprint's median farther outside the brain surface: localization warning
+  rigid_prealign: 2              # rigidly pre-align the US data to the model: 0 never, 1 always, 2 on a
+                                 # suspected localization error (the footprint outside the brain surface)
+  footprint_outside_limit_mm: 2.0  # footprint's median farther outside the brain surface: localization error
   background_value: 0            # warped-image value where the brain has left
   probe_face: 1                  # 1: transducer on the k = 0 side of the B-mode grid; 0: unknown
   min_vessel_points: 8           # fewer US vessel points after decimation: flagged too sparse

@@ -95,7 +95,7 @@ const std::vector<Entry>& entries() {
        [](Parameters& p) -> double& { return p.intraop.bmode_threshold; }, {}},
       {"intraop.craniotomy_margin_mm", "dura contacts this close to the footprint are off, mm",
        [](Parameters& p) -> double& { return p.intraop.craniotomy_margin_mm; }, {}},
-      {"intraop.rigid_prealign", "1: rigid pre-alignment of the US data first, 0: none", {},
+      {"intraop.rigid_prealign", "rigid pre-alignment of the US data first: 0 never, 1 always, 2 on a localization error", {},
        [](Parameters& p) -> int& { return p.intraop.rigid_prealign; }},
       {"intraop.footprint_outside_limit_mm", "footprint farther outside the brain surface (median): localization warning, mm",
        [](Parameters& p) -> double& { return p.intraop.footprint_outside_limit_mm; }, {}},
@@ -230,7 +230,7 @@ void Parameters::validate() const {
           "intraop.doppler_centreline_radius_mm", i.doppler_centreline_radius_mm, "0 or in [0.5, 5]");
   require(in(i.bmode_threshold, 0, 1e30), "intraop.bmode_threshold", i.bmode_threshold, ">= 0");
   require(in(i.craniotomy_margin_mm, 0, 50), "intraop.craniotomy_margin_mm", i.craniotomy_margin_mm, "in [0, 50]");
-  require(i.rigid_prealign == 0 || i.rigid_prealign == 1, "intraop.rigid_prealign", i.rigid_prealign, "0 or 1");
+  require(i.rigid_prealign >= 0 && i.rigid_prealign <= 2, "intraop.rigid_prealign", i.rigid_prealign, "0, 1 or 2");
   require(i.footprint_outside_limit_mm > 0 && i.footprint_outside_limit_mm <= 25, "intraop.footprint_outside_limit_mm",
           i.footprint_outside_limit_mm, "in (0, 25]");
   require(std::isfinite(i.background_value), "intraop.background_value", i.background_value, "finite");

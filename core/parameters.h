@@ -93,10 +93,11 @@ struct IntraopParameters {
                                               // the cross-section searched; 0: off; 0 or [0.5, 5]
   double bmode_threshold = 0;           // B-mode footprint threshold, image units; 0: automatic (§5.2.2); >= 0
   double craniotomy_margin_mm = 5.0;    // dura contacts this close to the aligned footprint are off (§5.2.4); [0, 50]
-  int rigid_prealign = 0;               // 1: rigid pre-alignment of the US data to the model first (§8.1.1); 0 or 1
+  int rigid_prealign = 2;               // rigid pre-alignment of the US data to the model first (§8.1.1,
+                                        // intraop/intraop_registration.h): 0 never, 1 always, 2 when a
+                                        // localization error is suspected
   double footprint_outside_limit_mm = 2.0;  // a footprint whose median lies farther outside the preop brain
-                                            // surface is reported as a likely localization error
-                                            // (intraop/intraop_registration.h); (0, 25]
+                                            // surface means a likely localization error; (0, 25]
   double background_value = 0;          // warped-image value where the brain has left, image units
   int probe_face = 1;                   // 1: the transducer is on the k = 0 side of the B-mode grid (a
                                         // probe-aligned reconstruction); 0: unknown, the brightest large

@@ -75,17 +75,50 @@ IntraopResult register_intraop(const RegistrationEngine& engine, const UsData& d
     return r;
   }
 
-  // Optional pre-alignment of the data onto the model (vessels if there are enough of
-  // them, else the footprint onto the brain surface).
+  // Where the footprint lies against the preop brain surface, as measured: more than
+  // intraop.footprint_outside_limit_mm outside it, the data are likely mislocated.
+  const SurfaceMesh& surface = engine.model().surface;
+  const double margin_mm = parameters.intraop.craniotomy_margin_mm;
+  const auto refuse_if_far = [](const Craniotomy& c) {
+    if (c.footprint_distance_mm > kMaxFootprintDistanceMm) {
+      throw std::invalid_argument("the probe footprint lies " + std::to_string(c.footprint_distance_mm) +
+                                  " mm (mean) from the model's brain surface: the US volumes are outside the model "
+                                  "(check the case and the tracking; intraop.rigid_prealign=1 pre-aligns them "
+                                  "regardless)");
+    }
+  };
+  const int prealign = parameters.intraop.rigid_prealign;
+  r.craniotomy = locate_craniotomy(data.footprint_dense_mm, surface, margin_mm);
+  // Data this far away are the wrong case or a failed patient registration, not an error
+  // to pre-align away unasked.
+  if (prealign != kPrealignAlways) refuse_if_far(r.craniotomy);
+  r.footprint_elevation_mm = r.craniotomy.footprint_elevation_mm;
+  r.localization_suspected = r.footprint_elevation_mm > parameters.intraop.footprint_outside_limit_mm;
+  r.prealigned = prealign == kPrealignAlways || (prealign == kPrealignWhenSuspected && r.localization_suspected);
+  if (r.localization_suspected) {
+    std::ostringstream s;
+    s << "the probe footprint lies " << r.footprint_elevation_mm
+      << " mm outside the preop brain surface (median; intraop.footprint_outside_limit_mm = "
+      << parameters.intraop.footprint_outside_limit_mm
+      << " mm): the brain does not rise that far out of the craniotomy, so the US data are likely mislocated "
+         "(tracking, probe calibration or patient registration); "
+      << (r.prealigned ? "they were rigidly pre-aligned to the model first and the result follows them rigidly: right "
+                       "for a patient registration error, wrong for a probe calibration error"
+                     : "the result follows them (intraop.rigid_prealign = 0)");
+    r.warnings.push_back(s.str());
+  }
+
+  // Pre-alignment of the data onto the model (vessels if there are enough of them, else
+  // the footprint onto the brain surface).
   UsData aligned = data;
-  if (parameters.intraop.rigid_prealign == 1) {
+  if (r.prealigned) {
     std::ostringstream s;
     if (vessel_points >= std::max(3, parameters.intraop.min_vessel_points)) {
       r.vessel_icp = vessel_icp(engine, data.vessel_points_mm);
       r.prealignment = r.vessel_icp.transform;
       s << "US vessels to the MRA skeleton, mean distance " << r.vessel_icp.mean_distance_all_mm << " mm";
     } else {
-      r.prealignment = locate_craniotomy(data.footprint_dense_mm, engine.model().surface, 0).footprint_to_surface.transform;
+      r.prealignment = locate_craniotomy(data.footprint_dense_mm, surface, 0).footprint_to_surface.transform;
       s << "footprint to the brain surface (too few vessel points)";
     }
     aligned.vessel_points_mm = r.prealignment.apply(data.vessel_points_mm);
@@ -93,15 +126,10 @@ IntraopResult register_intraop(const RegistrationEngine& engine, const UsData& d
     aligned.footprint_dense_mm = r.prealignment.apply(data.footprint_dense_mm);
     s << "; translation " << r.prealignment.translation_mm.norm() << " mm";
     watch.end("prealign", s.str());
+    r.craniotomy = locate_craniotomy(aligned.footprint_dense_mm, surface, margin_mm);
   }
 
-  r.craniotomy = locate_craniotomy(aligned.footprint_dense_mm, engine.model().surface,
-                                   parameters.intraop.craniotomy_margin_mm);
-  if (r.craniotomy.footprint_distance_mm > kMaxFootprintDistanceMm) {
-    throw std::invalid_argument("the probe footprint lies " + std::to_string(r.craniotomy.footprint_distance_mm) +
-                                " mm (mean) from the model's brain surface: the US volumes are outside the model "
-                                "(check the case and the tracking; intraop.rigid_prealign=1 corrects small offsets)");
-  }
+  refuse_if_far(r.craniotomy);
   {
     std::ostringstream s;
     s << r.craniotomy.deactivated_dura_vertices.size() << " dura contacts off; footprint "
@@ -109,16 +137,6 @@ IntraopResult register_intraop(const RegistrationEngine& engine, const UsData& d
       << r.craniotomy.footprint_elevation_mm << " mm outside), "
       << r.craniotomy.footprint_to_surface.mean_distance_all_mm << " mm after";
     watch.end("craniotomy", s.str());
-  }
-  if (r.craniotomy.footprint_elevation_mm > parameters.intraop.footprint_outside_limit_mm) {
-    std::ostringstream s;
-    s << "the probe footprint lies " << r.craniotomy.footprint_elevation_mm
-      << " mm outside the preop brain surface (median; intraop.footprint_outside_limit_mm = "
-      << parameters.intraop.footprint_outside_limit_mm
-      << " mm): the brain does not rise that far out of the craniotomy, so the US data are likely "
-         "mislocated (tracking, probe calibration or patient registration) and the correction follows them";
-    r.localization_suspected = true;
-    r.warnings.push_back(s.str());
   }
 
   IntraopTargets targets;

@@ -56,7 +56,9 @@ std::string provenance_json(const ProvenanceInputs& inputs, const Parameters& pa
   nlohmann::json reg;
   reg["warnings"] = result.warnings;
   reg["too_sparse"] = result.too_sparse;
-  reg["localization_suspected"] = result.localization_suspected;
+  reg["localization"] = {{"footprint_elevation_mm", result.footprint_elevation_mm},
+                         {"suspected", result.localization_suspected},
+                         {"prealigned", result.prealigned}};
   reg["fell_back_to_preop"] = result.fell_back_to_preop;
   reg["dropped_probe_rows"] = result.dropped_probe_rows;
   if (result.method == RegistrationMethod::kRigid) {

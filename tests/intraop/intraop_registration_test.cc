@@ -130,7 +130,7 @@ TEST_CASE("a rigid pre-alignment absorbs a localization error", "[intraop]") {
   shifted.footprint_mm.rowwise() += offset;
   shifted.footprint_dense_mm.rowwise() += offset;
   Parameters p;
-  p.intraop.rigid_prealign = 1;
+  p.intraop.rigid_prealign = kPrealignAlways;
   const IntraopResult r = register_intraop(f.engine, shifted, p, RegistrationMethod::kBiomechanical);
   // In the intraop frame the result sits on the shifted data: compare with the truth moved the same way.
   Positions truth = f.scene.true_vessel_positions_mm;
@@ -144,7 +144,8 @@ TEST_CASE("a rigid pre-alignment absorbs a localization error", "[intraop]") {
   CHECK(r.prealignment.translation_mm.norm() > 3);
 }
 
-TEST_CASE("a localization error that lifts the probe out of the brain is reported, one that lowers it is not",
+TEST_CASE("a localization error that lifts the probe out of the brain is reported and pre-aligned, one that lowers "
+          "it is not",
           "[intraop]") {
   // The scene's craniotomy faces +z and its footprint lies about 4-6 mm inside the preop
   // surface (the sag). Data moved 12 mm up put it well outside; moved 3 mm down it only
@@ -158,21 +159,48 @@ TEST_CASE("a localization error that lifts the probe out of the brain is reporte
     d.footprint_dense_mm.rowwise() += offset;
     return d;
   };
-  const IntraopResult lifted = register_intraop(f.engine, moved(12), Parameters{}, RegistrationMethod::kBiomechanical);
-  CAPTURE(lifted.craniotomy.footprint_elevation_mm);
-  CHECK(lifted.craniotomy.footprint_elevation_mm > Parameters{}.intraop.footprint_outside_limit_mm);
+  const Parameters defaults;
+  REQUIRE(defaults.intraop.rigid_prealign == kPrealignWhenSuspected);
+  const IntraopResult lifted = register_intraop(f.engine, moved(12), defaults, RegistrationMethod::kBiomechanical);
+  CAPTURE(lifted.footprint_elevation_mm, lifted.prealignment.translation_mm.transpose());
+  CHECK(lifted.footprint_elevation_mm > defaults.intraop.footprint_outside_limit_mm);
   CHECK(lifted.localization_suspected);
+  CHECK(lifted.prealigned);
   REQUIRE_FALSE(lifted.warnings.empty());
   CHECK_THAT(lifted.warnings.front(), Catch::Contains("outside the preop brain surface") &&
-                                          Catch::Contains("intraop.footprint_outside_limit_mm"));
+                                          Catch::Contains("intraop.footprint_outside_limit_mm") &&
+                                          Catch::Contains("pre-aligned"));
+  // Pre-aligned, the result follows the data rigidly (a patient registration error): it
+  // lies on the truth moved by the same offset, as close as without the error.
+  Positions truth = f.scene.true_vessel_positions_mm;
+  truth.rowwise() += Eigen::RowVector3d(0, 0, 12);
+  const int surface = static_cast<int>(f.scene.model.surface.vertices_mm.rows());
+  const Positions vessels = lifted.collision_positions_mm.bottomRows(lifted.collision_positions_mm.rows() - surface);
+  const double before = (f.scene.model.vessels.points_mm - truth).rowwise().norm().mean();
+  const double after = (vessels - truth).rowwise().norm().mean();
+  CAPTURE(before, after);
+  CHECK(after < 0.5 * before);
+  CHECK(lifted.solve.converged());
 
-  const IntraopResult lowered = register_intraop(f.engine, moved(-3), Parameters{}, RegistrationMethod::kBiomechanical);
-  CAPTURE(lowered.craniotomy.footprint_elevation_mm);
+  Parameters follow = defaults;
+  follow.intraop.rigid_prealign = kPrealignNever;
+  const IntraopResult followed = register_intraop(f.engine, moved(12), follow, RegistrationMethod::kBiomechanical);
+  CHECK(followed.localization_suspected);
+  CHECK_FALSE(followed.prealigned);
+  REQUIRE_FALSE(followed.warnings.empty());
+  CHECK_THAT(followed.warnings.front(), Catch::Contains("the result follows them"));
+
+  const IntraopResult lowered = register_intraop(f.engine, moved(-3), defaults, RegistrationMethod::kBiomechanical);
+  CAPTURE(lowered.footprint_elevation_mm);
   CHECK_FALSE(lowered.localization_suspected);
+  CHECK_FALSE(lowered.prealigned);
   CHECK(lowered.warnings.empty());
 
-  // The limit decides: raised above the lifted footprint's elevation, no warning.
-  Parameters tolerant;
-  tolerant.intraop.footprint_outside_limit_mm = lifted.craniotomy.footprint_elevation_mm + 0.5;
-  CHECK_FALSE(register_intraop(f.engine, moved(12), tolerant, RegistrationMethod::kBiomechanical).localization_suspected);
+  // The limit decides: raised above the lifted footprint's elevation, neither warning nor
+  // pre-alignment.
+  Parameters tolerant = defaults;
+  tolerant.intraop.footprint_outside_limit_mm = lifted.footprint_elevation_mm + 0.5;
+  const IntraopResult tolerated = register_intraop(f.engine, moved(12), tolerant, RegistrationMethod::kBiomechanical);
+  CHECK_FALSE(tolerated.localization_suspected);
+  CHECK_FALSE(tolerated.prealigned);
 }
