@@ -33,7 +33,7 @@ Craniotomy locate_craniotomy(const Positions& footprint_mm, const SurfaceMesh& s
   if (!(margin_mm >= 0)) throw std::invalid_argument("craniotomy: margin " + std::to_string(margin_mm) + " mm < 0");
   Craniotomy c;
   const TriangleSetIndex triangles(surface.vertices_mm, surface.triangles);
-  const Positions vertex_normal = vertex_normals(surface);
+  const Positions outward_normals = vertex_normals(surface);
   std::vector<double> signed_distances_mm;
   for (int p = 0; p < footprint_mm.rows(); ++p) {
     const Eigen::Vector3d q = footprint_mm.row(p).transpose();
@@ -41,14 +41,18 @@ Craniotomy locate_craniotomy(const Positions& footprint_mm, const SurfaceMesh& s
     // Outside where q lies on the side of the outward normal interpolated at the closest
     // point (a face normal flips sign across a sulcus's sharp edges; the blend does not).
     Eigen::Vector3d outward = Eigen::Vector3d::Zero();
-    for (int k = 0; k < 3; ++k) outward += hit.barycentric[k] * vertex_normal.row(surface.triangles(hit.triangle, k)).transpose();
+    for (int k = 0; k < 3; ++k) {
+      outward += hit.barycentric[k] * outward_normals.row(surface.triangles(hit.triangle, k)).transpose();
+    }
     c.footprint_distance_mm += hit.distance_mm;
     signed_distances_mm.push_back(outward.dot(q - hit.point) >= 0 ? hit.distance_mm : -hit.distance_mm);
   }
   c.footprint_distance_mm /= static_cast<double>(footprint_mm.rows());
-  std::nth_element(signed_distances_mm.begin(), signed_distances_mm.begin() + signed_distances_mm.size() / 2,
-                   signed_distances_mm.end());
-  c.footprint_elevation_mm = signed_distances_mm[signed_distances_mm.size() / 2];
+  const auto middle = signed_distances_mm.begin() + static_cast<std::ptrdiff_t>(signed_distances_mm.size() / 2);
+  std::nth_element(signed_distances_mm.begin(), middle, signed_distances_mm.end());
+  c.footprint_elevation_mm = signed_distances_mm.size() % 2
+                                 ? *middle
+                                 : 0.5 * (*middle + *std::max_element(signed_distances_mm.begin(), middle));
   const ClosestPointFunction closest = closest_on_surface(surface);
   // ICP on the footprint thinned to kIcpSpacingMm: the dense samples (1 mm) add time, not
   // information, to a rigid fit of a surface patch.

@@ -171,7 +171,7 @@ TEST_CASE("a localization error that lifts the probe out of the brain is reporte
                                           Catch::Contains("intraop.footprint_outside_limit_mm") &&
                                           Catch::Contains("pre-aligned"));
   // Pre-aligned, the result follows the data rigidly (a patient registration error): it
-  // lies on the truth moved by the same offset, as close as without the error.
+  // lies near the truth moved by the same offset.
   Positions truth = f.scene.true_vessel_positions_mm;
   truth.rowwise() += Eigen::RowVector3d(0, 0, 12);
   const int surface = static_cast<int>(f.scene.model.surface.vertices_mm.rows());
