@@ -16,6 +16,7 @@ add_executable(brainshift
   session_command.cc
   status_command.cc
   sweep_command.cc
+  localization_sweep.cc
   speed_accuracy_sweep.cc
   validate_command.cc
 )

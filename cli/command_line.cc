@@ -1,5 +1,6 @@
 #include "cli/command_line.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <stdexcept>
 
@@ -55,6 +56,20 @@ double Arguments::get_double(const std::string& flag, double fallback) const {
   if (!has(flag)) return fallback;
   return parse_flag<double>(flag, get(flag, ""), [](const std::string& s, std::size_t* i) { return std::stod(s, i); },
                             "a number");
+}
+
+std::vector<double> Arguments::get_doubles(const std::string& flag, const std::string& fallback) const {
+  const std::string text = get(flag, fallback);
+  std::vector<double> values;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const std::size_t comma = std::min(text.find(',', start), text.size());
+    values.push_back(parse_flag<double>(flag, text.substr(start, comma - start),
+                                        [](const std::string& s, std::size_t* i) { return std::stod(s, i); },
+                                        "a list of numbers"));
+    start = comma + 1;
+  }
+  return values;
 }
 
 int Arguments::get_int(const std::string& flag, int fallback) const {

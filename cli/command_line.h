@@ -18,6 +18,9 @@ class Arguments {
   bool has(const std::string& flag) const;
   std::string get(const std::string& flag, const std::string& fallback) const;
   double get_double(const std::string& flag, double fallback) const;
+  // A comma-separated list of numbers (fallback when the flag is absent); throws
+  // std::invalid_argument naming the flag on an empty list or an item that is not a number.
+  std::vector<double> get_doubles(const std::string& flag, const std::string& fallback) const;
   int get_int(const std::string& flag, int fallback) const;
   const std::vector<std::string>& all(const std::string& flag) const;
   const std::vector<std::string>& positional() const { return positional_; }

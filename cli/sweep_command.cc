@@ -1,6 +1,7 @@
 #include "cli/sweep_command.h"
 
 #include "cli/build_model_command.h"
+#include "cli/localization_sweep.h"
 #include "cli/phantom_command.h"
 #include "cli/speed_accuracy_sweep.h"
 #include "core/registration_engine.h"
@@ -25,7 +26,7 @@
 
 namespace brainshift::cli {
 
-const char* const kSweepHelp = R"(brainshift sweep - the robustness grid (paper Fig. 12) and the speed-accuracy chart
+const char* const kSweepHelp = R"(brainshift sweep - the robustness grid (paper Fig. 12), the speed-accuracy chart, localization errors
 
 Usage:
   brainshift sweep robustness (--phantom colin27|ellipsoid | --case DIR) --seed S --out DIR
@@ -33,6 +34,7 @@ Usage:
                               | --grid extraction [--threshold-factors 0.5,0.75,1,1.5,2]
   brainshift sweep speed-accuracy (--case DIR ... | --phantom KIND --seeds 1,2,3 [--site SITE])
                               --out DIR [--configs NAME,...] [--no-elastix]
+  brainshift sweep localization --case DIR ... --out DIR [--offsets-mm 0,6,9]
 
 speed-accuracy registers every case with each configuration (default; steps-1, steps-8,
 steps-20: solver.max_steps; tolerance-0.01: solver.step_tolerance_mm; footprint-10, footprint-5,
@@ -70,18 +72,24 @@ vessel_view_before_mm (the true tree's nodes in the US view, scored as `evaluate
 them; empty when the case's tree has no points_before). DIR/robustness.png
 or DIR/robustness_extraction.png is drawn by scripts/plot_robustness.py (/usr/bin/python3
 and matplotlib, when present): failed draws are marked in their cells.
+
+localization:
+
+What a localization error does (the paper's patient 3). For each offset, each case's
+Doppler and B-mode volumes are moved rigidly by that many mm along the outward normal of
+its craniotomy (the case's craniotomy role, as a phantom writes it; negative: inwards) and
+registered three ways: ours (the defaults: pre-aligned when the footprint lies outside the
+brain surface), ours-follow (intraop.rigid_prealign=0) and rigid. The case's model.bsm is
+used, or one is built into DIR/bundles. Each field is scored on the landmarks twice, since
+the data cannot say which error it is: against the case's truth (a probe calibration
+error: the US alone is wrong) and against the truth moved by the offset (a patient
+registration error: the tracked tools share it, so following the US is right; columns
+*_e_mm). Writes DIR/localization_runs.csv (offset, case, method, status, the footprint's
+elevation over the brain surface, whether it was flagged and pre-aligned, the errors) and
+DIR/localization.csv (means per offset and method, worst vessel case, cases flagged).
 )";
 
 namespace {
-
-std::vector<double> list_of(const std::string& text) {
-  std::vector<double> v;
-  std::stringstream s(text);
-  std::string item;
-  while (std::getline(s, item, ',')) v.push_back(std::stod(item));
-  if (v.empty()) throw std::invalid_argument("empty list '" + text + "'");
-  return v;
-}
 
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -172,9 +180,10 @@ void draw_chart(const std::filesystem::path& csv_file, const std::filesystem::pa
 
 int run_sweep(const Arguments& args) {
   if (args.positional().size() == 1 && args.positional()[0] == "speed-accuracy") return run_speed_accuracy_sweep(args);
+  if (args.positional().size() == 1 && args.positional()[0] == "localization") return run_localization_sweep(args);
   args.check_known({"phantom", "case", "seed", "out", "grid", "removed", "added", "draws", "threshold-factors", "config", "set"});
   if (args.positional().size() != 1 || args.positional()[0] != "robustness")
-    throw std::invalid_argument("sweep needs one kind: robustness or speed-accuracy");
+    throw std::invalid_argument("sweep needs one kind: robustness, speed-accuracy or localization");
   if ((!args.has("phantom") && !args.has("case")) || !args.has("out"))
     throw std::invalid_argument("sweep robustness needs --phantom KIND (or --case DIR) and --out DIR");
   const std::string seed = args.get("seed", "1");
@@ -184,9 +193,9 @@ int run_sweep(const Arguments& args) {
   const std::string grid = args.get("grid", "truth");
   if (grid != "truth" && grid != "extraction")
     throw std::invalid_argument("--grid must be truth or extraction, not '" + grid + "'");
-  const std::vector<double> removed = list_of(args.get("removed", "0,25,50,75,96"));
-  const std::vector<double> added = list_of(args.get("added", "0,25,50,100"));
-  const std::vector<double> factors = list_of(args.get("threshold-factors", "0.5,0.75,1,1.5,2"));
+  const std::vector<double> removed = args.get_doubles("removed", "0,25,50,75,96");
+  const std::vector<double> added = args.get_doubles("added", "0,25,50,100");
+  const std::vector<double> factors = args.get_doubles("threshold-factors", "0.5,0.75,1,1.5,2");
   for (double f : factors) {
     if (!(f > 0)) throw std::invalid_argument("--threshold-factors must be > 0, not " + std::to_string(f));
   }

@@ -6,7 +6,7 @@ target_compile_definitions(brainshift_cli_test_fixture PRIVATE BRAINSHIFT_BINARY
 add_dependencies(brainshift_cli_test_fixture brainshift)
 
 add_executable(brainshift_cli_tests reconstruct_test.cc register_bad_input_test.cc register_phantom_test.cc
-               replay_product_test.cc robustness_sweep_test.cc validate_suite_test.cc)
+               replay_product_test.cc robustness_sweep_test.cc localization_sweep_test.cc validate_suite_test.cc)
 target_link_libraries(brainshift_cli_tests PRIVATE brainshift_cli_test_fixture brainshift_imaging
   nlohmann_json::nlohmann_json Catch2::Catch2WithMain)
 catch_discover_tests(brainshift_cli_tests TEST_PREFIX "cli/" EXTRA_ARGS -w NoTests)

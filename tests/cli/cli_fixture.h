@@ -4,6 +4,7 @@
 #pragma once
 
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -20,5 +21,7 @@ const std::filesystem::path& work_folder();
 Outcome run_brainshift(std::vector<std::string> args, const std::string& log_name);
 // The ellipsoid phantom case (seed 1) with model.bsm.
 const std::filesystem::path& phantom_case();
+// A CSV a command wrote (no quoted commas), as one map column -> value per row.
+std::vector<std::map<std::string, std::string>> read_csv(const std::filesystem::path& path);
 
 }  // namespace brainshift::cli_testing

@@ -6,42 +6,10 @@
 #include <catch2/catch.hpp>
 
 #include <filesystem>
-#include <fstream>
-#include <map>
-#include <sstream>
 #include <string>
-#include <vector>
 
 using namespace brainshift::cli_testing;
 namespace fs = std::filesystem;
-
-namespace {
-
-// The CSV as one map column -> value per row.
-std::vector<std::map<std::string, std::string>> read_csv(const fs::path& path) {
-  std::ifstream in(path);
-  std::string line;
-  std::vector<std::string> header;
-  std::vector<std::map<std::string, std::string>> rows;
-  const auto split = [](const std::string& text) {
-    std::vector<std::string> fields;
-    std::stringstream s(text);
-    std::string field;
-    while (std::getline(s, field, ',')) fields.push_back(field);
-    return fields;
-  };
-  if (std::getline(in, line)) header = split(line);
-  while (std::getline(in, line)) {
-    const std::vector<std::string> fields = split(line);
-    REQUIRE(fields.size() == header.size());
-    std::map<std::string, std::string> row;
-    for (std::size_t i = 0; i < header.size(); ++i) row[header[i]] = fields[i];
-    rows.push_back(row);
-  }
-  return rows;
-}
-
-}  // namespace
 
 TEST_CASE("sweep robustness: the extraction grid counts a threshold no voxel reaches as failed draws", "[cli][sweep]") {
   const fs::path out = work_folder() / "robustness-extraction";
