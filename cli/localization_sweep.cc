@@ -116,7 +116,7 @@ int run_localization_sweep(const Arguments& args) {
     double vessel_before = 0, tumor_before = 0, vessel_before_e = 0, tumor_before_e = 0;
     for (const std::string& case_dir : args.all("case")) {
       const CaseManifest manifest = read_case_manifest(case_dir);
-      const std::string name = fs::path(case_dir).filename().string();
+      const std::string& name = manifest.folder_name;
       const CaseTruth truth = read_landmarks_json(manifest.path("landmarks"));
       const Eigen::Vector3d offset = offset_mm * craniotomy_normal(manifest);
       fs::path bundle = fs::path(case_dir) / "model.bsm";

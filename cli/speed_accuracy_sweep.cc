@@ -164,8 +164,8 @@ int run_speed_accuracy_sweep(const Arguments& args) {
                  mean.intraop_seconds, mean.vessel_mm, 100 * (1 - mean.vessel_mm / mean.vessel_before_mm),
                  mean.tumor_mm, 100 * (1 - mean.tumor_mm / mean.tumor_before_mm));
   };
-  auto log_run = [&](const std::string& name, const std::string& case_dir, const Run& r) {
-    runs_csv << name << "," << fs::path(case_dir).filename().string() << "," << r.status << "," << r.intraop_seconds
+  auto log_run = [&](const std::string& name, const CaseManifest& manifest, const Run& r) {
+    runs_csv << name << "," << manifest.folder_name << "," << r.status << "," << r.intraop_seconds
              << "," << r.vessel_mm << "," << r.tumor_mm << "," << r.vessel_before_mm << "," << r.tumor_before_mm
              << "\n";
     runs_csv.flush();
@@ -178,7 +178,7 @@ int run_speed_accuracy_sweep(const Arguments& args) {
       // Every configuration gets a bundle built with its model parameters (cached); the
       // case's own model.bsm may come from other settings.
       const fs::path bundle =
-          out / "bundles" / (fs::path(case_dir).filename().string() + "-" + (changes_model(c) ? c.name : "default") + ".bsm");
+          out / "bundles" / (manifest.folder_name + "-" + (changes_model(c) ? c.name : "default") + ".bsm");
       if (!fs::exists(bundle)) {
         fs::create_directories(bundle.parent_path());
         std::vector<std::string> build = {"--case", case_dir, "--out", bundle.string()};
@@ -190,9 +190,9 @@ int run_speed_accuracy_sweep(const Arguments& args) {
       std::vector<std::string> overrides;
       for (const std::string& o : c.overrides)
         if (o.rfind("model.", 0) != 0) overrides.push_back(o);
-      const fs::path run_dir = out / "runs" / c.name / fs::path(case_dir).filename();
+      const fs::path run_dir = out / "runs" / c.name / manifest.folder_name;
       runs.push_back(run_configuration(manifest, bundle, run_dir, overrides, pass, "biomechanical"));
-      log_run(c.name, case_dir, runs.back());
+      log_run(c.name, manifest, runs.back());
       fs::remove_all(run_dir);  // the figures are in the CSVs; the volumes would fill the disk
     }
     record(c.name, c.what, c.name == "default", false, runs);
@@ -202,16 +202,16 @@ int run_speed_accuracy_sweep(const Arguments& args) {
   std::vector<Run> rigid, elastix;
   for (const std::string& case_dir : cases) {
     const CaseManifest manifest = read_case_manifest(case_dir);
-    const fs::path run_dir = out / "runs" / "rigid" / fs::path(case_dir).filename();
+    const fs::path run_dir = out / "runs" / "rigid" / manifest.folder_name;
     rigid.push_back(run_configuration(
-        manifest, out / "bundles" / (fs::path(case_dir).filename().string() + "-default.bsm"), run_dir, {}, pass, "rigid"));
-    log_run("rigid", case_dir, rigid.back());
+        manifest, out / "bundles" / (manifest.folder_name + "-default.bsm"), run_dir, {}, pass, "rigid"));
+    log_run("rigid", manifest, rigid.back());
     fs::remove_all(run_dir);
     if (!args.has("no-elastix")) {
       const ElastixResult e =
           run_elastix_reference(read_scalar_volume(manifest.path("mri")), read_scalar_volume(manifest.path("bmode")));
       elastix.push_back(score(manifest, e.forward_displacement_mm, e.seconds, "elastix"));
-      log_run("elastix", case_dir, elastix.back());
+      log_run("elastix", manifest, elastix.back());
     }
   }
   record("rigid", "rigid vessel ICP (Reinertsen 2014)", false, true, rigid);

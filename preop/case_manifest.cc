@@ -34,6 +34,8 @@ CaseManifest read_case_manifest(const std::string& folder) {
   if (!in) throw std::runtime_error("no case manifest '" + manifest_path.string() + "'");
   CaseManifest m;
   m.folder = folder;
+  const fs::path normal = fs::path(folder).lexically_normal();
+  m.folder_name = (normal.has_filename() ? normal : normal.parent_path()).filename().string();
   std::stringstream text;
   text << in.rdbuf();
   m.text = text.str();
@@ -47,7 +49,7 @@ CaseManifest read_case_manifest(const std::string& folder) {
     fail(std::string("not valid JSON: ") + e.what());
   }
   if (!j.is_object() || !j.contains("files") || !j["files"].is_array()) fail("needs a \"files\" array");
-  m.case_id = j.value("case_id", fs::path(folder).filename().string());
+  m.case_id = j.value("case_id", m.folder_name);
   for (const auto& f : j["files"]) {
     if (!f.is_object() || !f.contains("role") || !f.contains("path")) fail("every file needs a role and a path");
     const std::string role = f["role"].get<std::string>();

@@ -23,7 +23,8 @@ namespace brainshift {
 
 struct CaseManifest {
   std::string folder;
-  std::string case_id;                      // "case_id" key, else the folder name
+  std::string folder_name;                  // the folder's last path component ("b" for "a/b/")
+  std::string case_id;                      // "case_id" key, else folder_name
   std::map<std::string, std::string> files;  // role -> absolute path
   std::map<std::string, std::string> component_frames;  // role -> "component_frame" where given
   std::string text;                         // the manifest's JSON text

@@ -68,6 +68,10 @@ TEST_CASE("phantom case folder: manifest roles, frames, units and keys", "[case]
   // The vector file states the frame of its components; read in that frame it is the
   // field in memory (RAS), read in the other one x and y flip.
   const CaseManifest manifest = read_case_manifest(dir.string());
+  // The folder's own name, however the folder is written (the sweeps name their rows by it).
+  CHECK(manifest.folder_name == "brainshift_phantom_test_manifest");
+  CHECK(read_case_manifest(dir.string() + "/").folder_name == manifest.folder_name);
+  CHECK(read_case_manifest((dir / ".").string()).folder_name == manifest.folder_name);
   REQUIRE(manifest.component_frame("true_displacement") == "LPS");
   CHECK_THROWS_WITH(manifest.component_frame("mri"), Catch::Contains("role 'mri' states no \"component_frame\""));
   const VectorVolume truth = read_vector_volume(manifest.path("true_displacement"),
