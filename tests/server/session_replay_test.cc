@@ -27,7 +27,7 @@ Volume<T> grid(int n, std::array<double, 3> origin, T fill) {
 // Case "c" with a 4^3 MRI (also the MRA) and labels, no acquisition yet.
 SessionSpec preop_only_spec() {
   SessionSpec spec;
-  spec.case_id = "c";
+  spec.case_id.assign(1, 'c');  // not = "c": GCC 12 warns a false -Wrestrict there (its bug 105329)
   spec.mri = grid<float>(4, {0, 0, 0}, 1.0f);
   spec.labels = grid<std::uint16_t>(4, {0, 0, 0}, 1);
   spec.mra = spec.mri;
