@@ -12,6 +12,8 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <optional>
@@ -63,8 +65,9 @@ VectorVolume minus(VectorVolume field_ras_mm, const Eigen::Vector3d& offset_ras_
 }
 
 struct Run {
-  std::string status;                 // the solve's status, or "rigid"
-  double footprint_elevation_mm = 0;  // as measured (provenance registration.localization)
+  std::string status;                           // the solve's status, or "rigid"
+  std::optional<double> footprint_elevation_mm;  // as measured (provenance registration.localization;
+                                                 // the rigid method has none)
   bool suspected = false, prealigned = false;
   FieldScore calibration;             // against the truth
   FieldScore patient_registration;    // against the truth moved by the offset
@@ -163,8 +166,9 @@ int run_localization_sweep(const Arguments& args) {
         r.patient_registration = score_field(truth, minus(output.field_mm, offset));
         fs::remove_all(run_dir);  // the figures are in the CSVs; the volumes would fill the disk
         means[k].add(r);
-        runs_csv << offset_mm << "," << name << "," << m.name << "," << r.status << "," << r.footprint_elevation_mm
-                 << "," << r.suspected << "," << r.prealigned << "," << r.calibration.vessel.before.mean_mm << ","
+        runs_csv << offset_mm << "," << name << "," << m.name << "," << r.status << ","
+                 << (r.footprint_elevation_mm ? std::to_string(*r.footprint_elevation_mm) : std::string()) << ","
+                 << r.suspected << "," << r.prealigned << "," << r.calibration.vessel.before.mean_mm << ","
                  << r.calibration.vessel.after.mean_mm << "," << r.calibration.tumor.before.mean_mm << ","
                  << r.calibration.tumor.after.mean_mm << "," << before_e->vessel.after.mean_mm << ","
                  << r.patient_registration.vessel.after.mean_mm << "," << before_e->tumor.after.mean_mm << ","

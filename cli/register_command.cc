@@ -196,10 +196,12 @@ int run_register(const Arguments& args) {
                         {"write_seconds", write_seconds},
                         {"load_seconds", provenance.load_seconds},
                         {"warnings", result.warnings},
-                        {"too_sparse", result.too_sparse},
-                        {"localization_suspected", result.localization_suspected},
-                        {"prealigned", result.prealigned}};
-    if (method == RegistrationMethod::kBiomechanical) j["status"] = to_string(result.solve.status);
+                        {"too_sparse", result.too_sparse}};
+    if (method == RegistrationMethod::kBiomechanical) {
+      j["status"] = to_string(result.solve.status);
+      j["localization_suspected"] = result.localization_suspected;
+      j["prealigned"] = result.prealigned;
+    }
     std::printf("%s\n", j.dump(2).c_str());
   }
   if (unconverged) spdlog::warn("outputs of an unconverged solve written on request (--accept-unconverged)");

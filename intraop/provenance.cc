@@ -56,9 +56,6 @@ std::string provenance_json(const ProvenanceInputs& inputs, const Parameters& pa
   nlohmann::json reg;
   reg["warnings"] = result.warnings;
   reg["too_sparse"] = result.too_sparse;
-  reg["localization"] = {{"footprint_elevation_mm", result.footprint_elevation_mm},
-                         {"suspected", result.localization_suspected},
-                         {"prealigned", result.prealigned}};
   reg["fell_back_to_preop"] = result.fell_back_to_preop;
   reg["dropped_probe_rows"] = result.dropped_probe_rows;
   if (result.method == RegistrationMethod::kRigid) {
@@ -69,6 +66,9 @@ std::string provenance_json(const ProvenanceInputs& inputs, const Parameters& pa
   }
   if (result.method == RegistrationMethod::kBiomechanical) {
     const SolveReport& s = result.solve;
+    reg["localization"] = {{"footprint_elevation_mm", result.footprint_elevation_mm},
+                           {"suspected", result.localization_suspected},
+                           {"prealigned", result.prealigned}};
     reg["prealignment"] = transform_json(result.prealignment);
     reg["craniotomy"] = {{"deactivated_dura_vertices", result.craniotomy.deactivated_dura_vertices.size()},
                          {"footprint_distance_before_mm", result.craniotomy.footprint_distance_mm},

@@ -55,6 +55,9 @@ TEST_CASE("sweep localization: a probe lifted out of the brain is flagged and pr
   // undoes more of the error than the one that does not pre-align.
   CHECK(std::stod(lifted.at("vessel_e_mm")) < std::stod(followed.at("vessel_e_mm")));
   CHECK(std::stod(lifted.at("vessel_e_mm")) < std::stod(lifted.at("vessel_before_e_mm")));
+  // The rigid method has no footprint: no elevation, never flagged.
+  CHECK(row("12", "rigid").at("footprint_elevation_mm").empty());
+  CHECK(row("12", "rigid").at("suspected") == "0");
   // Rigid ICP follows a rigid offset of its data: under that reading it scores as without it.
   CHECK(std::stod(row("12", "rigid").at("vessel_e_mm")) == Approx(std::stod(row("0", "rigid").at("vessel_mm"))).margin(0.2));
 }
