@@ -31,7 +31,10 @@ Craniotomy locate_craniotomy(const Positions& footprint_mm, const SurfaceMesh& s
                                 " points; at least 3 are needed");
   }
   if (!(margin_mm >= 0)) throw std::invalid_argument("craniotomy: margin " + std::to_string(margin_mm) + " mm < 0");
+  surface.validate();
+  if (surface.triangles.rows() == 0) throw std::invalid_argument("craniotomy: the brain surface has no triangle");
   Craniotomy c;
+  // One index serves the elevation, the ICP and the contacts below.
   const TriangleSetIndex triangles(surface.vertices_mm, surface.triangles);
   const Positions outward_normals = vertex_normals(surface);
   std::vector<double> signed_distances_mm;
@@ -53,7 +56,7 @@ Craniotomy locate_craniotomy(const Positions& footprint_mm, const SurfaceMesh& s
   c.footprint_elevation_mm = signed_distances_mm.size() % 2
                                  ? *middle
                                  : 0.5 * (*middle + *std::max_element(signed_distances_mm.begin(), middle));
-  const ClosestPointFunction closest = closest_on_surface(surface);
+  const ClosestPointFunction closest = [&triangles](const Eigen::Vector3d& p) { return triangles.closest(p).point; };
   // ICP on the footprint thinned to kIcpSpacingMm: the dense samples (1 mm) add time, not
   // information, to a rigid fit of a surface patch.
   std::vector<std::array<double, 3>> dense;

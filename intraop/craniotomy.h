@@ -25,7 +25,8 @@ struct Craniotomy {
                                                // preop surface before ICP: > 0 outside the brain, < 0 inside
 };
 
-// Throws std::invalid_argument on fewer than 3 footprint points or a negative margin.
+// Throws std::invalid_argument on fewer than 3 footprint points, a negative margin or a
+// surface without triangles (SurfaceMesh::validate for its indices).
 Craniotomy locate_craniotomy(const Positions& footprint_mm, const SurfaceMesh& surface, double margin_mm);
 
 }  // namespace brainshift

@@ -118,7 +118,7 @@ IntraopResult register_intraop(const RegistrationEngine& engine, const UsData& d
       r.prealignment = r.vessel_icp.transform;
       s << "US vessels to the MRA skeleton, mean distance " << r.vessel_icp.mean_distance_all_mm << " mm";
     } else {
-      r.prealignment = locate_craniotomy(data.footprint_dense_mm, surface, 0).footprint_to_surface.transform;
+      r.prealignment = r.craniotomy.footprint_to_surface.transform;  // the ICP of the footprint as measured
       s << "footprint to the brain surface (too few vessel points)";
     }
     aligned.vessel_points_mm = r.prealignment.apply(data.vessel_points_mm);
