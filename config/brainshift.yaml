@@ -53,6 +53,9 @@ solver:
 intraop:                         # extraction and registration; settable during surgery
   doppler_threshold: 0           # Doppler vessel threshold (image units); 0: automatic
   doppler_centreline_radius_mm: 1.5  # sub-voxel Doppler centrelines, the cross-section searched; 0: off
+  doppler_edge_one_sided: 1      # a Doppler vessel point whose cross-section the sweep's edge cuts: its Phi
+                                 # row across the edge one-sided (the vessel at or beyond the point); 0: off
+  doppler_edge_margin_mm: 0.5    # cut: the edge nearer than the vessel's radius + this
   bmode_threshold: 0             # B-mode footprint threshold (image units); 0: automatic
   craniotomy_margin_mm: 5.0      # dura contacts this close to the aligned footprint are off
   rigid_prealign: 2              # rigidly pre-align the US data to the model: 0 never, 1 always, 2 on a

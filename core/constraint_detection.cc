@@ -254,9 +254,14 @@ std::vector<VesselPairing> filter_vessel_pairings(std::vector<VesselPairing> pai
 }
 
 VesselFilterReport detect_vessel_contacts(const VesselSkeleton& mra_rest, const Positions& mra_x, int offset,
-                                          const Positions& us_points, const Positions& pairing_points,
-                                          double threshold_mm, double max_force_n, std::vector<ConstraintRow>& rows) {
+                                          const Positions& us_points, const Positions& edge_normals,
+                                          const Positions& pairing_points, double threshold_mm, double max_force_n,
+                                          std::vector<ConstraintRow>& rows) {
   VesselFilterReport report;
+  if (edge_normals.rows() != 0 && edge_normals.rows() != us_points.rows()) {
+    throw std::invalid_argument("vessel contacts: " + std::to_string(edge_normals.rows()) + " edge normals for " +
+                                std::to_string(us_points.rows()) + " US vessel points");
+  }
   if (us_points.rows() == 0 || mra_rest.edges.rows() == 0) return report;
   const bool rest_frame = pairing_points.rows() != 0;
   if (rest_frame && pairing_points.rows() != us_points.rows()) {
@@ -279,7 +284,23 @@ VesselFilterReport detect_vessel_contacts(const VesselSkeleton& mra_rest, const 
     axis = axis.norm() > 0 ? Eigen::Vector3d(axis.normalized()) : Eigen::Vector3d::UnitZ();
     const Eigen::Vector3d q = (1 - pair.t) * xa + pair.t * xb;  // the paired point, now
     const Eigen::Vector3d p = us_points.row(pair.us_point).transpose();
-    for (const Eigen::Vector3d& n : orthonormal_complement(axis, q - p)) {
+    // The first normal: along the gap, or across the sweep's edge for a point measured
+    // along the edge only (constraint_detection.h).
+    Eigen::Vector3d first = q - p;
+    bool edge_cut = false;
+    if (edge_normals.rows() != 0) {
+      const Eigen::Vector3d e = edge_normals.row(pair.us_point).transpose();
+      const Eigen::Vector3d across = e - e.dot(axis) * axis;
+      if (across.norm() >= kEdgeAcrossMin) {
+        first = across;
+        edge_cut = true;
+        ++report.edge_one_sided;
+      }
+    }
+    const std::array<Eigen::Vector3d, 2> normals = orthonormal_complement(axis, first);
+    for (int k = 0; k < 2; ++k) {
+      const bool one_sided = edge_cut && k == 0;  // the vessel beyond the visible centre, not inside it
+      const Eigen::Vector3d n = one_sided ? Eigen::Vector3d(-normals[0]) : normals[k];
       ConstraintRow row;
       row.kind = ConstraintKind::kVessel;
       row.vertex_count = 2;
@@ -287,7 +308,7 @@ VesselFilterReport detect_vessel_contacts(const VesselSkeleton& mra_rest, const 
       row.weights = {1 - pair.t, pair.t, 0};
       row.normal = n;
       row.violation_mm = n.dot(q - p);
-      row.lower_force_n = -max_force_n;
+      row.lower_force_n = one_sided ? 0.0 : -max_force_n;
       row.upper_force_n = max_force_n;
       row.source = pair.us_point;
       rows.push_back(row);

@@ -57,6 +57,19 @@
 //     point q_j; two normals orthogonal to the segment (the first along q_j - p_j);
 //     delta_jk = n_jk . (q_j - p_j)                                           (eq. 23)
 //     then the outlier filter of §6.2.5 (eq. 24) and the bound f_max (eq. 25).
+//     Our addition: a US point with an edge normal e_j (its vessel cut lengthwise by the
+//     sweep's edge, imaging/sweep_edge.h) shows only the part of the vessel inside the
+//     sweep, so its true axis lies at or beyond it across the edge, never inside it. Where
+//     e_j's part across the segment, e_perp = e_j - (e_j . a) a for the segment's unit axis
+//     a, has |e_perp| >= kEdgeAcrossMin, the first normal is n_j1 = -e_perp / |e_perp| and
+//     its row is unilateral, delta_j1 >= 0 with 0 <= lambda_j1 <= f_max: it pushes the
+//     MRA vessel out to the US point when it lies farther into the sweep than the point,
+//     and lets it lie beyond; the
+//     row along the edge, n_j2 = a x n_j1, stays bounded as above. Elsewhere (the edge
+//     across the vessel's end, where the error lies along the vessel and Phi does not see
+//     it) both rows stay. Measured on the suite (history.md, "vessels cut by the sweep's
+//     edge"): mean vessel landmark error 0.992 -> 0.957 mm; left out instead of
+//     one-sided, 0.967.
 #pragma once
 
 #include "core/collision_models.h"
@@ -117,6 +130,7 @@ struct VesselPairing {
 
 struct VesselFilterReport {
   int candidates = 0;
+  int edge_one_sided = 0;         // kept pairings whose row across the sweep's edge is one-sided
   int rejected_same_segment = 0;  // another US point was nearer to the same segment
   int rejected_distance = 0;      // d_j outside [median - d_t, median + d_t]
   double median_distance_mm = 0;  // median over the one-per-segment pairings
@@ -128,16 +142,23 @@ struct VesselFilterReport {
 std::vector<VesselPairing> filter_vessel_pairings(std::vector<VesselPairing> pairings, double threshold_mm,
                                                   VesselFilterReport* report);
 
-// Phi rows (two per kept pairing), bounded by +-max_force_n. vessel_vertex_offset is
-// the global index of the first MRA point. pairing_points_mm: empty (§6.2.4: each US
+// |e_perp| (the sine of the angle between an edge normal and the segment's axis) at or
+// above which the row across the edge is one-sided: 30 degrees.
+inline constexpr double kEdgeAcrossMin = 0.5;
+
+// Phi rows (two per kept pairing), bounded by +-max_force_n; the row across the sweep's
+// edge of a point measured along the edge only is one-sided, in [0, max_force_n]. vessel_vertex_offset is the global index of the first MRA
+// point. edge_normals: empty, or one row per US point (0 where measured in full; unit
+// otherwise). pairing_points_mm: empty (§6.2.4: each US
 // point paired with the current MRA segment nearest to it), or the US points mapped
 // into the model's rest frame by a rigid vessel fit (#U x 3): each US point is then
 // paired with the rest MRA segment nearest to its mapped point, the eq. 24 distances are
 // the rigid fit's residuals, and the row pulls that segment point, wherever it is now,
-// to the US point. Throws std::invalid_argument when the two point counts differ.
+// to the US point. Throws std::invalid_argument when the point counts differ.
 VesselFilterReport detect_vessel_contacts(const VesselSkeleton& mra_rest, const Positions& mra_positions_mm,
                                           int vessel_vertex_offset, const Positions& us_points_mm,
-                                          const Positions& pairing_points_mm, double threshold_mm,
+                                          const Positions& edge_normals, const Positions& pairing_points_mm,
+                                          double threshold_mm,
                                           double max_force_n, std::vector<ConstraintRow>& rows);
 
 }  // namespace brainshift

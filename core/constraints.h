@@ -12,7 +12,9 @@
 //               lambda_j delta_j = 0 (the paper writes lambda < 0 for the same contact);
 //               beta rows also have an upper force bound (delta_j < 0 allowed there);
 //   bounded     (Phi vessels, eq. 25): delta_j = 0 unless |lambda_j| = f_max.
-// Phi puts two rows per US point (two normals orthogonal to the MRA segment).
+// Phi puts two rows per US point (two normals orthogonal to the MRA segment); the row
+// across the sweep's edge of a vessel the edge cuts is unilateral with the upper bound
+// f_max (core/constraint_detection.h).
 #pragma once
 
 #include <Eigen/Core>

@@ -166,6 +166,7 @@ RegistrationEngine::RegistrationEngine(BrainModel model, Compliance* precomputed
 struct RegistrationEngine::StepSetup {
   std::vector<int> omega, psi;  // active dura vertices (the craniotomy opens the dura, §5.2.4)
   Positions footprint_mm, us_vessel_points_mm;
+  Positions us_vessel_edge_normals;    // empty, or one row per US point (constraint_detection.h)
   Positions vessel_pairing_points_mm;  // the US points in the model's rest frame, or empty (constraint_detection.h)
   Eigen::Vector3d beam = Eigen::Vector3d::UnitZ();  // the probe face's normal into the brain
   ProbeRowOptions probe;
@@ -228,8 +229,14 @@ void validate_targets(const IntraopTargets& targets, int node_count, int surface
                                 " finite nodes");
   }
   if (!targets.footprint_mm.allFinite() || !targets.us_vessel_points_mm.allFinite() ||
-      !targets.external_forces_n.allFinite()) {
+      !targets.us_vessel_edge_normals.allFinite() || !targets.external_forces_n.allFinite()) {
     throw std::invalid_argument("intraop targets contain non-finite coordinates or forces");
+  }
+  if (targets.us_vessel_edge_normals.rows() != 0 &&
+      targets.us_vessel_edge_normals.rows() != targets.us_vessel_points_mm.rows()) {
+    throw std::invalid_argument("intraop targets: " + std::to_string(targets.us_vessel_edge_normals.rows()) +
+                                " US vessel edge normals for " + std::to_string(targets.us_vessel_points_mm.rows()) +
+                                " US vessel points");
   }
 }
 
@@ -277,6 +284,7 @@ RegistrationEngine::StepSetup RegistrationEngine::make_setup(const IntraopTarget
   setup.footprint_mm = cp.probe_rows ? targets.footprint_mm : Positions(0, 3);
   if (setup.footprint_mm.rows() > 0) setup.beam = probe_face_normal(setup.footprint_mm, interior);
   setup.us_vessel_points_mm = cp.vessel_rows ? targets.us_vessel_points_mm : Positions(0, 3);
+  setup.us_vessel_edge_normals = cp.vessel_rows ? targets.us_vessel_edge_normals : Positions(0, 3);
   if (cp.vessel_pairing == 1 && setup.us_vessel_points_mm.rows() >= 3 && model_.vessels.edges.rows() > 0) {
     // The rigid vessel fit of the baseline (core/rigid_icp.h): US frame -> model rest frame.
     const IcpResult fit = trimmed_icp(setup.us_vessel_points_mm, closest_on_curves(model_.vessels));
@@ -341,7 +349,8 @@ RegistrationEngine::StepEvaluation RegistrationEngine::evaluate_step(const Posit
     e.probe_filter = detect_probe_contacts(boundary_faces_, x, setup.footprint_mm, setup.beam, setup.probe,
                                            collision_x.rows(), probe_nodes, e.rows);
     e.vessel_filter = detect_vessel_contacts(model_.vessels, vessels_x, surface_count, setup.us_vessel_points_mm,
-                                             setup.vessel_pairing_points_mm, setup.vessel_threshold_mm,
+                                             setup.us_vessel_edge_normals, setup.vessel_pairing_points_mm,
+                                             setup.vessel_threshold_mm,
                                              setup.vessel_force_n, e.rows);
     report.timings.detection_s += seconds_since(t);
     t = Clock::now();

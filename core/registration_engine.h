@@ -101,6 +101,9 @@ void apply_material_parameters(TetMesh& mesh, const MaterialParameters& material
 struct IntraopTargets {
   Positions footprint_mm;                      // probe footprint points (beta)
   Positions us_vessel_points_mm;               // US vessel skeleton points (Phi)
+  Positions us_vessel_edge_normals;            // per US point, the unit normal into the sweep of an
+                                               // edge that cuts its vessel, or 0 (one-sided rows,
+                                               // core/constraint_detection.h); empty: none
   std::vector<int> deactivated_dura_vertices;  // craniotomy: no Omega/Psi there (§5.2.4)
   Eigen::VectorXd external_forces_n;           // #3N, or empty for none (eq. 7: none)
   Positions initial_positions_mm;              // #N x 3 start of the steps (a previous result), or empty: rest

@@ -15,6 +15,7 @@ add_library(brainshift_imaging STATIC
   vessel_skeleton.cc
   image_grid.cc
   centreline_refinement.cc
+  sweep_edge.cc
 )
 target_include_directories(brainshift_imaging PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(brainshift_imaging SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})

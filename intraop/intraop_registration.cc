@@ -122,6 +122,8 @@ IntraopResult register_intraop(const RegistrationEngine& engine, const UsData& d
       s << "footprint to the brain surface (too few vessel points)";
     }
     aligned.vessel_points_mm = r.prealignment.apply(data.vessel_points_mm);
+    if (data.vessel_edge_normals.rows() != 0)  // directions turn with the data
+      aligned.vessel_edge_normals = data.vessel_edge_normals * r.prealignment.rotation.transpose();
     aligned.footprint_mm = r.prealignment.apply(data.footprint_mm);
     aligned.footprint_dense_mm = r.prealignment.apply(data.footprint_dense_mm);
     s << "; translation " << r.prealignment.translation_mm.norm() << " mm";
@@ -142,6 +144,7 @@ IntraopResult register_intraop(const RegistrationEngine& engine, const UsData& d
   IntraopTargets targets;
   targets.footprint_mm = aligned.footprint_mm;
   targets.us_vessel_points_mm = aligned.vessel_points_mm;
+  targets.us_vessel_edge_normals = aligned.vessel_edge_normals;
   targets.deactivated_dura_vertices = r.craniotomy.deactivated_dura_vertices;
   if (initial_positions_mm.rows() != 0) targets.initial_positions_mm = r.prealignment.apply(initial_positions_mm);
   SolveResult solved = engine.solve(targets, parameters);
@@ -170,6 +173,7 @@ IntraopResult register_intraop(const RegistrationEngine& engine, const UsData& d
     s << to_string(r.solve.status) << " in " << r.solve.steps << " steps; Phi rows "
       << r.solve.by_kind[static_cast<int>(ConstraintKind::kVessel)].rows << " (" << r.solve.vessel_filter.rejected_distance
       << " outliers, " << r.solve.vessel_filter.rejected_same_segment << " duplicates rejected, "
+      << r.solve.vessel_filter.edge_one_sided << " one-sided across the sweep's edge, "
       << r.solve.by_kind[static_cast<int>(ConstraintKind::kVessel)].at_force_bound << " at f_max), beta rows "
       << r.solve.by_kind[static_cast<int>(ConstraintKind::kProbe)].rows << " on boundary nodes under the probe ("
       << r.solve.probe_filter.rejected_rough << " on a rough face, " << r.solve.probe_filter.rejected_outliers

@@ -46,6 +46,9 @@ RegistrationMethod registration_method_from_string(const std::string& text);
 // US data in the intraop RAS frame, as extraction (intraop/us_extraction.h) gives it.
 struct UsData {
   Positions vessel_points_mm;     // decimated US vessel skeleton points (Phi)
+  Positions vessel_edge_normals;  // per vessel point: the sweep edge's unit normal into the sweep where
+                                  // the edge cuts the point's vessel (its axis at or beyond the point
+                                  // across the edge, imaging/sweep_edge.h), a 0 row elsewhere; empty: none
   Positions footprint_mm;         // decimated probe footprint points (beta)
   Positions footprint_dense_mm;   // the footprint before decimation (craniotomy ICP)
 };

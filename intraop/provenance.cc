@@ -111,6 +111,7 @@ std::string provenance_json(const ProvenanceInputs& inputs, const Parameters& pa
                             {"kept", s.vessel_filter.kept()},
                             {"outliers_rejected", s.vessel_filter.rejected_distance},
                             {"duplicates_rejected", s.vessel_filter.rejected_same_segment},
+                            {"edge_one_sided", s.vessel_filter.edge_one_sided},
                             {"median_distance_mm", s.vessel_filter.median_distance_mm}};
     reg["probe_filter"] = {{"candidates", s.probe_filter.candidates},
                            {"kept", s.probe_filter.kept()},

@@ -4,6 +4,9 @@
 #include "imaging/centreline_refinement.h"
 #include "imaging/doppler_vessels.h"
 #include "imaging/probe_footprint.h"
+#include "imaging/sweep_edge.h"
+
+#include <algorithm>
 
 #include <chrono>
 #include <sstream>
@@ -50,9 +53,25 @@ std::vector<int> all_indices(std::size_t n) {
   return i;
 }
 
-// Footprint from B-mode, then both point sets decimated (§5.2.2-5.2.3).
+// The sweep edge's normal at each decimated vessel point whose cross-section (radius +
+// intraop.doppler_edge_margin_mm) the edge cuts, a 0 row elsewhere (imaging/sweep_edge.h).
+Positions edge_normals(const SkeletonGraph& decimated, const ScalarVolume& bmode, double margin_mm, int& cut) {
+  const double widest_mm = *std::max_element(decimated.radii_mm.begin(), decimated.radii_mm.end()) + margin_mm;
+  const std::vector<SweepEdgeSample> edge = sweep_edge_near(bmode, decimated.points_ras_mm, std::min(widest_mm + 1.0, 20.0));
+  Positions normals = Positions::Zero(static_cast<Eigen::Index>(edge.size()), 3);
+  cut = 0;
+  for (std::size_t n = 0; n < edge.size(); ++n) {
+    if (!(edge[n].distance_mm < decimated.radii_mm[n] + margin_mm)) continue;
+    for (int c = 0; c < 3; ++c) normals(static_cast<Eigen::Index>(n), c) = edge[n].inward_ras[c];
+    ++cut;
+  }
+  return normals;
+}
+
+// Footprint from B-mode, then both point sets decimated (§5.2.2-5.2.3); with
+// measure_edge, the vessel points the sweep's edge cuts are marked (UsData).
 void add_footprint_and_decimate(UsExtraction& x, const ScalarVolume& bmode, const Parameters& parameters,
-                                const std::optional<std::array<double, 3>>& probe_origin_ras_mm,
+                                const std::optional<std::array<double, 3>>& probe_origin_ras_mm, bool measure_edge,
                                 Clock::time_point& start) {
   const IntraopParameters& ip = parameters.intraop;
   FootprintOptions footprint_options;
@@ -85,6 +104,14 @@ void add_footprint_and_decimate(UsExtraction& x, const ScalarVolume& bmode, cons
       << parameters.constraints.footprint_decimation_mm << " mm)";
     x.stages.push_back({"decimation", seconds_since(start), s.str()});
   }
+  if (measure_edge && !decimated.points_ras_mm.empty() && decimated.radii_mm.size() == decimated.points_ras_mm.size()) {
+    int cut = 0;
+    x.data.vessel_edge_normals = edge_normals(decimated, bmode, ip.doppler_edge_margin_mm, cut);
+    std::ostringstream s;
+    s << cut << " of " << decimated.points_ras_mm.size() << " vessel points cut by the sweep's edge (radius + "
+      << ip.doppler_edge_margin_mm << " mm): one-sided across it";
+    x.stages.push_back({"sweep edge", seconds_since(start), s.str()});
+  }
 }
 
 }  // namespace
@@ -115,7 +142,7 @@ UsExtraction extract_us_data(const ScalarVolume& doppler, const ScalarVolume& bm
     x.stages.push_back({"vessels", seconds_since(start), s.str()});
   }
 
-  add_footprint_and_decimate(x, bmode, parameters, probe_origin_ras_mm, start);
+  add_footprint_and_decimate(x, bmode, parameters, probe_origin_ras_mm, ip.doppler_edge_one_sided == 1, start);
   return x;
 }
 
@@ -128,7 +155,7 @@ UsExtraction extract_us_data(const SkeletonGraph& us_vessels, const ScalarVolume
   x.doppler_automatic = false;
   x.stages.push_back({"vessels", seconds_since(start),
                       std::to_string(us_vessels.points_ras_mm.size()) + " skeleton points given (no Doppler extraction)"});
-  add_footprint_and_decimate(x, bmode, parameters, probe_origin_ras_mm, start);
+  add_footprint_and_decimate(x, bmode, parameters, probe_origin_ras_mm, false, start);
   return x;
 }
 

@@ -25,7 +25,7 @@ struct UsExtraction {
   float doppler_threshold = 0;    // used; automatic unless intraop.doppler_threshold > 0
   float bmode_threshold = 0;
   bool doppler_automatic = true, bmode_automatic = true;
-  std::vector<TimedStage> stages;  // "vessels", "footprint", "decimation"
+  std::vector<TimedStage> stages;  // "vessels", "footprint", "decimation", "sweep edge" (Doppler only)
 };
 
 // probe_origin_ras_mm: any point on the probe side of the B-mode volume, if known (it

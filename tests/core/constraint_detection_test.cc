@@ -239,7 +239,7 @@ TEST_CASE("vessel rows: two normals orthogonal to the segment, bounded by f_max"
   Positions us(1, 3);
   us << 4, 1, 0;  // 1 mm from segment 0, at t = 0.4
   std::vector<ConstraintRow> rows;
-  const auto report = detect_vessel_contacts(mra, mra.points_mm, 100, us, Positions(0, 3), 1.5, 1e-3, rows);
+  const auto report = detect_vessel_contacts(mra, mra.points_mm, 100, us, Positions(0, 3), Positions(0, 3), 1.5, 1e-3, rows);
   CHECK(report.kept() == 1);
   REQUIRE(rows.size() == 2);
   for (const auto& r : rows) {
@@ -265,7 +265,7 @@ TEST_CASE("vessel rows paired in the rigidly fitted frame pull the right vessel,
   us << 5, 2, 0;
   std::vector<ConstraintRow> rows;
   // Nearest now (§6.2.4): vessel B.
-  detect_vessel_contacts(mra, mra.points_mm, 0, us, Positions(0, 3), 1.5, 1e-3, rows);
+  detect_vessel_contacts(mra, mra.points_mm, 0, us, Positions(0, 3), Positions(0, 3), 1.5, 1e-3, rows);
   REQUIRE(rows.size() == 2);
   CHECK(rows[0].vertices[0] == 2);
   // Through the rigid fit (it maps the US point back by the shift, to y = 0.1): vessel A,
@@ -275,7 +275,7 @@ TEST_CASE("vessel rows paired in the rigidly fitted frame pull the right vessel,
   Positions now = mra.points_mm;
   now.col(1).array() += 0.5;
   rows.clear();
-  const VesselFilterReport report = detect_vessel_contacts(mra, now, 0, us, mapped, 1.5, 1e-3, rows);
+  const VesselFilterReport report = detect_vessel_contacts(mra, now, 0, us, Positions(0, 3), mapped, 1.5, 1e-3, rows);
   CHECK(report.median_distance_mm == Approx(0.1));  // the fit's residual
   REQUIRE(rows.size() == 2);
   CHECK(rows[0].vertices[0] == 0);
@@ -283,6 +283,45 @@ TEST_CASE("vessel rows paired in the rigidly fitted frame pull the right vessel,
   CHECK(rows[0].weights[1] == Approx(0.25));
   // delta = n . (q - p) with q = (5, 0.5, 0) now: 1.5 mm in all.
   CHECK(std::hypot(rows[0].violation_mm, rows[1].violation_mm) == Approx(1.5));
-  CHECK_THROWS_WITH(detect_vessel_contacts(mra, now, 0, us, Positions(2, 3), 1.5, 1e-3, rows),
+  CHECK_THROWS_WITH(detect_vessel_contacts(mra, now, 0, us, Positions(0, 3), Positions(2, 3), 1.5, 1e-3, rows),
                     Catch::Contains("pairing points"));
+}
+
+TEST_CASE("vessel rows of a point whose vessel the sweep's edge cuts: one-sided across the edge", "[detection]") {
+  VesselSkeleton mra;
+  mra.points_mm.resize(3, 3);
+  mra.points_mm << 0, 0, 0, 10, 0, 0, 20, 0, 0;
+  mra.edges.resize(2, 2);
+  mra.edges << 0, 1, 1, 2;
+  Positions us(2, 3);
+  us << 4, 1, 0.5,  // 1 mm into the sweep (+y) from segment 0 and 0.5 mm along the edge (z)
+      14, 0, 1;     // its edge normal along the vessel: both rows stay
+  Positions edge(2, 3);
+  edge << 0.2, 1, 0, 1, 0, 0;
+  edge.row(0).normalize();
+  std::vector<ConstraintRow> rows;
+  const auto report = detect_vessel_contacts(mra, mra.points_mm, 0, us, edge, Positions(0, 3), 1.5, 1e-3, rows);
+  CHECK(report.kept() == 2);
+  CHECK(report.edge_one_sided == 1);
+  REQUIRE(rows.size() == 4);
+  // The first point: a one-sided row out of the sweep (-y) and a bounded one along the edge (z).
+  CHECK((rows[0].normal - Eigen::Vector3d(0, -1, 0)).norm() < 1e-12);
+  CHECK(rows[0].lower_force_n == 0);
+  CHECK(rows[0].upper_force_n == 1e-3);
+  CHECK(rows[0].violation_mm == Approx(1.0));  // the MRA vessel lies beyond the point: satisfied
+  CHECK(std::abs(rows[1].normal.z()) == Approx(1));
+  CHECK(rows[1].lower_force_n == -1e-3);
+  CHECK(std::abs(rows[1].violation_mm) == Approx(0.5));
+  for (int r : {2, 3}) {
+    CHECK(rows[r].lower_force_n == -1e-3);
+    CHECK(rows[r].normal.dot(Eigen::Vector3d::UnitX()) == Approx(0).margin(1e-12));
+  }
+  // The same point 1 mm out of the sweep from the vessel: the row pushes the vessel out to it.
+  us.row(0) << 4, -1, 0.5;
+  rows.clear();
+  detect_vessel_contacts(mra, mra.points_mm, 0, us.topRows(1), edge.topRows(1), Positions(0, 3), 1.5, 1e-3, rows);
+  REQUIRE(rows.size() == 2);
+  CHECK(rows[0].violation_mm == Approx(-1.0));
+  CHECK_THROWS_WITH(detect_vessel_contacts(mra, mra.points_mm, 0, us, Positions(1, 3), Positions(0, 3), 1.5, 1e-3, rows),
+                    Catch::Contains("1 edge normals for 2 US vessel points"));
 }

@@ -108,6 +108,51 @@ TEST_CASE("a vessel force bound of 0 is derived by the inclusion rule from the v
   CHECK(expected == Approx(1.973e-2).epsilon(1e-3));
 }
 
+TEST_CASE("US vessel points biased into the sweep by a cut edge do not pull the vessels in", "[engine]") {
+  // Every US point moved 1.5 mm along +x, as the centreline of a vessel cut lengthwise by
+  // an edge facing +x lies inside its true axis. Bounded rows follow the bias; with the
+  // edge normal given, the rows across it are one-sided and leave the vessels near the
+  // unbiased result (the rows whose segment runs within 30 degrees of x stay bounded).
+  const SceneFixture& f = fixture();
+  const Eigen::Vector3d into_sweep = Eigen::Vector3d::UnitX();
+  IntraopTargets biased = f.scene.targets;
+  biased.us_vessel_points_mm.rowwise() += 1.5 * into_sweep.transpose();
+  const SolveResult bounded = f.engine->solve(biased, f.parameters);
+  biased.us_vessel_edge_normals = Positions(biased.us_vessel_points_mm.rows(), 3);
+  biased.us_vessel_edge_normals.rowwise() = into_sweep.transpose();
+  const SolveResult one_sided = f.engine->solve(biased, f.parameters);
+  REQUIRE(bounded.report.converged());
+  REQUIRE(one_sided.report.converged());
+  CHECK(one_sided.report.vessel_filter.edge_one_sided > 0);
+  CHECK(one_sided.report.inverted_elements == 0);
+  const int offset = f.engine->vessel_vertex_offset();
+  auto mean_shift_x = [&](const SolveResult& r) {  // against the unbiased result, vessels near the craniotomy
+    double sum = 0;
+    int n = 0;
+    for (Eigen::Index i = offset; i < r.collision_positions_mm.rows(); ++i) {
+      if ((f.scene.model.vessels.points_mm.row(i - offset).transpose() - f.scene.craniotomy_centre_mm).norm() > 40)
+        continue;
+      sum += r.collision_positions_mm(i, 0) - f.result.collision_positions_mm(i, 0);
+      ++n;
+    }
+    return sum / n;
+  };
+  const double followed = mean_shift_x(bounded), held = mean_shift_x(one_sided);
+  CAPTURE(followed, held);
+  CHECK(followed > 0.5);
+  CHECK(std::abs(held) < 0.5 * followed);
+  // The one-sided rows keep their law: lambda in [0, f_max], satisfied unless at the bound.
+  int one_sided_rows = 0;
+  for (std::size_t j = 0; j < one_sided.rows.size(); ++j) {
+    const ConstraintRow& row = one_sided.rows[j];
+    if (row.kind != ConstraintKind::kVessel || !row.is_unilateral()) continue;
+    ++one_sided_rows;
+    CHECK(one_sided.lambda_n[j] >= 0);
+    CHECK(one_sided.lambda_n[j] <= row.upper_force_n * (1 + 1e-12));
+  }
+  CHECK(one_sided_rows == one_sided.report.vessel_filter.edge_one_sided);
+}
+
 TEST_CASE("registration is deterministic", "[engine]") {
   const SceneFixture& f = fixture();
   const SolveResult again = f.engine->solve(f.scene.targets, f.parameters);

@@ -8,6 +8,7 @@ add_executable(imaging_tests
   point_decimation_test.cc
   probe_footprint_test.cc
   smoothing_spline_test.cc
+  sweep_edge_test.cc
   synthetic_vessels.cc
   vessel_skeleton_test.cc
 )

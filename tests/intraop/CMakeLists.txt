@@ -7,6 +7,7 @@ add_executable(intraop_tests
   intraop_registration_test.cc
   landmark_metrics_test.cc
   markups_io_test.cc
+  us_extraction_test.cc
 )
 target_link_libraries(intraop_tests PRIVATE brainshift_intraop Catch2::Catch2WithMain)
 catch_discover_tests(intraop_tests EXTRA_ARGS -w NoTests)
