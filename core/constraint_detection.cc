@@ -284,8 +284,8 @@ VesselFilterReport detect_vessel_contacts(const VesselSkeleton& mra_rest, const 
     axis = axis.norm() > 0 ? Eigen::Vector3d(axis.normalized()) : Eigen::Vector3d::UnitZ();
     const Eigen::Vector3d q = (1 - pair.t) * xa + pair.t * xb;  // the paired point, now
     const Eigen::Vector3d p = us_points.row(pair.us_point).transpose();
-    // The first normal: along the gap, or across the sweep's edge for a point measured
-    // along the edge only (constraint_detection.h).
+    // The first normal: along the gap, or across the sweep's edge for a point whose vessel
+    // the edge cuts (constraint_detection.h).
     Eigen::Vector3d first = q - p;
     bool edge_cut = false;
     if (edge_normals.rows() != 0) {

@@ -64,10 +64,9 @@
 //     a, has |e_perp| >= kEdgeAcrossMin, the first normal is n_j1 = -e_perp / |e_perp| and
 //     its row is unilateral, delta_j1 >= 0 with 0 <= lambda_j1 <= f_max: it pushes the
 //     MRA vessel out to the US point when it lies farther into the sweep than the point,
-//     and lets it lie beyond; the
-//     row along the edge, n_j2 = a x n_j1, stays bounded as above. Elsewhere (the edge
-//     across the vessel's end, where the error lies along the vessel and Phi does not see
-//     it) both rows stay. Measured on the suite (history.md, "vessels cut by the sweep's
+//     and lets it lie beyond. The row along the edge, n_j2 = a x n_j1, stays bounded as
+//     above. Elsewhere (the edge across the vessel's end, where the error lies along the
+//     vessel and Phi does not see it) both rows stay. Measured on the suite (history.md, "vessels cut by the sweep's
 //     edge"): mean vessel landmark error 0.992 -> 0.957 mm; left out instead of
 //     one-sided, 0.967.
 #pragma once
@@ -147,9 +146,10 @@ std::vector<VesselPairing> filter_vessel_pairings(std::vector<VesselPairing> pai
 inline constexpr double kEdgeAcrossMin = 0.5;
 
 // Phi rows (two per kept pairing), bounded by +-max_force_n; the row across the sweep's
-// edge of a point measured along the edge only is one-sided, in [0, max_force_n]. vessel_vertex_offset is the global index of the first MRA
-// point. edge_normals: empty, or one row per US point (0 where measured in full; unit
-// otherwise). pairing_points_mm: empty (§6.2.4: each US
+// edge of a point whose vessel the edge cuts is one-sided, in [0, max_force_n].
+// vessel_vertex_offset is the global index of the first MRA point. edge_normals: empty,
+// or one row per US point (the edge's unit normal into the sweep, or 0 where the edge
+// does not cut its vessel). pairing_points_mm: empty (§6.2.4: each US
 // point paired with the current MRA segment nearest to it), or the US points mapped
 // into the model's rest frame by a rigid vessel fit (#U x 3): each US point is then
 // paired with the rest MRA segment nearest to its mapped point, the eq. 24 distances are
@@ -158,7 +158,6 @@ inline constexpr double kEdgeAcrossMin = 0.5;
 VesselFilterReport detect_vessel_contacts(const VesselSkeleton& mra_rest, const Positions& mra_positions_mm,
                                           int vessel_vertex_offset, const Positions& us_points_mm,
                                           const Positions& edge_normals, const Positions& pairing_points_mm,
-                                          double threshold_mm,
-                                          double max_force_n, std::vector<ConstraintRow>& rows);
+                                          double threshold_mm, double max_force_n, std::vector<ConstraintRow>& rows);
 
 }  // namespace brainshift

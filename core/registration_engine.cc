@@ -350,8 +350,7 @@ RegistrationEngine::StepEvaluation RegistrationEngine::evaluate_step(const Posit
                                            collision_x.rows(), probe_nodes, e.rows);
     e.vessel_filter = detect_vessel_contacts(model_.vessels, vessels_x, surface_count, setup.us_vessel_points_mm,
                                              setup.us_vessel_edge_normals, setup.vessel_pairing_points_mm,
-                                             setup.vessel_threshold_mm,
-                                             setup.vessel_force_n, e.rows);
+                                             setup.vessel_threshold_mm, setup.vessel_force_n, e.rows);
     report.timings.detection_s += seconds_since(t);
     t = Clock::now();
     // The probe nodes' compliance, kept while the detected node set stays the same, else

@@ -7,7 +7,6 @@
 #include "imaging/sweep_edge.h"
 
 #include <algorithm>
-
 #include <chrono>
 #include <sstream>
 #include <stdexcept>
@@ -57,7 +56,8 @@ std::vector<int> all_indices(std::size_t n) {
 // intraop.doppler_edge_margin_mm) the edge cuts, a 0 row elsewhere (imaging/sweep_edge.h).
 Positions edge_normals(const SkeletonGraph& decimated, const ScalarVolume& bmode, double margin_mm, int& cut) {
   const double widest_mm = *std::max_element(decimated.radii_mm.begin(), decimated.radii_mm.end()) + margin_mm;
-  const std::vector<SweepEdgeSample> edge = sweep_edge_near(bmode, decimated.points_ras_mm, std::min(widest_mm + 1.0, 20.0));
+  const std::vector<SweepEdgeSample> edge =
+      sweep_edge_near(bmode, decimated.points_ras_mm, std::min(widest_mm + 1.0, 20.0));
   Positions normals = Positions::Zero(static_cast<Eigen::Index>(edge.size()), 3);
   cut = 0;
   for (std::size_t n = 0; n < edge.size(); ++n) {

@@ -4,6 +4,9 @@
 //   footprint  B-mode boundary, threshold (intraop.bmode_threshold, 0 = automatic), graph,
 //              largest component (imaging/probe_footprint.h), decimated to 1 point /
 //              constraints.footprint_decimation_mm
+//   edge       the Doppler vessel points whose cross-section the sweep's edge cuts, marked
+//              with the edge's normal (imaging/sweep_edge.h; intraop.doppler_edge_one_sided,
+//              intraop.doppler_edge_margin_mm); a given skeleton is not marked
 // Both volumes carry their own index-to-RAS matrix (the tracked probe pose composed in).
 // Positions in patient RAS mm.
 #pragma once

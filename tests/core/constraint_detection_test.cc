@@ -239,7 +239,8 @@ TEST_CASE("vessel rows: two normals orthogonal to the segment, bounded by f_max"
   Positions us(1, 3);
   us << 4, 1, 0;  // 1 mm from segment 0, at t = 0.4
   std::vector<ConstraintRow> rows;
-  const auto report = detect_vessel_contacts(mra, mra.points_mm, 100, us, Positions(0, 3), Positions(0, 3), 1.5, 1e-3, rows);
+  const auto report =
+      detect_vessel_contacts(mra, mra.points_mm, 100, us, Positions(0, 3), Positions(0, 3), 1.5, 1e-3, rows);
   CHECK(report.kept() == 1);
   REQUIRE(rows.size() == 2);
   for (const auto& r : rows) {
@@ -322,6 +323,7 @@ TEST_CASE("vessel rows of a point whose vessel the sweep's edge cuts: one-sided 
   detect_vessel_contacts(mra, mra.points_mm, 0, us.topRows(1), edge.topRows(1), Positions(0, 3), 1.5, 1e-3, rows);
   REQUIRE(rows.size() == 2);
   CHECK(rows[0].violation_mm == Approx(-1.0));
-  CHECK_THROWS_WITH(detect_vessel_contacts(mra, mra.points_mm, 0, us, Positions(1, 3), Positions(0, 3), 1.5, 1e-3, rows),
-                    Catch::Contains("1 edge normals for 2 US vessel points"));
+  CHECK_THROWS_WITH(
+      detect_vessel_contacts(mra, mra.points_mm, 0, us, Positions(1, 3), Positions(0, 3), 1.5, 1e-3, rows),
+      Catch::Contains("1 edge normals for 2 US vessel points"));
 }
