@@ -30,6 +30,31 @@ std::vector<SweepEdgeSample> sweep_edge_near(const ScalarVolume& bmode,
     for (int c = 0; c < 3; ++c) r[c] = X[4 * c] * i + X[4 * c + 1] * j + X[4 * c + 2] * k + X[4 * c + 3];
     return r;
   };
+  // Outside the sweep: the voxels <= 0 that connect (6-neighbours) to the grid's faces; a
+  // pocket of voxels <= 0 enclosed by the sweep (an anechoic cavity) is inside it.
+  std::vector<std::uint8_t> outside_voxel(static_cast<std::size_t>(grid.voxel_count()), 0);
+  std::vector<std::int64_t> queue;
+  const auto& size = grid.size();
+  auto reach = [&](std::int64_t i, std::int64_t j, std::int64_t k) {
+    const std::int64_t v = grid.linear(i, j, k);
+    if (outside_voxel[static_cast<std::size_t>(v)] || bmode.voxels[static_cast<std::size_t>(v)] > 0) return;
+    outside_voxel[static_cast<std::size_t>(v)] = 1;
+    queue.push_back(v);
+  };
+  for (std::int64_t k = 0; k < size[2]; ++k)
+    for (std::int64_t j = 0; j < size[1]; ++j)
+      for (std::int64_t i = 0; i < size[0]; ++i)
+        if (i == 0 || j == 0 || k == 0 || i == size[0] - 1 || j == size[1] - 1 || k == size[2] - 1) reach(i, j, k);
+  for (std::size_t q = 0; q < queue.size(); ++q) {
+    const auto [i, j, k] = grid.ijk(queue[q]);
+    if (i > 0) reach(i - 1, j, k);
+    if (i + 1 < size[0]) reach(i + 1, j, k);
+    if (j > 0) reach(i, j - 1, k);
+    if (j + 1 < size[1]) reach(i, j + 1, k);
+    if (k > 0) reach(i, j, k - 1);
+    if (k + 1 < size[2]) reach(i, j, k + 1);
+  }
+
   std::vector<SweepEdgeSample> samples(points_ras_mm.size());
   std::vector<std::pair<double, std::array<double, 3>>> outside;  // (distance, centre)
   for (std::size_t n = 0; n < points_ras_mm.size(); ++n) {
@@ -47,7 +72,7 @@ std::vector<SweepEdgeSample> sweep_edge_near(const ScalarVolume& bmode,
     for (std::int64_t k = at[2] - half[2]; k <= at[2] + half[2]; ++k)
       for (std::int64_t j = at[1] - half[1]; j <= at[1] + half[1]; ++j)
         for (std::int64_t i = at[0] - half[0]; i <= at[0] + half[0]; ++i) {
-          if (grid.contains(i, j, k) && bmode.at(i, j, k) > 0) continue;
+          if (grid.contains(i, j, k) && !outside_voxel[static_cast<std::size_t>(grid.linear(i, j, k))]) continue;
           const std::array<double, 3> o = centre(i, j, k);
           const double d = distance_mm(o, p);
           if (d > search_radius_mm) continue;

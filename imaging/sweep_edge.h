@@ -10,8 +10,10 @@
 // the edge is one-sided (core/constraint_detection.h).
 //
 // The swept region is the B-mode voxels > 0, as for the footprint (imaging/probe_footprint.h:
-// the reconstruction writes 0 outside the sweep); beyond the grid is outside too. For a
-// point p, with O the centres of the outside voxels within search_radius_mm of p:
+// the reconstruction writes 0 outside the sweep), and any pocket of voxels <= 0 it encloses
+// (an anechoic cavity: not 6-connected to the grid's faces through voxels <= 0); beyond the
+// grid is outside too. For a point p, with O the centres of the outside voxels within
+// search_radius_mm of p:
 //   distance_mm = max(min_{o in O} |o - p| - s / 2, 0)   (s: the smallest spacing; the
 //                 edge lies half a voxel before the first outside centre)
 //   inward_ras  = p - mean{o in O : |o - p| <= min |o - p| + s}, unit: the edge's normal

@@ -1,5 +1,6 @@
 // imaging/sweep_edge: the distance to the swept region's edge and its inward normal, on an
-// oblique grid; beyond the grid is outside; no edge within the search radius; bad input.
+// oblique grid; beyond the grid is outside; an enclosed dark pocket is inside; no edge
+// within the search radius; bad input.
 #include "imaging/sweep_edge.h"
 
 #include <catch2/catch.hpp>
@@ -56,6 +57,19 @@ TEST_CASE("sweep edge: beyond the grid is outside the sweep", "[sweep_edge]") {
   const auto samples = sweep_edge_near(v, {v.ras_of_index(15, 2, 10)}, 5.0);
   CHECK(samples[0].distance_mm == Approx(2.5 * kSpacing).margin(1e-9));  // the edge at j = -0.5
   CHECK(dot(samples[0].inward_ras, axis_ras(v, 1)) == Approx(1).margin(1e-9));
+}
+
+TEST_CASE("sweep edge: a dark pocket the sweep encloses is inside it, one open to the outside is not",
+          "[sweep_edge]") {
+  ScalarVolume v = sweep_volume(20);
+  for (std::int64_t k = 8; k <= 12; ++k)  // a 3 x 5 x 5 pocket of zeros at i = 8..10
+    for (std::int64_t j = 8; j <= 12; ++j)
+      for (std::int64_t i = 8; i <= 10; ++i) v.at(i, j, k) = 0;
+  const std::array<double, 3> beside = v.ras_of_index(12, 10, 10);  // 2 voxels from the pocket
+  CHECK(sweep_edge_near(v, {beside}, 5.0)[0].distance_mm == Approx(7.5 * kSpacing).margin(1e-9));  // from i = 19.5
+  // Opened to the outside along j (a channel of zeros from the pocket to the face j = 0):
+  for (std::int64_t j = 0; j < 8; ++j) v.at(9, j, 10) = 0;
+  CHECK(sweep_edge_near(v, {beside}, 5.0)[0].distance_mm == Approx(1.5 * kSpacing).margin(1e-9));  // from i = 10.5
 }
 
 TEST_CASE("sweep edge: no edge within the search radius", "[sweep_edge]") {
