@@ -23,13 +23,6 @@ std::vector<SweepEdgeSample> sweep_edge_near(const ScalarVolume& bmode,
   const double s = grid.min_spacing_mm();
   int half[3];
   for (int c = 0; c < 3; ++c) half[c] = static_cast<int>(std::ceil(search_radius_mm / grid.spacing_mm()[c])) + 1;
-  // The RAS centre of any index, inside the grid or beyond it.
-  const auto& X = bmode.X_ras_ijk;
-  auto centre = [&](std::int64_t i, std::int64_t j, std::int64_t k) {
-    std::array<double, 3> r;
-    for (int c = 0; c < 3; ++c) r[c] = X[4 * c] * i + X[4 * c + 1] * j + X[4 * c + 2] * k + X[4 * c + 3];
-    return r;
-  };
   // Outside the sweep: the voxels <= 0 that connect (6-neighbours) to the grid's faces; a
   // pocket of voxels <= 0 enclosed by the sweep (an anechoic cavity) is inside it.
   std::vector<std::uint8_t> outside_voxel(static_cast<std::size_t>(grid.voxel_count()), 0);
@@ -73,7 +66,8 @@ std::vector<SweepEdgeSample> sweep_edge_near(const ScalarVolume& bmode,
       for (std::int64_t j = at[1] - half[1]; j <= at[1] + half[1]; ++j)
         for (std::int64_t i = at[0] - half[0]; i <= at[0] + half[0]; ++i) {
           if (grid.contains(i, j, k) && !outside_voxel[static_cast<std::size_t>(grid.linear(i, j, k))]) continue;
-          const std::array<double, 3> o = centre(i, j, k);
+          const std::array<double, 3> o =  // the voxel's centre, inside the grid or beyond it
+              bmode.ras_of_index(static_cast<double>(i), static_cast<double>(j), static_cast<double>(k));
           const double d = distance_mm(o, p);
           if (d > search_radius_mm) continue;
           outside.push_back({d, o});
