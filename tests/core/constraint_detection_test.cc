@@ -51,6 +51,16 @@ Positions footprint_grid(double z) {
 
 const ProbeRowOptions kProbeOptions{2.5, 0.02, 1.5, 25};
 
+// An MRA vessel along x: points at x = 0, 10, 20 mm, segments 0 (0-10) and 1 (10-20).
+VesselSkeleton straight_vessel() {
+  VesselSkeleton mra;
+  mra.points_mm.resize(3, 3);
+  mra.points_mm << 0, 0, 0, 10, 0, 0, 20, 0, 0;
+  mra.edges.resize(2, 2);
+  mra.edges << 0, 1, 1, 2;
+  return mra;
+}
+
 }  // namespace
 
 TEST_CASE("outlier filter keeps the nearest pairing per segment, then median +- d_t", "[detection]") {
@@ -231,11 +241,7 @@ TEST_CASE("the probe face normal is the footprint plane's normal, turned into th
 }
 
 TEST_CASE("vessel rows: two normals orthogonal to the segment, bounded by f_max", "[detection]") {
-  VesselSkeleton mra;
-  mra.points_mm.resize(3, 3);
-  mra.points_mm << 0, 0, 0, 10, 0, 0, 20, 0, 0;
-  mra.edges.resize(2, 2);
-  mra.edges << 0, 1, 1, 2;
+  const VesselSkeleton mra = straight_vessel();
   Positions us(1, 3);
   us << 4, 1, 0;  // 1 mm from segment 0, at t = 0.4
   std::vector<ConstraintRow> rows;
@@ -289,11 +295,7 @@ TEST_CASE("vessel rows paired in the rigidly fitted frame pull the right vessel,
 }
 
 TEST_CASE("vessel rows of a point whose vessel the sweep's edge cuts: one-sided across the edge", "[detection]") {
-  VesselSkeleton mra;
-  mra.points_mm.resize(3, 3);
-  mra.points_mm << 0, 0, 0, 10, 0, 0, 20, 0, 0;
-  mra.edges.resize(2, 2);
-  mra.edges << 0, 1, 1, 2;
+  const VesselSkeleton mra = straight_vessel();
   Positions us(2, 3);
   us << 4, 1, 0.5,  // 1 mm into the sweep (+y) from segment 0 and 0.5 mm along the edge (z)
       14, 0, 1;     // its edge normal along the vessel: both rows stay
