@@ -2,6 +2,7 @@
 
 #include "core/point_decimation.h"
 #include "imaging/centreline_refinement.h"
+#include "imaging/cut_vessel_centring.h"
 #include "imaging/doppler_vessels.h"
 #include "imaging/probe_footprint.h"
 #include "imaging/sweep_edge.h"
@@ -52,27 +53,34 @@ std::vector<int> all_indices(std::size_t n) {
   return i;
 }
 
-// The sweep edge's normal at each decimated vessel point whose cross-section (radius +
-// intraop.doppler_edge_margin_mm) the edge cuts, a 0 row elsewhere (imaging/sweep_edge.h).
-Positions edge_normals(const SkeletonGraph& decimated, const ScalarVolume& bmode, double margin_mm, int& cut) {
+// The sweep's edge at each decimated vessel point (imaging/sweep_edge.h), its normal set to
+// 0 where the edge does not cut the point's cross-section (radius +
+// intraop.doppler_edge_margin_mm).
+std::vector<SweepEdgeSample> cut_edges(const SkeletonGraph& decimated, const ScalarVolume& bmode, double margin_mm,
+                                       int& cut) {
   const double widest_mm = *std::max_element(decimated.radii_mm.begin(), decimated.radii_mm.end()) + margin_mm;
-  const std::vector<SweepEdgeSample> edge =
-      sweep_edge_near(bmode, decimated.points_ras_mm, std::min(widest_mm + 1.0, 20.0));
-  Positions normals = Positions::Zero(static_cast<Eigen::Index>(edge.size()), 3);
+  std::vector<SweepEdgeSample> edge = sweep_edge_near(bmode, decimated.points_ras_mm, std::min(widest_mm + 1.0, 20.0));
   cut = 0;
   for (std::size_t n = 0; n < edge.size(); ++n) {
-    if (!(edge[n].distance_mm < decimated.radii_mm[n] + margin_mm)) continue;
-    for (int c = 0; c < 3; ++c) normals(static_cast<Eigen::Index>(n), c) = edge[n].inward_ras[c];
-    ++cut;
+    if (edge[n].distance_mm < decimated.radii_mm[n] + margin_mm)
+      ++cut;
+    else
+      edge[n].inward_ras = {0, 0, 0};
   }
-  return normals;
+  return edge;
 }
 
-// Footprint from B-mode, then both point sets decimated (§5.2.2-5.2.3); with
-// measure_edge, the vessel points the sweep's edge cuts are marked (UsData).
+// The Doppler mask the cut points are re-centred on (imaging/cut_vessel_centring.h).
+struct DopplerMask {
+  const ScalarVolume& volume;
+  double threshold;
+};
+
+// Footprint from B-mode, then both point sets decimated (§5.2.2-5.2.3); with a Doppler
+// mask, the vessel points the sweep's edge cuts are marked (UsData) and re-centred on it.
 void add_footprint_and_decimate(UsExtraction& x, const ScalarVolume& bmode, const Parameters& parameters,
-                                const std::optional<std::array<double, 3>>& probe_origin_ras_mm, bool measure_edge,
-                                Clock::time_point& start) {
+                                const std::optional<std::array<double, 3>>& probe_origin_ras_mm,
+                                const std::optional<DopplerMask>& doppler, Clock::time_point& start) {
   const IntraopParameters& ip = parameters.intraop;
   FootprintOptions footprint_options;
   if (ip.bmode_threshold > 0) footprint_options.threshold = static_cast<float>(ip.bmode_threshold);
@@ -104,14 +112,32 @@ void add_footprint_and_decimate(UsExtraction& x, const ScalarVolume& bmode, cons
       << parameters.constraints.footprint_decimation_mm << " mm)";
     x.stages.push_back({"decimation", seconds_since(start), s.str()});
   }
-  if (measure_edge && !decimated.points_ras_mm.empty() && decimated.radii_mm.size() == decimated.points_ras_mm.size()) {
-    int cut = 0;
-    x.data.vessel_edge_normals = edge_normals(decimated, bmode, ip.doppler_edge_margin_mm, cut);
+  if (!doppler || ip.doppler_edge_one_sided != 1 || decimated.points_ras_mm.empty() ||
+      decimated.radii_mm.size() != decimated.points_ras_mm.size())
+    return;
+  int cut = 0;
+  const std::vector<SweepEdgeSample> edge = cut_edges(decimated, bmode, ip.doppler_edge_margin_mm, cut);
+  x.data.vessel_edge_normals = Positions::Zero(static_cast<Eigen::Index>(edge.size()), 3);
+  for (std::size_t n = 0; n < edge.size(); ++n)
+    for (int c = 0; c < 3; ++c) x.data.vessel_edge_normals(static_cast<Eigen::Index>(n), c) = edge[n].inward_ras[c];
+  {
     std::ostringstream s;
     s << cut << " of " << decimated.points_ras_mm.size() << " vessel points cut by the sweep's edge (radius + "
       << ip.doppler_edge_margin_mm << " mm): one-sided across it";
     x.stages.push_back({"sweep edge", seconds_since(start), s.str()});
   }
+  if (!(ip.doppler_edge_centring_radius_mm > 0)) return;
+  CutVesselCentringParameters centring;
+  centring.disc_radius_mm = ip.doppler_edge_centring_radius_mm;
+  CutVesselCentringReport report;
+  const std::vector<std::array<double, 3>> centred = prefixed("Doppler volume", [&] {
+    return centre_cut_vessel_points(doppler->volume, doppler->threshold, decimated.points_ras_mm, edge, centring, &report);
+  });
+  x.data.vessel_points_mm = to_positions(centred, all_indices(centred.size()));
+  std::ostringstream s;
+  s << report.moved << " of " << report.cut << " cut vessel points re-centred along the edge on the Doppler mask, "
+    << "mean move " << report.mean_move_mm << " mm";
+  x.stages.push_back({"edge centring", seconds_since(start), s.str()});
 }
 
 }  // namespace
@@ -142,7 +168,7 @@ UsExtraction extract_us_data(const ScalarVolume& doppler, const ScalarVolume& bm
     x.stages.push_back({"vessels", seconds_since(start), s.str()});
   }
 
-  add_footprint_and_decimate(x, bmode, parameters, probe_origin_ras_mm, ip.doppler_edge_one_sided == 1, start);
+  add_footprint_and_decimate(x, bmode, parameters, probe_origin_ras_mm, DopplerMask{doppler, x.doppler_threshold}, start);
   return x;
 }
 
@@ -155,7 +181,7 @@ UsExtraction extract_us_data(const SkeletonGraph& us_vessels, const ScalarVolume
   x.doppler_automatic = false;
   x.stages.push_back({"vessels", seconds_since(start),
                       std::to_string(us_vessels.points_ras_mm.size()) + " skeleton points given (no Doppler extraction)"});
-  add_footprint_and_decimate(x, bmode, parameters, probe_origin_ras_mm, false, start);
+  add_footprint_and_decimate(x, bmode, parameters, probe_origin_ras_mm, std::nullopt, start);
   return x;
 }
 

@@ -1,6 +1,6 @@
 // intraop/us_extraction: the vessel points whose cross-section the sweep's edge cuts carry
-// the edge's normal into the sweep; the others, a given skeleton and the switch-off carry
-// none.
+// the edge's normal into the sweep and lie in the middle of their mask along the edge; the
+// others, a given skeleton and the switch-off carry none.
 #include "intraop/us_extraction.h"
 
 #include <catch2/catch.hpp>
@@ -56,15 +56,28 @@ TEST_CASE("US extraction marks the vessel points the sweep's edge cuts with its 
       CHECK(normals.row(n).norm() == 0);
       ++whole;
     } else if (points(n, 0) > -11 && points(n, 0) < 10) {  // the cut vessel, away from its ends
-      CHECK(normals(n, 1) < -0.95);  // into the sweep: -y
+      CHECK(normals(n, 1) < -0.95);                   // into the sweep: -y
+      CHECK(std::abs(points(n, 2) - 30.0) < 0.15);  // along the edge, the axis at k = 20
       ++cut;
     }
   }
   CHECK(cut >= 5);
   CHECK(whole >= 5);
-  bool staged = false;
-  for (const TimedStage& stage : x.stages) staged = staged || stage.name == "sweep edge";
-  CHECK(staged);
+  auto staged = [](const UsExtraction& e, const std::string& name) {
+    bool found = false;
+    for (const TimedStage& stage : e.stages) found = found || stage.name == name;
+    return found;
+  };
+  CHECK(staged(x, "sweep edge"));
+  CHECK(staged(x, "edge centring"));
+
+  Parameters uncentred = parameters;
+  uncentred.intraop.doppler_edge_centring_radius_mm = 0;
+  const UsExtraction u = extract_us_data(s.doppler, s.bmode, uncentred);
+  CHECK_FALSE(staged(u, "edge centring"));
+  CHECK(u.data.vessel_edge_normals.rows() == points.rows());
+  uncentred.intraop.doppler_edge_centring_radius_mm = 0.5;
+  CHECK_THROWS_WITH(uncentred.validate(), Catch::Contains("intraop.doppler_edge_centring_radius_mm"));
 
   Parameters off = parameters;
   off.intraop.doppler_edge_one_sided = 0;
