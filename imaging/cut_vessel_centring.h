@@ -5,10 +5,10 @@
 // the skeleton's neighbours is off, the sub-voxel centroid (imaging/centreline_refinement.h)
 // is taken in a tilted plane, and the point stays off the middle of its mask along the
 // edge (on colin27 s3 parietal left fe a10, 0.64 mm RMS along the edge on the cut points
-// against 0.33 mm on the others; docs/measurements/history.md, "cut vessels re-centred
-// along the edge"). Across the edge the point stays: there the visible part's middle lies
-// inside the true axis, and the engine's row across the edge is one-sided
-// (core/constraint_detection.h).
+// against 0.33 mm on the others; 0.46 mm once centred as below; docs/measurements/
+// history.md, "cut vessels re-centred along the edge"). Across the edge the point stays:
+// there the visible part's middle lies inside the true axis, and the engine's row across
+// the edge is one-sided (core/constraint_detection.h).
 //
 // For a point p with the edge's inward unit normal n (a 0 normal: not cut, not moved), the
 // mask M = the Doppler voxels >= threshold, voxel centres x_v, d_v = x_v - p:
