@@ -56,8 +56,9 @@ intraop:                         # extraction and registration; settable during 
   doppler_edge_one_sided: 1      # a Doppler vessel point whose cross-section the sweep's edge cuts: its Phi
                                  # row across the edge one-sided (the vessel at or beyond the point); 0: off
   doppler_edge_margin_mm: 0.5    # cut: the edge nearer than the vessel's radius + this
-  doppler_edge_centring_radius_mm: 2.5  # a cut point re-centred along the edge on the Doppler mask within
-                                 # this cross-section (mm); 0: off
+  doppler_mask_centring_radius_mm: 1.5  # a Doppler point not cut moved to the middle of its mask within this
+                                 # cross-section (mm), across the mask's own axis; 0: off
+  doppler_edge_centring_radius_mm: 2.5  # a cut point, the same along the edge only; 0: off
   bmode_threshold: 0             # B-mode footprint threshold (image units); 0: automatic
   craniotomy_margin_mm: 5.0      # dura contacts this close to the aligned footprint are off
   rigid_prealign: 2              # rigidly pre-align the US data to the model: 0 never, 1 always, 2 on a

@@ -96,6 +96,9 @@ const std::vector<Entry>& entries() {
        [](Parameters& p) -> int& { return p.intraop.doppler_edge_one_sided; }},
       {"intraop.doppler_edge_margin_mm", "cut by the sweep's edge: nearer than the vessel's radius + this, mm",
        [](Parameters& p) -> double& { return p.intraop.doppler_edge_margin_mm; }, {}},
+      {"intraop.doppler_mask_centring_radius_mm",
+       "Doppler points not cut by the sweep's edge: moved to their mask's middle within this, mm; 0: off",
+       [](Parameters& p) -> double& { return p.intraop.doppler_mask_centring_radius_mm; }, {}},
       {"intraop.doppler_edge_centring_radius_mm",
        "cut by the sweep's edge: re-centred along it on the Doppler mask within this, mm; 0: off",
        [](Parameters& p) -> double& { return p.intraop.doppler_edge_centring_radius_mm; }, {}},
@@ -240,6 +243,8 @@ void Parameters::validate() const {
   require(i.doppler_edge_one_sided == 0 || i.doppler_edge_one_sided == 1, "intraop.doppler_edge_one_sided",
           i.doppler_edge_one_sided, "0 or 1");
   require(in(i.doppler_edge_margin_mm, 0, 5), "intraop.doppler_edge_margin_mm", i.doppler_edge_margin_mm, "in [0, 5]");
+  require(i.doppler_mask_centring_radius_mm == 0 || in(i.doppler_mask_centring_radius_mm, 1, 5),
+          "intraop.doppler_mask_centring_radius_mm", i.doppler_mask_centring_radius_mm, "0 or in [1, 5]");
   require(i.doppler_edge_centring_radius_mm == 0 || in(i.doppler_edge_centring_radius_mm, 1, 5),
           "intraop.doppler_edge_centring_radius_mm", i.doppler_edge_centring_radius_mm, "0 or in [1, 5]");
   require(in(i.bmode_threshold, 0, 1e30), "intraop.bmode_threshold", i.bmode_threshold, ">= 0");

@@ -94,9 +94,11 @@ struct IntraopParameters {
   int doppler_edge_one_sided = 1;       // a Doppler vessel point whose cross-section the sweep's edge cuts has
                                         // a one-sided Phi row across the edge (imaging/sweep_edge.h); 0 or 1
   double doppler_edge_margin_mm = 0.5;  // cut: the edge nearer than the vessel's radius + this; [0, 5]
-  double doppler_edge_centring_radius_mm = 2.5;  // cut points re-centred along the edge on their Doppler mask
-                                                // (imaging/cut_vessel_centring.h): the cross-section centred;
+  double doppler_mask_centring_radius_mm = 1.5;  // Doppler points not cut moved to the middle of their mask
+                                                // (imaging/doppler_mask_centring.h): the cross-section centred;
                                                 // 0: off; 0 or [1, 5]
+  double doppler_edge_centring_radius_mm = 2.5;  // the same for the cut points, along the edge only; 0: off;
+                                                // 0 or [1, 5]
   double bmode_threshold = 0;           // B-mode footprint threshold, image units; 0: automatic (§5.2.2); >= 0
   double craniotomy_margin_mm = 5.0;    // dura contacts this close to the aligned footprint are off (§5.2.4); [0, 50]
   int rigid_prealign = 2;               // rigid pre-alignment of the US data to the model first (§8.1.1,

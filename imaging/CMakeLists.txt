@@ -16,7 +16,7 @@ add_library(brainshift_imaging STATIC
   image_grid.cc
   centreline_refinement.cc
   sweep_edge.cc
-  cut_vessel_centring.cc
+  doppler_mask_centring.cc
 )
 target_include_directories(brainshift_imaging PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(brainshift_imaging SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})

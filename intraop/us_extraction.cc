@@ -2,7 +2,7 @@
 
 #include "core/point_decimation.h"
 #include "imaging/centreline_refinement.h"
-#include "imaging/cut_vessel_centring.h"
+#include "imaging/doppler_mask_centring.h"
 #include "imaging/doppler_vessels.h"
 #include "imaging/probe_footprint.h"
 #include "imaging/sweep_edge.h"
@@ -70,14 +70,14 @@ std::vector<SweepEdgeSample> cut_edges(const SkeletonGraph& decimated, const Sca
   return edge;
 }
 
-// The Doppler mask the cut points are re-centred on (imaging/cut_vessel_centring.h).
+// The Doppler mask the points are centred on (imaging/doppler_mask_centring.h).
 struct DopplerMask {
   const ScalarVolume& volume;
   double threshold;
 };
 
 // Footprint from B-mode, then both point sets decimated (§5.2.2-5.2.3); with a Doppler
-// mask, the vessel points the sweep's edge cuts are marked (UsData) and re-centred on it.
+// mask, the vessel points the sweep's edge cuts are marked (UsData) and all are centred on it.
 void add_footprint_and_decimate(UsExtraction& x, const ScalarVolume& bmode, const Parameters& parameters,
                                 const std::optional<std::array<double, 3>>& probe_origin_ras_mm,
                                 const std::optional<DopplerMask>& doppler, Clock::time_point& start) {
@@ -112,32 +112,33 @@ void add_footprint_and_decimate(UsExtraction& x, const ScalarVolume& bmode, cons
       << parameters.constraints.footprint_decimation_mm << " mm)";
     x.stages.push_back({"decimation", seconds_since(start), s.str()});
   }
-  if (!doppler || ip.doppler_edge_one_sided != 1 || decimated.points_ras_mm.empty() ||
-      decimated.radii_mm.size() != decimated.points_ras_mm.size())
-    return;
-  int cut = 0;
-  const std::vector<SweepEdgeSample> edge = cut_edges(decimated, bmode, ip.doppler_edge_margin_mm, cut);
-  x.data.vessel_edge_normals = Positions::Zero(static_cast<Eigen::Index>(edge.size()), 3);
-  for (std::size_t n = 0; n < edge.size(); ++n)
-    for (int c = 0; c < 3; ++c) x.data.vessel_edge_normals(static_cast<Eigen::Index>(n), c) = edge[n].inward_ras[c];
-  {
+  if (!doppler || decimated.points_ras_mm.empty()) return;
+  std::vector<SweepEdgeSample> edge(decimated.points_ras_mm.size());  // not cut
+  if (ip.doppler_edge_one_sided == 1 && decimated.radii_mm.size() == decimated.points_ras_mm.size()) {
+    int cut = 0;
+    edge = cut_edges(decimated, bmode, ip.doppler_edge_margin_mm, cut);
+    x.data.vessel_edge_normals = Positions::Zero(static_cast<Eigen::Index>(edge.size()), 3);
+    for (std::size_t n = 0; n < edge.size(); ++n)
+      for (int c = 0; c < 3; ++c) x.data.vessel_edge_normals(static_cast<Eigen::Index>(n), c) = edge[n].inward_ras[c];
     std::ostringstream s;
     s << cut << " of " << decimated.points_ras_mm.size() << " vessel points cut by the sweep's edge (radius + "
       << ip.doppler_edge_margin_mm << " mm): one-sided across it";
     x.stages.push_back({"sweep edge", seconds_since(start), s.str()});
   }
-  if (!(ip.doppler_edge_centring_radius_mm > 0)) return;
-  CutVesselCentringParameters centring;
-  centring.disc_radius_mm = ip.doppler_edge_centring_radius_mm;
-  CutVesselCentringReport report;
+  if (!(ip.doppler_mask_centring_radius_mm > 0) && !(ip.doppler_edge_centring_radius_mm > 0)) return;
+  DopplerMaskCentringParameters centring;
+  centring.whole_radius_mm = ip.doppler_mask_centring_radius_mm;
+  centring.cut_radius_mm = ip.doppler_edge_centring_radius_mm;
+  DopplerMaskCentringReport report;
   const std::vector<std::array<double, 3>> centred = prefixed("Doppler volume", [&] {
-    return centre_cut_vessel_points(doppler->volume, doppler->threshold, decimated.points_ras_mm, edge, centring, &report);
+    return centre_on_doppler_mask(doppler->volume, doppler->threshold, decimated.points_ras_mm, edge, centring, &report);
   });
   x.data.vessel_points_mm = to_positions(centred, all_indices(centred.size()));
   std::ostringstream s;
-  s << report.moved << " of " << report.cut << " cut vessel points re-centred along the edge on the Doppler mask, "
-    << "mean move " << report.mean_move_mm << " mm";
-  x.stages.push_back({"edge centring", seconds_since(start), s.str()});
+  s << report.whole_moved << " of " << report.whole << " vessel points moved to the middle of their Doppler mask (mean "
+    << report.whole_mean_move_mm << " mm), " << report.cut_moved << " of " << report.cut
+    << " cut ones along the edge (mean " << report.cut_mean_move_mm << " mm)";
+  x.stages.push_back({"mask centring", seconds_since(start), s.str()});
 }
 
 }  // namespace

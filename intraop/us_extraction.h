@@ -7,8 +7,9 @@
 //   edge       the Doppler vessel points whose cross-section the sweep's edge cuts, marked
 //              with the edge's normal (imaging/sweep_edge.h; intraop.doppler_edge_one_sided,
 //              intraop.doppler_edge_margin_mm); a given skeleton is not marked
-//   centring   the marked points re-centred along the edge on the Doppler mask
-//              (imaging/cut_vessel_centring.h; intraop.doppler_edge_centring_radius_mm, 0 = off)
+//   centring   the Doppler points moved to the middle of their mask, the marked ones along
+//              the edge only (imaging/doppler_mask_centring.h; intraop.doppler_mask_centring_radius_mm,
+//              intraop.doppler_edge_centring_radius_mm, 0 = off); a given skeleton is not moved
 // Both volumes carry their own index-to-RAS matrix (the tracked probe pose composed in).
 // Positions in patient RAS mm.
 #pragma once

@@ -1,7 +1,7 @@
 # Unit tests of the image-processing layer (Catch2 2.13, one executable, discovered by ctest).
 add_executable(imaging_tests
   centreline_refinement_test.cc
-  cut_vessel_centring_test.cc
+  doppler_mask_centring_test.cc
   doppler_vessels_test.cc
   image_io_test.cc
   mask_components_test.cc

@@ -1,6 +1,6 @@
 // intraop/us_extraction: the vessel points whose cross-section the sweep's edge cuts carry
-// the edge's normal into the sweep and lie in the middle of their mask along the edge; the
-// others, a given skeleton and the switch-off carry none.
+// the edge's normal into the sweep; the others, a given skeleton and the switch-off carry
+// none. Every point lies in the middle of its mask (along the edge for the cut ones).
 #include "intraop/us_extraction.h"
 
 #include <catch2/catch.hpp>
@@ -54,6 +54,8 @@ TEST_CASE("US extraction marks the vessel points the sweep's edge cuts with its 
     CAPTURE(points.row(n), normals.row(n));
     if (edge_y - points(n, 1) > 4) {  // the vessel 7 mm inside
       CHECK(normals.row(n).norm() == 0);
+      if (points(n, 0) > -11 && points(n, 0) < 10)  // away from its ends: on the axis (j 16, k 20)
+        CHECK(std::hypot(points(n, 1) - (-10 + 16 * kSpacing), points(n, 2) - 30.0) < 0.15);
       ++whole;
     } else if (points(n, 0) > -11 && points(n, 0) < 10) {  // the cut vessel, away from its ends
       CHECK(normals(n, 1) < -0.95);                   // into the sweep: -y
@@ -69,15 +71,19 @@ TEST_CASE("US extraction marks the vessel points the sweep's edge cuts with its 
     return found;
   };
   CHECK(staged(x, "sweep edge"));
-  CHECK(staged(x, "edge centring"));
+  CHECK(staged(x, "mask centring"));
 
   Parameters uncentred = parameters;
   uncentred.intraop.doppler_edge_centring_radius_mm = 0;
+  uncentred.intraop.doppler_mask_centring_radius_mm = 0;
   const UsExtraction u = extract_us_data(s.doppler, s.bmode, uncentred);
-  CHECK_FALSE(staged(u, "edge centring"));
+  CHECK_FALSE(staged(u, "mask centring"));
   CHECK(u.data.vessel_edge_normals.rows() == points.rows());
   uncentred.intraop.doppler_edge_centring_radius_mm = 0.5;
   CHECK_THROWS_WITH(uncentred.validate(), Catch::Contains("intraop.doppler_edge_centring_radius_mm"));
+  uncentred.intraop.doppler_edge_centring_radius_mm = 0;
+  uncentred.intraop.doppler_mask_centring_radius_mm = 6;
+  CHECK_THROWS_WITH(uncentred.validate(), Catch::Contains("intraop.doppler_mask_centring_radius_mm"));
 
   Parameters off = parameters;
   off.intraop.doppler_edge_one_sided = 0;
