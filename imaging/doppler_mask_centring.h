@@ -9,8 +9,8 @@
 //     others; 0.46 mm once centred as below);
 //   - on a freehand 2D sweep reconstructed onto a grid, the Doppler mask is rough and so is
 //     the skeleton (on s3 parietal left analytic a5, the points not cut lie 0.53 mm from
-//     the true vessel in the median, against 0.11 mm from the 3D volume; 0.30 mm once
-//     centred as below).
+//     the true vessel in the median, against 0.11 mm from the 3D volume; 0.41 mm once
+//     centred as below, 0.30 mm with a 2.5 mm cross-section).
 // docs/measurements/history.md, "Doppler points centred on their mask".
 //
 // For a point p, the mask M = the Doppler voxels >= threshold, voxel centres x_v,
