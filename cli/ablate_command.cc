@@ -27,10 +27,12 @@ Registers the case four times with its model (DIR/model.bsm, from build-model):
   vessels+dura    vessel (Phi) and dura rows, no probe rows   (constraints.probe_rows=0)
   all             every row, the default
   rigid           the rigid vessel ICP (register --method rigid)
-and a fifth time when the case is a phantom (a vessel_tree and a bmode):
+and twice more when the case is a phantom (a vessel_tree and a bmode):
   true-vessels    every row, the US vessels replaced by the true deformed tree inside the
                   B-mode sweep (register --us-vessels): a ceiling, what a perfect Doppler
                   extraction would give from this view
+  shown-vessels   the same with only the tree's nodes whose nearest Doppler voxel reaches
+                  the automatic threshold: a perfect extraction of what the Doppler shows
 and prints, for each, the solve status, the rows of each kind, and the residuals scored as
 `evaluate` scores them: vessel and tumor landmarks (mean mm, % corrected), the true vessel
 tree's nodes in the US view (when the case has them), structure, and the dense error
@@ -46,7 +48,8 @@ struct Variant {
   std::string name;
   std::string method;
   std::vector<std::string> overrides;
-  bool true_vessels = false;  // the US vessels: the true tree in the view (write_true_vessels_in_view)
+  enum class UsVessels { kExtracted, kTrueInView, kTrueShown } us_vessels = UsVessels::kExtracted;
+  // kTrueInView: write_true_vessels_in_view, kTrueShown: write_true_vessels_shown
 };
 
 }  // namespace
@@ -66,8 +69,10 @@ int run_ablate(const Arguments& args) {
                                    {"vessels+dura", "biomechanical", {"constraints.probe_rows=0"}},
                                    {"all", "biomechanical", {}},
                                    {"rigid", "rigid", {}}};
-  if (reference.us_view && !reference.truth.vessel_tree_after.points_ras_mm.empty())
-    variants.push_back({"true-vessels", "biomechanical", {}, true});
+  if (reference.us_view && !reference.truth.vessel_tree_after.points_ras_mm.empty()) {
+    variants.push_back({"true-vessels", "biomechanical", {}, Variant::UsVessels::kTrueInView});
+    variants.push_back({"shown-vessels", "biomechanical", {}, Variant::UsVessels::kTrueShown});
+  }
   nlohmann::json all = nlohmann::json::array();
   std::FILE* const text = args.has("json") ? stderr : stdout;
   std::fprintf(text, "ablation on %s\n", manifest.case_id.c_str());
@@ -78,7 +83,12 @@ int run_ablate(const Arguments& args) {
     fs::remove_all(dir);
     std::vector<std::string> reg = {"--case", manifest.folder, "--out", dir.string(), "--method", v.method,
                                     "--accept-unconverged"};
-    if (v.true_vessels) reg.insert(reg.end(), {"--us-vessels", write_true_vessels_in_view(reference, dir).string()});
+    if (v.us_vessels == Variant::UsVessels::kTrueInView)
+      reg.insert(reg.end(), {"--us-vessels", write_true_vessels_in_view(reference, dir).string()});
+    if (v.us_vessels == Variant::UsVessels::kTrueShown) {
+      const ScalarVolume doppler = read_scalar_volume(manifest.path("doppler"));
+      reg.insert(reg.end(), {"--us-vessels", write_true_vessels_shown(reference, doppler, dir).string()});
+    }
     reg.insert(reg.end(), pass.begin(), pass.end());
     for (const std::string& o : v.overrides) reg.insert(reg.end(), {"--set", o});
     run_register(Arguments(reg));

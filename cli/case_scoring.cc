@@ -1,5 +1,6 @@
 #include "cli/case_scoring.h"
 
+#include "imaging/doppler_vessels.h"
 #include "imaging/image_io.h"
 #include "intraop/us_extraction.h"
 #include "intraop/voxel_grid.h"
@@ -26,13 +27,35 @@ CaseReference read_case_reference(const CaseManifest& manifest, const Parameters
   return r;
 }
 
-std::filesystem::path write_true_vessels_in_view(const CaseReference& reference, const std::filesystem::path& folder) {
+namespace {
+
+// The part of the true tree whose nearest voxel of `volume` passes `keep`, written to `path`.
+std::filesystem::path write_true_tree_part(const CaseReference& reference, const ScalarVolume& volume,
+                                           const std::function<bool(float)>& keep, const std::filesystem::path& path) {
+  std::filesystem::create_directories(path.parent_path());
+  write_vessel_tree_json(tree_inside_volume(reference.truth.vessel_tree_after, volume, keep), path.string());
+  return path;
+}
+
+void require_tree_and_view(const CaseReference& reference) {
   if (!reference.us_view || reference.truth.vessel_tree_after.points_ras_mm.empty())
     throw std::invalid_argument("the case has no vessel_tree or no bmode: no true vessels in the US view");
-  std::filesystem::create_directories(folder);
-  const std::filesystem::path path = folder / "true_vessels_in_view.json";
-  write_vessel_tree_json(tree_inside_volume(reference.truth.vessel_tree_after, *reference.us_view), path.string());
-  return path;
+}
+
+}  // namespace
+
+std::filesystem::path write_true_vessels_in_view(const CaseReference& reference, const std::filesystem::path& folder) {
+  require_tree_and_view(reference);
+  return write_true_tree_part(reference, *reference.us_view, [](float v) { return v > 0; },
+                              folder / "true_vessels_in_view.json");
+}
+
+std::filesystem::path write_true_vessels_shown(const CaseReference& reference, const ScalarVolume& doppler,
+                                               const std::filesystem::path& folder) {
+  require_tree_and_view(reference);
+  const float threshold = automatic_doppler_threshold(doppler);
+  return write_true_tree_part(reference, doppler, [threshold](float v) { return v >= threshold; },
+                              folder / "true_vessels_shown.json");
 }
 
 CaseScore score_case(const CaseReference& reference, const VectorVolume& field_mm) {

@@ -48,6 +48,14 @@ CaseReference read_case_reference(const CaseManifest& manifest, const Parameters
 // B-mode, std::runtime_error when the file cannot be written.
 std::filesystem::path write_true_vessels_in_view(const CaseReference& reference, const std::filesystem::path& folder);
 
+// The same tree where the case's Doppler shows it: the nodes whose nearest Doppler voxel
+// reaches the automatic threshold (imaging/doppler_vessels.h), as
+// FOLDER/true_vessels_shown.json. A second, lower ceiling: a perfect extraction of what
+// the Doppler holds, without the vessels that dropouts and the wall filter took out.
+// Throws as above, and what automatic_doppler_threshold throws.
+std::filesystem::path write_true_vessels_shown(const CaseReference& reference, const ScalarVolume& doppler,
+                                               const std::filesystem::path& folder);
+
 struct CaseScore {
   FieldScore landmarks;
   std::optional<DenseFieldScore> dense;

@@ -61,6 +61,9 @@ Every case also gets the row ours-true-vessels, a ceiling and not a method: ours
 US vessels replaced by the phantom's true deformed tree inside the B-mode sweep, no noise
 (register --us-vessels), scored the same way. What a perfect Doppler extraction would give
 from this view; the landmarks beyond the view move only by the model's extrapolation.
+And the row ours-shown-vessels, a second ceiling: the same with only the true tree's nodes
+whose nearest Doppler voxel reaches the automatic threshold, what a perfect extraction of
+what the Doppler shows would give (the vessels lost to dropouts and the wall filter left out).
 Exit code 0 when every row is filled.
 )";
 
@@ -102,7 +105,7 @@ std::string case_name(const SuiteCase& c) {
   return o.str();
 }
 
-const std::vector<std::string> kMethods = {"ours", "rigid", "elastix", "ours-true-vessels"};
+const std::vector<std::string> kMethods = {"ours", "rigid", "elastix", "ours-true-vessels", "ours-shown-vessels"};
 const std::vector<std::string> kSweepMethods = {"ours-2d", "rigid-2d"};  // with --sweep 2d
 
 void write_json_atomically(const fs::path& path, const nlohmann::json& j) {
@@ -133,7 +136,8 @@ nlohmann::json score_row(const CaseReference& reference, const VectorVolume& fie
 // Ours or rigid through `register`, into a scratch folder removed afterwards.
 // method: ours or rigid, on the case's volumes, or ours-2d / rigid-2d on those reconstructed
 // from its sweep into `reconstructed`, or ours-true-vessels: ours with the true deformed
-// tree inside the case's B-mode sweep as the US vessels.
+// tree inside the case's B-mode sweep as the US vessels, or ours-shown-vessels: with the
+// part of it the case's Doppler shows.
 nlohmann::json register_row(const CaseManifest& manifest, const CaseReference& reference, const fs::path& bundle,
                             const fs::path& run_dir, const std::string& method, const std::vector<std::string>& pass,
                             double preop_s, const fs::path& reconstructed) {
@@ -147,6 +151,10 @@ nlohmann::json register_row(const CaseManifest& manifest, const CaseReference& r
   }
   if (method == "ours-true-vessels") {
     reg.insert(reg.end(), {"--us-vessels", write_true_vessels_in_view(reference, run_dir).string()});
+  }
+  if (method == "ours-shown-vessels") {
+    const ScalarVolume doppler = read_scalar_volume(manifest.path("doppler"));
+    reg.insert(reg.end(), {"--us-vessels", write_true_vessels_shown(reference, doppler, run_dir).string()});
   }
   reg.insert(reg.end(), pass.begin(), pass.end());
   run_register(Arguments(reg));
@@ -409,7 +417,10 @@ int run_validate(const Arguments& args) {
       lines << m << ": not run\n";
       continue;
     }
-    lines << m << (m == "ours-true-vessels" ? " (a ceiling: the true vessels in the US view instead of the extraction)" : "")
+    lines << m
+          << (m == "ours-true-vessels"    ? " (a ceiling: the true vessels in the US view instead of the extraction)"
+              : m == "ours-shown-vessels" ? " (a ceiling: the true vessels where the Doppler shows them)"
+                                          : "")
           << ": " << rows << " cases, vessel " << fixed(s.vessel_percent / rows) << "% corrected (worst "
           << fixed(s.worst_vessel) << "%), tumor " << fixed(s.tumor_percent / rows) << "% (worst " << fixed(s.worst_tumor)
           << "%), " << s.converged << " " << (m.starts_with("ours") ? "converged" : "done") << ", intraop "

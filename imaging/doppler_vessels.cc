@@ -9,14 +9,10 @@
 
 namespace brainshift {
 
-SkeletonGraph extract_doppler_vessels(const ScalarVolume& doppler, const DopplerExtractionOptions& options,
-                                      DopplerExtractionReport* report) {
-  const ImageGrid grid(doppler, "Doppler volume");
-  if (options.threshold && !std::isfinite(*options.threshold)) {
-    std::ostringstream s;
-    s << "Doppler threshold = " << *options.threshold << " (need a finite value)";
-    throw std::invalid_argument(s.str());
-  }
+namespace {
+
+// The voxels > 0; throws std::invalid_argument on a non-finite voxel or none > 0.
+std::vector<float> nonzero_voxels(const ScalarVolume& doppler) {
   std::vector<float> nonzero;
   for (std::size_t n = 0; n < doppler.voxels.size(); ++n) {
     const float x = doppler.voxels[n];
@@ -27,23 +23,42 @@ SkeletonGraph extract_doppler_vessels(const ScalarVolume& doppler, const Doppler
     }
     if (x > 0) nonzero.push_back(x);
   }
-  DopplerExtractionReport r;
-  r.nonzero_voxels = static_cast<std::int64_t>(nonzero.size());
   if (nonzero.empty()) {
     std::ostringstream s;
     s << "Doppler volume: empty (none of its " << doppler.voxels.size() << " voxels is > 0)";
     throw std::invalid_argument(s.str());
   }
-  r.automatic = !options.threshold.has_value();
-  if (options.threshold) {
-    r.threshold = *options.threshold;
-  } else {
-    try {
-      r.threshold = otsu_threshold(nonzero, "Doppler nonzero voxels");
-    } catch (const std::invalid_argument&) {
-      r.threshold = nonzero.front();  // one nonzero value only: those voxels are the vessels
-    }
+  return nonzero;
+}
+
+float otsu_of_nonzero(const std::vector<float>& nonzero) {
+  try {
+    return otsu_threshold(nonzero, "Doppler nonzero voxels");
+  } catch (const std::invalid_argument&) {
+    return nonzero.front();  // one nonzero value only: those voxels are the vessels
   }
+}
+
+}  // namespace
+
+float automatic_doppler_threshold(const ScalarVolume& doppler) {
+  static_cast<void>(ImageGrid(doppler, "Doppler volume"));  // checks the volume
+  return otsu_of_nonzero(nonzero_voxels(doppler));
+}
+
+SkeletonGraph extract_doppler_vessels(const ScalarVolume& doppler, const DopplerExtractionOptions& options,
+                                      DopplerExtractionReport* report) {
+  const ImageGrid grid(doppler, "Doppler volume");
+  if (options.threshold && !std::isfinite(*options.threshold)) {
+    std::ostringstream s;
+    s << "Doppler threshold = " << *options.threshold << " (need a finite value)";
+    throw std::invalid_argument(s.str());
+  }
+  const std::vector<float> nonzero = nonzero_voxels(doppler);
+  DopplerExtractionReport r;
+  r.nonzero_voxels = static_cast<std::int64_t>(nonzero.size());
+  r.automatic = !options.threshold.has_value();
+  r.threshold = options.threshold ? *options.threshold : otsu_of_nonzero(nonzero);
   Volume<std::uint8_t> mask = make_volume<std::uint8_t>(doppler.size, doppler.X_ras_ijk);
   for (std::size_t n = 0; n < doppler.voxels.size(); ++n) {
     mask.voxels[n] = doppler.voxels[n] >= r.threshold ? 1 : 0;

@@ -40,6 +40,11 @@ struct DopplerExtractionReport {
   CentrelineRefinementReport refinement;  // points moved and their mean move
 };
 
+// The automatic threshold above (Otsu on the voxels > 0; their one value when all are
+// equal). Throws std::invalid_argument on a malformed volume, a non-finite voxel or no
+// voxel > 0.
+float automatic_doppler_threshold(const ScalarVolume& doppler);
+
 // Throws std::invalid_argument on a malformed volume, a non-finite voxel or threshold, or
 // a volume with no voxel > 0 (empty acquisition); std::runtime_error when no voxel reaches
 // the threshold, or no component gives a skeleton branch (the message gives the threshold

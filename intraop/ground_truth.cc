@@ -100,7 +100,8 @@ void write_vessel_tree_json(const SkeletonGraph& tree, const std::string& path) 
   if (!out) throw std::runtime_error("cannot write '" + path + "'");
 }
 
-std::vector<int> points_inside_volume(const SkeletonGraph& tree, const ScalarVolume& us_volume) {
+std::vector<int> points_inside_volume(const SkeletonGraph& tree, const ScalarVolume& us_volume,
+                                      const std::function<bool(float)>& keep) {
   const VoxelGrid grid(us_volume);
   std::vector<int> inside;
   for (std::size_t p = 0; p < tree.points_ras_mm.size(); ++p) {
@@ -112,15 +113,16 @@ std::vector<int> points_inside_volume(const SkeletonGraph& tree, const ScalarVol
       v[c] = std::llround(ijk(c));
       in = in && v[c] >= 0 && v[c] < us_volume.size[c];
     }
-    if (in && us_volume.at(v[0], v[1], v[2]) > 0) inside.push_back(static_cast<int>(p));
+    if (in && keep(us_volume.at(v[0], v[1], v[2]))) inside.push_back(static_cast<int>(p));
   }
   return inside;
 }
 
-SkeletonGraph tree_inside_volume(const SkeletonGraph& tree, const ScalarVolume& us_volume) {
+SkeletonGraph tree_inside_volume(const SkeletonGraph& tree, const ScalarVolume& us_volume,
+                                 const std::function<bool(float)>& keep) {
   std::vector<int> index(tree.points_ras_mm.size(), -1);
   SkeletonGraph seen;
-  for (const int p : points_inside_volume(tree, us_volume)) {
+  for (const int p : points_inside_volume(tree, us_volume, keep)) {
     index[p] = static_cast<int>(seen.points_ras_mm.size());
     seen.points_ras_mm.push_back(tree.points_ras_mm[p]);
     if (!tree.radii_mm.empty()) seen.radii_mm.push_back(tree.radii_mm[p]);

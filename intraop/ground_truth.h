@@ -48,11 +48,15 @@ void read_vessel_tree_json(const std::string& path, CaseTruth* truth);
 // when it cannot be written.
 void write_vessel_tree_json(const SkeletonGraph& tree, const std::string& path);
 
-// The part of a tree whose points lie in the swept region of a US volume (voxels > 0 at the
-// nearest voxel), edges between two kept points kept: what a Doppler could have seen.
-SkeletonGraph tree_inside_volume(const SkeletonGraph& tree, const ScalarVolume& us_volume);
+// The part of a tree whose points lie where the nearest voxel of a volume passes `keep`,
+// edges between two kept points kept. By default the swept region of a US volume (voxels
+// > 0): what a Doppler could have seen; with a Doppler volume and its threshold (>=), what
+// it shows.
+SkeletonGraph tree_inside_volume(const SkeletonGraph& tree, const ScalarVolume& us_volume,
+                                 const std::function<bool(float)>& keep = [](float v) { return v > 0; });
 // The rows of those points, ascending.
-std::vector<int> points_inside_volume(const SkeletonGraph& tree, const ScalarVolume& us_volume);
+std::vector<int> points_inside_volume(const SkeletonGraph& tree, const ScalarVolume& us_volume,
+                                      const std::function<bool(float)>& keep = [](float v) { return v > 0; });
 
 struct FieldScore {
   LandmarkComparison vessel;

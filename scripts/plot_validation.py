@@ -11,10 +11,10 @@ import matplotlib.pyplot as plt
 
 rows = [r for r in csv.DictReader(open(sys.argv[1])) if r["status"] not in ("not run", "missing")]
 cases = sorted({r["case"] for r in rows}, key=[r["case"] for r in rows].index)
-order = ["ours", "rigid", "elastix", "ours-true-vessels", "ours-2d", "rigid-2d"]  # the last two: validate --sweep 2d
+order = ["ours", "rigid", "elastix", "ours-true-vessels", "ours-shown-vessels", "ours-2d", "rigid-2d"]  # the last two: --sweep 2d
 methods = sorted({r["method"] for r in rows}, key=order.index)
 colours = {"ours": "tab:blue", "rigid": "tab:orange", "elastix": "tab:green", "ours-true-vessels": "tab:purple",
-           "ours-2d": "tab:cyan", "rigid-2d": "tab:brown"}
+           "ours-shown-vessels": "tab:pink", "ours-2d": "tab:cyan", "rigid-2d": "tab:brown"}
 panels = {"tumor": "tumor landmark", "vessel": "vessel landmark", "vessel_view": "vessel tree in US view"}
 if not all(r.get("vessel_view_after_mm") for r in rows):
     del panels["vessel_view"]

@@ -162,7 +162,7 @@ TEST_CASE("register --continue-from starts from a converged result of the same b
   refused({"--continue-from", other.string()}, "continue-truncated", "cannot be read as a VTK unstructured grid");
 }
 
-TEST_CASE("ablate runs footprint-only, vessels-only, all, rigid and the true-vessels ceiling, each with only its rows",
+TEST_CASE("ablate runs footprint-only, vessels-only, all, rigid and the two true-vessel ceilings, each with only its rows",
           "[cli][ablate]") {
   const std::string case_dir = phantom_case().string();
   const Outcome run = run_brainshift({"ablate", "--case", case_dir, "--json"}, "ablate");
@@ -177,7 +177,7 @@ TEST_CASE("ablate runs footprint-only, vessels-only, all, rigid and the true-ves
     if (rows.is_array()) break;
   }
   REQUIRE(rows.is_array());
-  REQUIRE(rows.size() == 5);  // a phantom: the fifth is the true-vessels ceiling
+  REQUIRE(rows.size() == 6);  // a phantom: the fifth and sixth are the ceilings
   CHECK(rows[0]["variant"] == "footprint+dura");
   CHECK(rows[0]["phi_rows"] == 0);
   CHECK(rows[0]["beta_rows"].get<int>() > 0);
@@ -193,6 +193,18 @@ TEST_CASE("ablate runs footprint-only, vessels-only, all, rigid and the true-ves
   CHECK(rows[4]["beta_rows"] == rows[2]["beta_rows"]);  // the same footprint, other vessels
   CHECK(rows[4]["phi_rows"].get<int>() > 0);
   CHECK(rows[4]["phi_rows"] != rows[2]["phi_rows"]);
+  CHECK(rows[5]["variant"] == "shown-vessels");
+  CHECK(rows[5]["beta_rows"] == rows[2]["beta_rows"]);
+  CHECK(rows[5]["phi_rows"].get<int>() > 0);
+  // What the Doppler shows is part of the tree in the view.
+  const auto tree_nodes = [](const std::filesystem::path& file) {
+    return nlohmann::json::parse(std::ifstream(file))["points_after"].size();
+  };
+  const std::filesystem::path ablation = std::filesystem::path(case_dir) / "ablation";
+  const std::size_t in_view = tree_nodes(ablation / "true-vessels" / "true_vessels_in_view.json"),
+                    shown = tree_nodes(ablation / "shown-vessels" / "true_vessels_shown.json");
+  CHECK(shown > 0);
+  CHECK(shown < in_view);
   // The same before for every variant: one case, one truth.
   for (const auto& r : rows) {
     CHECK(r["tumor_before_mm"].get<double>() == rows[0]["tumor_before_mm"].get<double>());

@@ -35,14 +35,19 @@ TEST_CASE("the short validation suite fills every row, and resumes computing onl
   const Outcome first = run_brainshift({"validate", "--suite", "short", "--out", out.string(), "--no-elastix"}, "validate-1");
   INFO(first.log);
   REQUIRE(first.status == 0);
-  CHECK(first.log.find("8 rows computed, 0 cached") != std::string::npos);
+  CHECK(first.log.find("10 rows computed, 0 cached") != std::string::npos);
   const std::string table = text_of(out / "validation.csv");
-  CHECK(count(table, "\n") == 1 + 2 * 4);  // header, 2 cases x 4 rows: ours, rigid, elastix, the ceiling
+  CHECK(count(table, "\n") == 1 + 2 * 5);  // header, 2 cases x 5 rows: ours, rigid, elastix, two ceilings
   // The ceiling registers the true vessels in the view through the same solve.
   CHECK(count(table, ",ours-true-vessels,converged,") + count(table, ",ours-true-vessels,max_steps,") +
             count(table, ",ours-true-vessels,stopped,") ==
         2);
   CHECK(first.log.find("ours-true-vessels (a ceiling: the true vessels in the US view") != std::string::npos);
+  CHECK(count(table, ",ours-shown-vessels,converged,") + count(table, ",ours-shown-vessels,max_steps,") +
+            count(table, ",ours-shown-vessels,stopped,") ==
+        2);
+  CHECK(first.log.find("ours-shown-vessels (a ceiling: the true vessels where the Doppler shows them)") !=
+        std::string::npos);
   CHECK(count(table, ",ours,converged,") + count(table, ",ours,max_steps,") + count(table, ",ours,stopped,") == 2);
   CHECK(count(table, ",rigid,done,") == 2);
   CHECK(count(table, ",elastix,not run") == 2);
@@ -60,7 +65,7 @@ TEST_CASE("the short validation suite fills every row, and resumes computing onl
   const Outcome second = run_brainshift({"validate", "--suite", "short", "--out", out.string(), "--no-elastix"}, "validate-2");
   INFO(second.log);
   REQUIRE(second.status == 0);
-  CHECK(second.log.find("1 rows computed, 7 cached") != std::string::npos);
+  CHECK(second.log.find("1 rows computed, 9 cached") != std::string::npos);
   CHECK(second.log.find("phantom") == std::string::npos);  // cases and models came from the cache
   CHECK(text_of(out / "validation.csv").find("missing") == std::string::npos);
   CHECK(fs::exists(row));

@@ -43,6 +43,7 @@ TEST_CASE("Doppler vessels: automatic threshold, the tree's centreline and bifur
   CHECK(report.threshold > 40);
   CHECK(report.threshold < 180);
   CHECK(report.nonzero_voxels > report.mask_voxels);
+  CHECK(automatic_doppler_threshold(s.doppler) == report.threshold);  // what the ceilings read
   REQUIRE(!g.points_ras_mm.empty());
   int within = 0;
   for (const auto& p : g.points_ras_mm) within += centreline_distance_mm(s.tree, p) <= 0.55 ? 1 : 0;
@@ -79,6 +80,7 @@ TEST_CASE("Doppler vessels: errors for an empty volume, nothing above threshold,
   const auto X = grid_matrix(size, {0.5, 0.5, 0.5}, {0, 0, 0}, {0, 0, 1}, 0.0);
   ScalarVolume empty = make_volume<float>(size, X);
   REQUIRE_THROWS_WITH(extract_doppler_vessels(empty), Catch::Contains("empty (none of its 27000 voxels is > 0)"));
+  REQUIRE_THROWS_WITH(automatic_doppler_threshold(empty), Catch::Contains("empty (none of its 27000 voxels is > 0)"));
   const Scene s = make_scene(0.0);
   DopplerExtractionOptions high;
   high.threshold = 1e6f;
@@ -97,6 +99,7 @@ TEST_CASE("Doppler vessels: errors for an empty volume, nothing above threshold,
   ScalarVolume bad = s.doppler;
   bad.voxels[3] = INFINITY;
   REQUIRE_THROWS_WITH(extract_doppler_vessels(bad), Catch::Contains("voxel 3 is inf"));
+  REQUIRE_THROWS_WITH(automatic_doppler_threshold(bad), Catch::Contains("voxel 3 is inf"));
 }
 
 TEST_CASE("Doppler vessels: noise on every voxel of the sweep", "[doppler]") {

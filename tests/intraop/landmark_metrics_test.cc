@@ -236,6 +236,14 @@ TEST_CASE("the tree-in-view score counts the true tree's nodes inside the US swe
     for (std::int64_t j = 0; j < 5; ++j)
       for (std::int64_t i = 0; i <= 5; ++i) us.at(i, j, k) = 1.f;
   CHECK(points_inside_volume(truth.vessel_tree_after, us) == std::vector<int>{0, 1});
+  // Where a Doppler shows them: the nodes whose nearest voxel reaches its threshold.
+  ScalarVolume doppler = us;
+  doppler.at(4, 2, 4) = 5.f;  // the node at 4 mm (after: z = -2, voxel k = 4)
+  CHECK(points_inside_volume(truth.vessel_tree_after, doppler, [](float v) { return v >= 5.f; }) ==
+        std::vector<int>{1});
+  const SkeletonGraph shown = tree_inside_volume(truth.vessel_tree_after, doppler, [](float v) { return v >= 5.f; });
+  CHECK(shown.points_ras_mm.size() == 1);
+  CHECK(shown.edges.empty());  // its neighbours are not shown
   const std::array<double, 16> F{1, 0, 0, -2, 0, 1, 0, -2, 0, 0, 1, -2, 0, 0, 0, 1};
   const VectorVolume exact = make_volume<std::array<float, 3>>({20, 5, 5}, F, {0.f, 0.f, -2.f});
   const auto hit = score_tree_in_view(truth, us, exact);
