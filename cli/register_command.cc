@@ -33,7 +33,9 @@ folder: displacement_field.nii (forward field u on the MRI grid: x -> x + u(x); 
 components LPS, as ITK writes them), grid_transform.nii (the same deformation as a 3D Slicer
 grid transform: put the preop MRI or markups under it), warped_mri.nii, warped_labels.nii,
 warped_<NAME>.nii for each --warp, deformed_mesh.vtu, deformed_surface.vtp,
-deformed_vessels.vtp, deformed_tumor.vtp (RAS), and provenance.json (checksums,
+deformed_vessels.vtp, deformed_tumor.vtp, the US data: us_vessels.vtp (skeleton),
+us_vessel_points.vtp (the points the vessel rows pull, decimated and centred),
+us_footprint.vtp (RAS), and provenance.json (checksums,
 parameters, stage timings, solve report, warnings). Nothing is written when it fails, nor
 when the solve does not converge (exit code 1 with the solver's reason) unless
 --accept-unconverged asks for the outputs anyway (exit code 3, the status in provenance.json).

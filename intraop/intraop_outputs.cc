@@ -83,6 +83,10 @@ IntraopOutputs compute_intraop_outputs(const ModelBundle& bundle, const UsExtrac
   o.vessel_points_mm = result.collision_positions_mm.bottomRows(result.collision_positions_mm.rows() - surface_count);
   o.node_positions_mm = x;
   o.us_vessels = extraction.vessels;
+  o.us_vessel_points_mm = extraction.data.vessel_points_mm;
+  const Positions& normals = extraction.data.vessel_edge_normals;
+  for (Eigen::Index n = 0; n < o.us_vessel_points_mm.rows(); ++n)
+    o.us_vessel_points_one_sided.push_back(normals.rows() != 0 && normals.row(n).squaredNorm() > 0 ? 1.0 : 0.0);
   o.us_footprint_mm = extraction.data.footprint_dense_mm;
   tumor_surface(mesh, x, &o.tumor_vertices_mm, &o.tumor_triangles);
   o.stages.push_back({"warp", lap(), "MRI, labels and " + std::to_string(extra.size()) + " other volumes warped"});
@@ -124,6 +128,8 @@ void write_intraop_outputs(const std::string& folder, const ModelBundle& bundle,
     write_vtp_surface(at("deformed_tumor.vtp"), outputs.tumor_vertices_mm, outputs.tumor_triangles);
     const VesselSkeleton us = to_vessel_skeleton(outputs.us_vessels);
     write_vtp_lines(at("us_vessels.vtp"), us.points_mm, us.edges);
+    write_vtp_lines(at("us_vessel_points.vtp"), outputs.us_vessel_points_mm, Edges(0, 2),
+                    {{"one_sided_across_edge", outputs.us_vessel_points_one_sided}});
     write_vtp_lines(at("us_footprint.vtp"), outputs.us_footprint_mm, Edges(0, 2));
     second.get();  // rethrows its failure
     const double write_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -18,7 +18,9 @@
 //   grid_transform.nii       backward offsets, LPS components: load in Slicer as a transform
 //   warped_mri.nii, warped_labels.nii, warped_<name>.nii
 //   deformed_mesh.vtu, deformed_surface.vtp, deformed_vessels.vtp, deformed_tumor.vtp
-//   us_vessels.vtp (the US skeleton used), us_footprint.vtp (footprint samples, points)
+//   us_vessels.vtp (the US skeleton extracted), us_vessel_points.vtp (the points its Phi rows
+//   pull: decimated and centred on the Doppler mask, point array one_sided_across_edge 1 where
+//   the sweep's edge cuts the vessel), us_footprint.vtp (footprint samples, points)
 // Uncompressed NIfTI: writing the 7 M-voxel fields compressed takes seconds, raw takes
 // tenths (intraop time is the target). Positions in patient RAS mm.
 #pragma once
@@ -48,7 +50,9 @@ struct IntraopOutputs {
   Positions vessel_points_mm;     // deformed MRA skeleton (edges: the bundle's)
   Positions tumor_vertices_mm;    // deformed tumor surface
   Triangles tumor_triangles;
-  SkeletonGraph us_vessels;         // the US data the registration used (intraop frame)
+  SkeletonGraph us_vessels;         // the US skeleton extracted (intraop frame)
+  Positions us_vessel_points_mm;    // the decimated, centred US vessel points of the Phi rows
+  std::vector<double> us_vessel_points_one_sided;  // per point: 1 cut by the sweep's edge, else 0
   Positions us_footprint_mm;
   std::int64_t vacated_voxels = 0;  // MRI voxels the brain has left
   std::vector<TimedStage> stages;   // "field", "warp"

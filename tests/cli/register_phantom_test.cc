@@ -21,10 +21,33 @@
 
 using namespace brainshift::cli_testing;
 
+namespace {
+
+nlohmann::json json_in(const std::string& log) {
+  const auto begin = log.find('{'), end = log.rfind('}');
+  REQUIRE(begin != std::string::npos);
+  return nlohmann::json::parse(log.substr(begin, end - begin + 1));
+}
+
+nlohmann::json provenance_of(const std::string& out) {
+  std::ifstream in(out + "/provenance.json");
+  return nlohmann::json::parse(in);
+}
+
+}  // namespace
+
 TEST_CASE("register corrects the ellipsoid phantom's shift and beats the rigid baseline on the vessels and the tumor", "[cli]") {
   const std::string case_dir = phantom_case().string();
   REQUIRE(run_brainshift({"register", "--case", case_dir}, "register").status == 0);
   REQUIRE(run_brainshift({"register", "--case", case_dir, "--method", "rigid"}, "register-rigid").status == 0);
+  // The points the vessel rows pulled are written, as many as the extraction reports.
+  const std::filesystem::path registration = std::filesystem::path(case_dir) / "registration";
+  const int vessel_points = provenance_of(registration.string())["extraction"]["vessel_points"].get<int>();
+  REQUIRE(vessel_points > 0);
+  std::ifstream points_file(registration / "us_vessel_points.vtp");
+  const std::string points_vtp((std::istreambuf_iterator<char>(points_file)), std::istreambuf_iterator<char>());
+  CHECK(points_vtp.find("NumberOfPoints=\"" + std::to_string(vessel_points) + "\"") != std::string::npos);
+  CHECK(points_vtp.find("one_sided_across_edge") != std::string::npos);
   const Outcome scored = run_brainshift({"evaluate", "--case", case_dir, "--json"}, "evaluate");
   REQUIRE(scored.status == 0);
   // The log holds spdlog lines around the JSON object.
@@ -53,20 +76,6 @@ TEST_CASE("register corrects the ellipsoid phantom's shift and beats the rigid b
   CHECK(w["field_after_mm"].get<double>() > j["field_after_mm"].get<double>());
 }
 
-namespace {
-
-nlohmann::json json_in(const std::string& log) {
-  const auto begin = log.find('{'), end = log.rfind('}');
-  REQUIRE(begin != std::string::npos);
-  return nlohmann::json::parse(log.substr(begin, end - begin + 1));
-}
-
-nlohmann::json provenance_of(const std::string& out) {
-  std::ifstream in(out + "/provenance.json");
-  return nlohmann::json::parse(in);
-}
-
-}  // namespace
 
 TEST_CASE("register on the ellipsoid phantom reaches a converged equilibrium, stable in its tolerance", "[cli]") {
   // The convergence targets of issue 12 on the phantom case (seed 1, defaults), and the
