@@ -51,7 +51,8 @@ struct IntraopOutputs {
   Positions tumor_vertices_mm;    // deformed tumor surface
   Triangles tumor_triangles;
   SkeletonGraph us_vessels;         // the US skeleton extracted (intraop frame)
-  Positions us_vessel_points_mm;    // the decimated, centred US vessel points of the Phi rows
+  Positions us_vessel_points_mm;    // the decimated, centred US vessel points of the Phi rows (intraop
+                                    // frame, as measured: before any pre-alignment)
   std::vector<double> us_vessel_points_one_sided;  // per point: 1 cut by the sweep's edge, else 0
   Positions us_footprint_mm;
   std::int64_t vacated_voxels = 0;  // MRI voxels the brain has left

@@ -76,7 +76,6 @@ TEST_CASE("register corrects the ellipsoid phantom's shift and beats the rigid b
   CHECK(w["field_after_mm"].get<double>() > j["field_after_mm"].get<double>());
 }
 
-
 TEST_CASE("register on the ellipsoid phantom reaches a converged equilibrium, stable in its tolerance", "[cli]") {
   // The convergence targets of issue 12 on the phantom case (seed 1, defaults), and the
   // tumor error moving by less than 0.3 mm when the tolerance goes from 0.1 to 0.01 mm
